@@ -1,1 +1,34 @@
-//! deltafmu: Delta parallel robot kinematics, planning, dynamics and an FMI 2.0 CS FMU.
+//! deltafmu: Delta parallel robot kinematics, trajectory planning, lumped
+//! rigid-flexible dynamics and an FMI 2.0 Co-Simulation FMU.
+//!
+//! Units: SI everywhere in the library (m, rad, s, kg, N, N·m). Only the CLI
+//! (`deltafmu` binary) speaks mm and degrees, as the paper does.
+//!
+//! Layout (one concept per module):
+//! - [`geometry`]: the robot's dimensions, validated.
+//! - [`kinematics`]: inverse / forward kinematics, Jacobian.
+//! - [`workspace`]: reachability and workspace sampling.
+//! - [`calibration`]: fitting the geometry to measured angle/pose pairs.
+//! - [`planner`]: joint-space profiles, synchronised moves, programs, sampling.
+//! - [`dynamics`]: the rigid-flexible plant model that stands in for Adams.
+//! - [`robot`]: planner + dynamics as a co-simulation model (knows nothing of FMI).
+//! - [`model_description`]: variable tables and modelDescription.xml generation.
+//! - [`fmi`]: the FMI 2.0 Co-Simulation export layer (knows nothing of Delta robots).
+//! - [`packaging`]: zipping the FMU archive.
+//! - [`master`]: an FMI 2.0 CS importer/master built on libloading.
+//! - [`experiment`]: the paper's gate pick-and-place co-simulation, plots, report.
+
+pub mod calibration;
+pub mod cli;
+pub mod dynamics;
+pub mod experiment;
+pub mod fmi;
+pub mod geometry;
+pub mod kinematics;
+pub mod master;
+pub mod model_description;
+pub mod packaging;
+pub mod planner;
+pub mod robot;
+pub mod units;
+pub mod workspace;

@@ -1,1 +1,12 @@
-fn main() {}
+use clap::Parser;
+
+fn main() -> std::process::ExitCode {
+    let cli = deltafmu::cli::Cli::parse();
+    match deltafmu::cli::run(cli) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("deltafmu: error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

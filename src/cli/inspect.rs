@@ -1,0 +1,10 @@
+//! TODO(session): this subcommand is being written.
+
+/// Arguments.
+#[derive(Debug, clap::Args)]
+pub struct Args {}
+
+/// Run the subcommand.
+pub fn run(_args: Args) -> anyhow::Result<()> {
+    anyhow::bail!("this subcommand is not implemented yet")
+}

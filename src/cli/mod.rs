@@ -1,0 +1,74 @@
+//! The `deltafmu` command line. Lengths in millimetres and angles in degrees at
+//! this boundary; everything below it is SI.
+//!
+//! Each subcommand lives in its own file with an `Args` struct and a `run`
+//! function, so the commands can grow independently.
+
+use clap::{Parser, Subcommand};
+
+pub mod build_fmu;
+pub mod calibrate;
+pub mod fk;
+pub mod gate;
+pub mod ik;
+pub mod inspect;
+pub mod plan;
+pub mod profiles;
+pub mod run;
+pub mod simulate;
+pub mod workspace;
+
+/// deltafmu: Delta robot kinematics, planning, dynamics and FMI 2.0 co-simulation.
+///
+/// Units at the command line: lengths in millimetres (mm), angles in degrees
+/// (deg), angular rates in deg/s, time in seconds. Inside the library and the
+/// FMU everything is SI (m, rad, s, kg, N, N·m).
+#[derive(Debug, Parser)]
+#[command(name = "deltafmu", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Inverse kinematics: tool point X Y Z (mm) -> joint angles (deg).
+    Ik(ik::Args),
+    /// Forward kinematics: joint angles T1 T2 T3 (deg) -> tool point (mm).
+    Fk(fk::Args),
+    /// Sample the reachable workspace (mm) and write it as CSV.
+    Workspace(workspace::Args),
+    /// Fit the geometry to measured pose (mm) / joint angle (deg) pairs.
+    Calibrate(calibrate::Args),
+    /// Plan a program with one joint profile and write the sampled table as CSV.
+    Plan(plan::Args),
+    /// Plan a program with every profile and compare their metrics.
+    Profiles(profiles::Args),
+    /// Run planner + dynamics in-process and write the simulated trajectory.
+    Run(run::Args),
+    /// Build DeltaRobot.fmu (FMI 2.0 Co-Simulation).
+    BuildFmu(build_fmu::Args),
+    /// Co-simulate any FMI 2.0 CS FMU with the built-in master.
+    Simulate(simulate::Args),
+    /// Print an FMU's model description in readable form.
+    Inspect(inspect::Args),
+    /// The paper's gate pick-and-place co-simulation: CSV, plots and report.
+    Gate(gate::Args),
+}
+
+/// Dispatch a parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Ik(a) => ik::run(a),
+        Command::Fk(a) => fk::run(a),
+        Command::Workspace(a) => workspace::run(a),
+        Command::Calibrate(a) => calibrate::run(a),
+        Command::Plan(a) => plan::run(a),
+        Command::Profiles(a) => profiles::run(a),
+        Command::Run(a) => run::run(a),
+        Command::BuildFmu(a) => build_fmu::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Inspect(a) => inspect::run(a),
+        Command::Gate(a) => gate::run(a),
+    }
+}
