@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# The whole test suite: formatting, lints, Rust tests, then the Python-master
+# tests (pytest in the project's virtualenv). Installs what it needs first.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+bash scripts/setup.sh
+export DELTAFMU_VENV="${DELTAFMU_VENV:-$root/.venv}"
+
+echo "== cargo fmt --check"
+cargo fmt --all -- --check
+echo "== cargo clippy --all-targets -- -D warnings"
+cargo clippy --all-targets -- -D warnings
+echo "== cargo build --release (the FMU binary and CLI used by the master tests)"
+cargo build --release
+echo "== cargo test"
+cargo test --all-targets
+cargo test --doc
+
+if ls tests/python/test_*.py >/dev/null 2>&1; then
+    echo "== pytest tests/python"
+    "$DELTAFMU_VENV/bin/python" -m pytest -q tests/python
+fi
