@@ -11,6 +11,7 @@
 //! - [`calibration`]: fitting the geometry to measured angle/pose pairs.
 //! - [`planner`]: joint-space profiles, synchronised moves, programs, sampling.
 //! - [`dynamics`]: the rigid-flexible plant model that stands in for Adams.
+//! - [`cosim`]: the model/export-layer contract (variable table, `CoSimModel`).
 //! - [`robot`]: planner + dynamics as a co-simulation model (knows nothing of FMI).
 //! - [`model_description`]: variable tables and modelDescription.xml generation.
 //! - [`fmi`]: the FMI 2.0 Co-Simulation export layer (knows nothing of Delta robots).
@@ -20,6 +21,7 @@
 
 pub mod calibration;
 pub mod cli;
+pub mod cosim;
 pub mod dynamics;
 pub mod experiment;
 pub mod fmi;

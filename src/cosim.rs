@@ -1,0 +1,290 @@
+//! The contract between a co-simulation *model* and any *export layer*.
+//!
+//! A model (such as [`crate::robot`]) describes its interface with one static
+//! table of [`Variable`]s and implements [`CoSimModel`]; it knows nothing of
+//! FMI, C types or state machines. The FMI 2.0 layer ([`crate::fmi`]) and the
+//! modelDescription.xml generator ([`crate::model_description`]) are generic
+//! over this trait and know nothing of Delta robots. The same table drives
+//! the XML, the get/set dispatch and the FMU's HTML documentation, so they
+//! cannot disagree (the split of the Modelica Reference FMUs' `model.c` /
+//! `fmi2Functions.c`).
+//!
+//! Values are SI; `display_unit` only tells tools how to show them.
+
+/// FMI-neutral causality of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Causality {
+    /// Set by the user before initialisation (or tunable during the run).
+    Parameter,
+    /// Computed from parameters during initialisation.
+    CalculatedParameter,
+    /// Fed by the master at every communication point.
+    Input,
+    /// Read by the master.
+    Output,
+    /// Internal, inspectable.
+    Local,
+}
+
+/// FMI-neutral variability of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Variability {
+    /// Never changes.
+    Constant,
+    /// Fixed after initialisation.
+    Fixed,
+    /// May change between communication steps (parameters only).
+    Tunable,
+    /// Changes only at communication points / events.
+    Discrete,
+    /// Changes continuously in time (Real only).
+    Continuous,
+}
+
+/// How the start value is to be understood (FMI `initial`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Initial {
+    /// The start value is the value.
+    Exact,
+    /// The start value is a guess for an iteration.
+    Approx,
+    /// The value is computed during initialisation; no start value.
+    Calculated,
+}
+
+/// The value type of a variable, with its start value where it has one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum VarType {
+    /// 64-bit float, with optional start.
+    Real(Option<f64>),
+    /// 32-bit integer, with optional start.
+    Integer(Option<i32>),
+    /// Boolean, with optional start.
+    Boolean(Option<bool>),
+    /// UTF-8 string, with optional start.
+    String(Option<&'static str>),
+}
+
+/// One row of the model's variable table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Variable {
+    /// Unique name (FMI structured naming, e.g. `tool.x`, `theta[1]`).
+    pub name: &'static str,
+    /// Value reference, unique per type.
+    pub vr: u32,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+    /// `initial` attribute; `None` leaves it to the FMI default for the
+    /// causality/variability combination.
+    pub initial: Option<Initial>,
+    /// Type and start value.
+    pub ty: VarType,
+    /// SI unit name, one of the model's [`UnitDef`]s (Real only).
+    pub unit: Option<&'static str>,
+    /// Display unit of that unit (for example `mm` for `m`).
+    pub display_unit: Option<&'static str>,
+    /// Lowest allowed value (Real and Integer).
+    pub min: Option<f64>,
+    /// Highest allowed value (Real and Integer).
+    pub max: Option<f64>,
+    /// One line of documentation.
+    pub description: &'static str,
+    /// For outputs: the names of the inputs this output depends on directly
+    /// (FMI `<ModelStructure>` dependencies). `None`: not declared (depends
+    /// on everything); `Some(&[])`: no direct dependency.
+    pub dependencies: Option<&'static [&'static str]>,
+}
+
+/// A display unit of a [`UnitDef`]: `display = factor * si + offset`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DisplayUnit {
+    /// Name, e.g. `mm`, `deg`.
+    pub name: &'static str,
+    /// Factor from the SI value.
+    pub factor: f64,
+    /// Offset.
+    pub offset: f64,
+}
+
+/// An SI unit used by the model, with its base-unit exponents.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UnitDef {
+    /// Name, e.g. `m`, `rad/s`, `N.m`.
+    pub name: &'static str,
+    /// Exponents of kg, m, s, A, K, mol, cd, rad.
+    pub base: [i32; 8],
+    /// Display units.
+    pub display: &'static [DisplayUnit],
+}
+
+/// A log category the model uses, declared in the model description.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LogCategory {
+    /// Name, e.g. `logStatusError`.
+    pub name: &'static str,
+    /// What it carries.
+    pub description: &'static str,
+}
+
+/// Static facts about a model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelInfo {
+    /// Model name (`modelName`).
+    pub model_name: &'static str,
+    /// Model identifier: the shared library's file stem.
+    pub model_identifier: &'static str,
+    /// One-paragraph description.
+    pub description: &'static str,
+    /// Version string of the model.
+    pub version: &'static str,
+    /// Author.
+    pub author: &'static str,
+    /// Default experiment: start, stop, tolerance, step size (s).
+    pub default_experiment: (f64, f64, f64, f64),
+    /// Log categories the model emits.
+    pub log_categories: &'static [LogCategory],
+    /// Whether the model accepts input derivatives (ramps within a step).
+    pub can_interpolate_inputs: bool,
+    /// Highest order of output derivatives the model provides (0 = none).
+    pub max_output_derivative_order: u32,
+}
+
+/// Severity of a model message.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Severity {
+    /// Informational.
+    Info,
+    /// Something questionable, the run goes on.
+    Warning,
+    /// The call failed.
+    Error,
+}
+
+/// Where a model sends messages; the export layer forwards them (FMI: to
+/// the master's logger, filtered by the categories enabled).
+pub trait Logger {
+    /// Emit one message.
+    fn log(&mut self, severity: Severity, category: &str, message: &str);
+}
+
+/// A logger that drops everything.
+pub struct NullLogger;
+impl Logger for NullLogger {
+    fn log(&mut self, _: Severity, _: &str, _: &str) {}
+}
+
+/// Why a model call failed. The message names the variable, value and limit.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// No variable of that type has this value reference.
+    #[error("unknown value reference {vr} for type {ty}")]
+    UnknownVariable {
+        /// The value reference.
+        vr: u32,
+        /// The type asked for.
+        ty: &'static str,
+    },
+    /// A value outside the variable's range or otherwise unacceptable.
+    #[error("{name} = {value} rejected: {reason}")]
+    BadValue {
+        /// Variable name.
+        name: &'static str,
+        /// The value, formatted.
+        value: String,
+        /// The rule it breaks (with the bounds).
+        reason: String,
+    },
+    /// Initialisation failed (for example an unreachable waypoint).
+    #[error("initialization failed: {0}")]
+    Init(String),
+    /// A step failed irrecoverably.
+    #[error("step failed: {0}")]
+    Step(String),
+    /// A serialised state could not be restored.
+    #[error("cannot restore state: {0}")]
+    State(String),
+}
+
+/// Outcome of a successful [`CoSimModel::do_step`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepOutcome {
+    /// The step completed to `t + h`.
+    Completed,
+    /// The step could not be completed as asked but the instance is intact
+    /// (FMI `fmi2Discard`), with the reason.
+    Discard(String),
+}
+
+/// What the export layer tells the model when it is created.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct InstanceContext {
+    /// The instance name given by the master.
+    pub instance_name: String,
+    /// The FMU's `resources/` directory, if known (decoded from the URI).
+    pub resource_dir: Option<std::path::PathBuf>,
+}
+
+/// A co-simulation model: a state that advances in communication steps.
+///
+/// Call order (enforced by the export layer, not the model):
+/// `new` -> set parameters/inputs -> `enter_initialization` -> sets ->
+/// `exit_initialization` -> (`set_*` inputs, `do_step`, `get_*`)* .
+/// `Clone` is an FMU state snapshot; [`CoSimModel::serialize`] is its
+/// pointer-free, versioned byte form.
+pub trait CoSimModel: Clone + Send + Sized + 'static {
+    /// Static facts.
+    fn info() -> &'static ModelInfo;
+    /// The variable table.
+    fn variables() -> &'static [Variable];
+    /// The units used in the table.
+    fn units() -> &'static [UnitDef];
+
+    /// A new instance at its start values.
+    fn new(ctx: &InstanceContext) -> Self;
+
+    /// Read a Real.
+    fn get_real(&self, vr: u32) -> Result<f64, ModelError>;
+    /// Read an Integer.
+    fn get_integer(&self, vr: u32) -> Result<i32, ModelError>;
+    /// Read a Boolean.
+    fn get_boolean(&self, vr: u32) -> Result<bool, ModelError>;
+    /// Read a String.
+    fn get_string(&self, vr: u32) -> Result<String, ModelError>;
+    /// Write a Real (the layer has checked causality, state and min/max).
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), ModelError>;
+    /// Write an Integer.
+    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), ModelError>;
+    /// Write a Boolean.
+    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), ModelError>;
+    /// Write a String.
+    fn set_string(&mut self, vr: u32, value: &str) -> Result<(), ModelError>;
+
+    /// Entering initialisation mode at `start_time`, with an optional stop time.
+    fn enter_initialization(
+        &mut self,
+        start_time: f64,
+        stop_time: Option<f64>,
+        log: &mut dyn Logger,
+    ) -> Result<(), ModelError>;
+    /// Leaving initialisation mode: parameters are final, build what needs building.
+    fn exit_initialization(&mut self, log: &mut dyn Logger) -> Result<(), ModelError>;
+
+    /// The `order`-th time derivative of Real input `vr`, valid for the next
+    /// step only (FMI `fmi2SetRealInputDerivatives`).
+    fn set_input_derivative(&mut self, vr: u32, order: u32, value: f64) -> Result<(), ModelError>;
+    /// The `order`-th time derivative of Real output `vr` at the current time.
+    fn get_output_derivative(&self, vr: u32, order: u32) -> Result<f64, ModelError>;
+
+    /// Advance from `t` (the current time) by `h > 0`.
+    fn do_step(&mut self, t: f64, h: f64, log: &mut dyn Logger) -> Result<StepOutcome, ModelError>;
+
+    /// Current model time (s).
+    fn time(&self) -> f64;
+
+    /// Versioned, pointer-free bytes of the full state (parameters included).
+    fn serialize(&self) -> Vec<u8>;
+    /// Restore from [`CoSimModel::serialize`] bytes of any instance of this model.
+    fn deserialize(bytes: &[u8]) -> Result<Self, ModelError>;
+}
