@@ -1,0 +1,211 @@
+//! Loading an FMU's shared library and resolving its FMI 2.0 functions.
+//!
+//! The functions the Co-Simulation master always calls are *required*: a
+//! missing one refuses the FMU with an error naming it. The capability
+//! functions (FMU state, serialization, directional derivatives, input/output
+//! derivatives, cancel and status queries) are resolved when present and
+//! reported by name when a caller needs one that is absent. Function pointer
+//! types come from `fmi-sys` (bindgen of the standard headers).
+
+use std::path::{Path, PathBuf};
+
+use fmi_sys::fmi2 as sys;
+
+/// Why a library could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum LibraryError {
+    /// `binaries/linux64/<id>.so` is absent.
+    #[error("the FMU has no binary for this platform: {path} does not exist")]
+    MissingBinary {
+        /// Expected path.
+        path: PathBuf,
+    },
+    /// dlopen failed.
+    #[error("cannot load {path}: {reason}")]
+    Load {
+        /// The library.
+        path: PathBuf,
+        /// The loader's message.
+        reason: String,
+    },
+    /// A required function is not exported.
+    #[error("the FMU binary {path} does not export the required function {function}")]
+    MissingFunction {
+        /// The library.
+        path: PathBuf,
+        /// The function name.
+        function: &'static str,
+    },
+}
+
+/// The platform directory under `binaries/`.
+pub const PLATFORM: &str = "linux64";
+
+/// The shared-library path of `model_identifier` inside an extracted FMU.
+pub fn binary_path(root: &Path, model_identifier: &str) -> PathBuf {
+    root.join("binaries")
+        .join(PLATFORM)
+        .join(format!("{model_identifier}.so"))
+}
+
+/// The resolved FMI 2.0 functions of one loaded library. Required functions
+/// are stored as `Some`; optional ones may be `None`.
+#[allow(missing_docs)]
+#[derive(Clone, Copy)]
+pub struct Functions {
+    pub get_types_platform: sys::fmi2GetTypesPlatformTYPE,
+    pub get_version: sys::fmi2GetVersionTYPE,
+    pub set_debug_logging: sys::fmi2SetDebugLoggingTYPE,
+    pub instantiate: sys::fmi2InstantiateTYPE,
+    pub free_instance: sys::fmi2FreeInstanceTYPE,
+    pub setup_experiment: sys::fmi2SetupExperimentTYPE,
+    pub enter_initialization_mode: sys::fmi2EnterInitializationModeTYPE,
+    pub exit_initialization_mode: sys::fmi2ExitInitializationModeTYPE,
+    pub terminate: sys::fmi2TerminateTYPE,
+    pub reset: sys::fmi2ResetTYPE,
+    pub get_real: sys::fmi2GetRealTYPE,
+    pub get_integer: sys::fmi2GetIntegerTYPE,
+    pub get_boolean: sys::fmi2GetBooleanTYPE,
+    pub get_string: sys::fmi2GetStringTYPE,
+    pub set_real: sys::fmi2SetRealTYPE,
+    pub set_integer: sys::fmi2SetIntegerTYPE,
+    pub set_boolean: sys::fmi2SetBooleanTYPE,
+    pub set_string: sys::fmi2SetStringTYPE,
+    pub do_step: sys::fmi2DoStepTYPE,
+    // Optional (capability-dependent).
+    pub get_fmu_state: sys::fmi2GetFMUstateTYPE,
+    pub set_fmu_state: sys::fmi2SetFMUstateTYPE,
+    pub free_fmu_state: sys::fmi2FreeFMUstateTYPE,
+    pub serialized_fmu_state_size: sys::fmi2SerializedFMUstateSizeTYPE,
+    pub serialize_fmu_state: sys::fmi2SerializeFMUstateTYPE,
+    pub deserialize_fmu_state: sys::fmi2DeSerializeFMUstateTYPE,
+    pub get_directional_derivative: sys::fmi2GetDirectionalDerivativeTYPE,
+    pub set_real_input_derivatives: sys::fmi2SetRealInputDerivativesTYPE,
+    pub get_real_output_derivatives: sys::fmi2GetRealOutputDerivativesTYPE,
+    pub cancel_step: sys::fmi2CancelStepTYPE,
+    pub get_status: sys::fmi2GetStatusTYPE,
+    pub get_real_status: sys::fmi2GetRealStatusTYPE,
+    pub get_integer_status: sys::fmi2GetIntegerStatusTYPE,
+    pub get_boolean_status: sys::fmi2GetBooleanStatusTYPE,
+    pub get_string_status: sys::fmi2GetStringStatusTYPE,
+}
+
+/// A loaded FMU shared library with its resolved functions.
+pub struct Library {
+    path: PathBuf,
+    functions: Functions,
+    // Dropped last: the function pointers above point into it.
+    _lib: libloading::Library,
+}
+
+impl std::fmt::Debug for Library {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Library").field("path", &self.path).finish()
+    }
+}
+
+impl Library {
+    /// Load `binaries/linux64/<model_identifier>.so` under `root` and resolve
+    /// its functions.
+    pub fn load(root: &Path, model_identifier: &str) -> Result<Self, LibraryError> {
+        let path = binary_path(root, model_identifier);
+        if !path.is_file() {
+            return Err(LibraryError::MissingBinary { path });
+        }
+        // SAFETY: loading runs the library's initialisers; an FMU binary is
+        // trusted code by the nature of co-simulation (the archive was checked).
+        let lib = unsafe { libloading::Library::new(&path) }.map_err(|e| LibraryError::Load {
+            path: path.clone(),
+            reason: e.to_string(),
+        })?;
+        macro_rules! resolve {
+            ($name:literal) => {{
+                // SAFETY: the symbol is typed with the fmi-sys binding of the
+                // FMI 2.0 header for this very function name.
+                match unsafe { lib.get(concat!($name, "\0").as_bytes()) } {
+                    Ok(sym) => *sym,
+                    Err(_) => None,
+                }
+            }};
+        }
+        macro_rules! require {
+            ($name:literal) => {{
+                let f = resolve!($name);
+                if f.is_none() {
+                    return Err(LibraryError::MissingFunction {
+                        path: path.clone(),
+                        function: $name,
+                    });
+                }
+                f
+            }};
+        }
+        let functions = Functions {
+            get_types_platform: require!("fmi2GetTypesPlatform"),
+            get_version: require!("fmi2GetVersion"),
+            set_debug_logging: require!("fmi2SetDebugLogging"),
+            instantiate: require!("fmi2Instantiate"),
+            free_instance: require!("fmi2FreeInstance"),
+            setup_experiment: require!("fmi2SetupExperiment"),
+            enter_initialization_mode: require!("fmi2EnterInitializationMode"),
+            exit_initialization_mode: require!("fmi2ExitInitializationMode"),
+            terminate: require!("fmi2Terminate"),
+            reset: require!("fmi2Reset"),
+            get_real: require!("fmi2GetReal"),
+            get_integer: require!("fmi2GetInteger"),
+            get_boolean: require!("fmi2GetBoolean"),
+            get_string: require!("fmi2GetString"),
+            set_real: require!("fmi2SetReal"),
+            set_integer: require!("fmi2SetInteger"),
+            set_boolean: require!("fmi2SetBoolean"),
+            set_string: require!("fmi2SetString"),
+            do_step: require!("fmi2DoStep"),
+            get_fmu_state: resolve!("fmi2GetFMUstate"),
+            set_fmu_state: resolve!("fmi2SetFMUstate"),
+            free_fmu_state: resolve!("fmi2FreeFMUstate"),
+            serialized_fmu_state_size: resolve!("fmi2SerializedFMUstateSize"),
+            serialize_fmu_state: resolve!("fmi2SerializeFMUstate"),
+            deserialize_fmu_state: resolve!("fmi2DeSerializeFMUstate"),
+            get_directional_derivative: resolve!("fmi2GetDirectionalDerivative"),
+            set_real_input_derivatives: resolve!("fmi2SetRealInputDerivatives"),
+            get_real_output_derivatives: resolve!("fmi2GetRealOutputDerivatives"),
+            cancel_step: resolve!("fmi2CancelStep"),
+            get_status: resolve!("fmi2GetStatus"),
+            get_real_status: resolve!("fmi2GetRealStatus"),
+            get_integer_status: resolve!("fmi2GetIntegerStatus"),
+            get_boolean_status: resolve!("fmi2GetBooleanStatus"),
+            get_string_status: resolve!("fmi2GetStringStatus"),
+        };
+        Ok(Self {
+            path,
+            functions,
+            _lib: lib,
+        })
+    }
+
+    /// The resolved functions.
+    pub fn functions(&self) -> &Functions {
+        &self.functions
+    }
+
+    /// The loaded file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// `fmi2GetVersion()` of the binary.
+    pub fn version(&self) -> String {
+        let Some(f) = self.functions.get_version else {
+            return String::new();
+        };
+        // SAFETY: fmi2GetVersion takes no arguments and returns a static C string.
+        let p = unsafe { f() };
+        if p.is_null() {
+            return String::new();
+        }
+        // SAFETY: non-null, NUL-terminated per the standard.
+        unsafe { std::ffi::CStr::from_ptr(p) }
+            .to_string_lossy()
+            .into_owned()
+    }
+}
