@@ -173,12 +173,11 @@ pub fn extract(archive: &Path, dest: &Path, limits: &ExtractLimits) -> Result<()
         path: archive.to_path_buf(),
         source,
     })?;
-    let mut zip = zip::ZipArchive::new(io::BufReader::new(file)).map_err(|e| {
-        ArchiveError::NotZip {
+    let mut zip =
+        zip::ZipArchive::new(io::BufReader::new(file)).map_err(|e| ArchiveError::NotZip {
             path: archive.to_path_buf(),
             reason: e.to_string(),
-        }
-    })?;
+        })?;
     if zip.len() > limits.max_entries {
         return Err(ArchiveError::TooManyEntries {
             count: zip.len(),
@@ -292,7 +291,15 @@ mod tests {
 
     #[test]
     fn names_that_escape_are_refused() {
-        for name in ["/etc/passwd", "../x", "a/../../x", "a\\..\\x", "C:x", "", "a\0b"] {
+        for name in [
+            "/etc/passwd",
+            "../x",
+            "a/../../x",
+            "a\\..\\x",
+            "C:x",
+            "",
+            "a\0b",
+        ] {
             assert!(safe_relative_path(name).is_err(), "{name:?} accepted");
         }
     }

@@ -25,10 +25,14 @@ pub enum DescriptionError {
         found: String,
     },
     /// No `<CoSimulation>` element.
-    #[error("the FMU does not support Co-Simulation (no <CoSimulation> element; Model Exchange only)")]
+    #[error(
+        "the FMU does not support Co-Simulation (no <CoSimulation> element; Model Exchange only)"
+    )]
     NoCoSimulation,
     /// An attribute with a bad value.
-    #[error("modelDescription.xml: {element} attribute {attribute}={value:?} is invalid: {reason}")]
+    #[error(
+        "modelDescription.xml: {element} attribute {attribute}={value:?} is invalid: {reason}"
+    )]
     Attribute {
         /// The element (e.g. the variable name).
         element: String,
@@ -500,14 +504,18 @@ impl ModelDescription {
         let mut structure_outputs = Vec::new();
         if let Some(outputs) = raw.model_structure.and_then(|s| s.outputs) {
             for u in outputs.unknowns {
-                let index: usize = u.index.trim().parse().ok().filter(|&i| i >= 1 && i <= variables.len()).ok_or_else(|| {
-                    DescriptionError::Attribute {
+                let index: usize = u
+                    .index
+                    .trim()
+                    .parse()
+                    .ok()
+                    .filter(|&i| i >= 1 && i <= variables.len())
+                    .ok_or_else(|| DescriptionError::Attribute {
                         element: "<ModelStructure><Outputs><Unknown>".into(),
                         attribute: "index",
                         value: u.index.clone(),
                         reason: "not a 1-based index of a ScalarVariable",
-                    }
-                })?;
+                    })?;
                 structure_outputs.push(index - 1);
             }
         }
@@ -612,7 +620,9 @@ fn convert_variable(rv: RawScalarVariable) -> Result<ScalarVariable, Description
     if count != 1 {
         return Err(DescriptionError::Variable {
             name,
-            reason: format!("needs exactly one of Real/Integer/Boolean/String/Enumeration, found {count}"),
+            reason: format!(
+                "needs exactly one of Real/Integer/Boolean/String/Enumeration, found {count}"
+            ),
         });
     }
     let kind = if let Some(t) = rv.real {

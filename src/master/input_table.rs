@@ -1,1 +1,457 @@
-//! placeholder
+//! Input signals from a CSV table.
+//!
+//! Format: comma-separated, a header line, then one row per time point.
+//! Blank lines and lines starting with `#` are skipped. The first column must
+//! be `time` (s, finite, non-decreasing; a repeated time is a discontinuity);
+//! every other column names an *input* variable of the FMU (a name that is not
+//! an input is an error). Inputs without a column keep their start values.
+//! Values: Reals are finite numbers, Integers whole numbers, Booleans
+//! `0`/`1`/`true`/`false`; String inputs are not supported.
+//!
+//! Evaluation at time `t` (the same rules as fmpy's `Input`, so that both
+//! masters feed identical values):
+//! - before the first row / after the last: hold the first / last value;
+//! - continuous Reals: linear interpolation between the bracketing rows
+//!   `t0 <= t <= t1`: `w0 = (t1 - t) / (t1 - t0)`, `v = w0 v0 + (1 - w0) v1`;
+//!   at a repeated time the value *after* the discontinuity is taken;
+//! - Integers, Booleans and discrete Reals: sample-and-hold, the value of the
+//!   last row with `time <= t`.
+//!
+//! Times are compared with `isclose(a, b) = |a - b| <= 1e-9 max(|a|, |b|)`.
+//! Every error names the file line and column (both 1-based).
+
+use std::path::Path;
+
+use super::description::{Causality, ModelDescription, Variability, VariableKind};
+use super::error::MasterError;
+use super::instance::Instance;
+
+/// A bad input table.
+#[derive(Debug, thiserror::Error)]
+pub enum InputError {
+    /// A problem at a position in the file.
+    #[error("input CSV line {line}, column {column}: {reason}")]
+    At {
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// No header or no data rows.
+    #[error("input CSV: {0}")]
+    Empty(&'static str),
+    /// The file could not be read.
+    #[error("cannot read input CSV {path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+/// How a column is fed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ColumnKind {
+    /// Real, linearly interpolated.
+    ContinuousReal,
+    /// Real with discrete variability, held.
+    DiscreteReal,
+    /// Integer (or Enumeration), held.
+    Integer,
+    /// Boolean, held.
+    Boolean,
+}
+
+/// One input signal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputColumn {
+    /// Variable name.
+    pub name: String,
+    /// Its value reference.
+    pub value_reference: u32,
+    /// Interpolation / type.
+    pub kind: ColumnKind,
+    /// One value per row (Integers and Booleans stored exactly as f64).
+    pub values: Vec<f64>,
+}
+
+/// A parsed input table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputTable {
+    times: Vec<f64>,
+    columns: Vec<InputColumn>,
+}
+
+/// `math.isclose` with its default relative tolerance.
+pub fn isclose(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
+}
+
+impl InputTable {
+    /// Read and parse a CSV file against `md`'s inputs.
+    pub fn from_file(path: impl AsRef<Path>, md: &ModelDescription) -> Result<Self, InputError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::parse(&text, md)
+    }
+
+    /// Parse CSV text against `md`'s inputs.
+    pub fn parse(text: &str, md: &ModelDescription) -> Result<Self, InputError> {
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+        let (header_line, header) = lines.next().ok_or(InputError::Empty("no header line"))?;
+        let names: Vec<String> = header.split(',').map(unquote).collect();
+        let at = |line, column, reason: String| InputError::At {
+            line,
+            column,
+            reason,
+        };
+        if names[0] != "time" {
+            return Err(at(
+                header_line,
+                1,
+                format!("the first column must be `time`, found {:?}", names[0]),
+            ));
+        }
+        let mut columns = Vec::with_capacity(names.len() - 1);
+        for (j, name) in names.iter().enumerate().skip(1) {
+            if name.is_empty() {
+                return Err(at(header_line, j + 1, "empty column name".into()));
+            }
+            if names[..j].contains(name) {
+                return Err(at(
+                    header_line,
+                    j + 1,
+                    format!("column {name:?} appears twice"),
+                ));
+            }
+            let Some(v) = md.variable(name) else {
+                return Err(at(
+                    header_line,
+                    j + 1,
+                    format!(
+                        "unknown column {name:?}: the FMU has no such variable (inputs: {})",
+                        input_names(md)
+                    ),
+                ));
+            };
+            if v.causality != Causality::Input {
+                return Err(at(
+                    header_line,
+                    j + 1,
+                    format!(
+                        "column {name:?} is not an input variable (inputs: {})",
+                        input_names(md)
+                    ),
+                ));
+            }
+            let kind = match v.kind {
+                VariableKind::Real { .. } if v.variability == Variability::Discrete => {
+                    ColumnKind::DiscreteReal
+                }
+                VariableKind::Real { .. } => ColumnKind::ContinuousReal,
+                VariableKind::Integer { .. } | VariableKind::Enumeration { .. } => {
+                    ColumnKind::Integer
+                }
+                VariableKind::Boolean { .. } => ColumnKind::Boolean,
+                VariableKind::String { .. } => {
+                    return Err(at(
+                        header_line,
+                        j + 1,
+                        format!("input {name:?} is a String; String inputs are not supported"),
+                    ))
+                }
+            };
+            columns.push(InputColumn {
+                name: name.clone(),
+                value_reference: v.value_reference,
+                kind,
+                values: Vec::new(),
+            });
+        }
+        let mut times: Vec<f64> = Vec::new();
+        for (line, row) in lines {
+            let fields: Vec<&str> = row.split(',').map(str::trim).collect();
+            if fields.len() < names.len() {
+                return Err(at(
+                    line,
+                    fields.len() + 1,
+                    format!(
+                        "missing value for column {:?} (expected {} columns, found {})",
+                        names[fields.len()],
+                        names.len(),
+                        fields.len()
+                    ),
+                ));
+            }
+            if fields.len() > names.len() {
+                return Err(at(
+                    line,
+                    names.len() + 1,
+                    format!(
+                        "extra value {:?}: the header has {} columns",
+                        fields[names.len()],
+                        names.len()
+                    ),
+                ));
+            }
+            let t: f64 = fields[0]
+                .parse()
+                .ok()
+                .filter(|t: &f64| t.is_finite())
+                .ok_or_else(|| {
+                    at(
+                        line,
+                        1,
+                        format!("bad time {:?}: not a finite number", fields[0]),
+                    )
+                })?;
+            if let Some(&prev) = times.last() {
+                if t < prev {
+                    return Err(at(
+                        line,
+                        1,
+                        format!("time {t} is before the previous row's time {prev}: time must not decrease"),
+                    ));
+                }
+            }
+            times.push(t);
+            for (j, column) in columns.iter_mut().enumerate() {
+                let text = fields[j + 1];
+                let value = parse_cell(column.kind, text).ok_or_else(|| {
+                    at(
+                        line,
+                        j + 2,
+                        format!(
+                            "bad value {text:?} for {:?}: expected {}",
+                            column.name,
+                            match column.kind {
+                                ColumnKind::ContinuousReal | ColumnKind::DiscreteReal =>
+                                    "a finite number",
+                                ColumnKind::Integer => "a 32-bit integer",
+                                ColumnKind::Boolean => "0, 1, true or false",
+                            }
+                        ),
+                    )
+                })?;
+                column.values.push(value);
+            }
+        }
+        if times.is_empty() {
+            return Err(InputError::Empty("no data rows after the header"));
+        }
+        Ok(Self { times, columns })
+    }
+
+    /// The time column.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// The input columns.
+    pub fn columns(&self) -> &[InputColumn] {
+        &self.columns
+    }
+
+    /// The value of every column at `t` (see the module docs).
+    pub fn values_at(&self, t: f64) -> Vec<f64> {
+        self.columns.iter().map(|c| self.value_at(c, t)).collect()
+    }
+
+    fn value_at(&self, column: &InputColumn, t: f64) -> f64 {
+        let ts = &self.times;
+        let vs = &column.values;
+        let n = ts.len();
+        if n < 2 {
+            return vs[0];
+        }
+        // First index with ts[i0] >= t (numpy searchsorted, side left).
+        let i0 = ts.partition_point(|&x| x < t);
+        if i0 == 0 {
+            return vs[0];
+        }
+        if i0 == n {
+            return vs[n - 1];
+        }
+        match column.kind {
+            ColumnKind::ContinuousReal => {
+                if isclose(t, ts[i0]) && i0 < n - 1 && isclose(ts[i0], ts[i0 + 1]) {
+                    let mut i = i0;
+                    while i < n - 1 && isclose(ts[i], ts[i + 1]) {
+                        i += 1;
+                    }
+                    return vs[i];
+                }
+                let (t0, t1) = (ts[i0 - 1], ts[i0]);
+                let w0 = (t1 - t) / (t1 - t0);
+                let w1 = 1.0 - w0;
+                w0 * vs[i0 - 1] + w1 * vs[i0]
+            }
+            _ => {
+                let mut i = i0 - 1;
+                while i + 1 < n && (ts[i + 1] < t || isclose(t, ts[i + 1])) {
+                    i += 1;
+                }
+                vs[i]
+            }
+        }
+    }
+
+    /// Set every input column of `instance` to its value at `t`.
+    pub fn apply(&self, instance: &mut Instance<'_>, t: f64) -> Result<(), MasterError> {
+        let values = self.values_at(t);
+        let mut real = (Vec::new(), Vec::new());
+        let mut int = (Vec::new(), Vec::new());
+        let mut boolean = (Vec::new(), Vec::new());
+        for (c, v) in self.columns.iter().zip(values) {
+            match c.kind {
+                ColumnKind::ContinuousReal | ColumnKind::DiscreteReal => {
+                    real.0.push(c.value_reference);
+                    real.1.push(v);
+                }
+                // Exact: Integer cells were parsed as i32 and stored as f64.
+                ColumnKind::Integer => {
+                    int.0.push(c.value_reference);
+                    int.1.push(v as i32);
+                }
+                ColumnKind::Boolean => {
+                    boolean.0.push(c.value_reference);
+                    boolean.1.push(v != 0.0);
+                }
+            }
+        }
+        if !real.0.is_empty() {
+            instance.set_real(&real.0, &real.1)?;
+        }
+        if !int.0.is_empty() {
+            instance.set_integer(&int.0, &int.1)?;
+        }
+        if !boolean.0.is_empty() {
+            instance.set_boolean(&boolean.0, &boolean.1)?;
+        }
+        Ok(())
+    }
+}
+
+fn unquote(s: &str) -> String {
+    let s = s.trim();
+    s.strip_prefix('"')
+        .and_then(|s| s.strip_suffix('"'))
+        .unwrap_or(s)
+        .to_string()
+}
+
+fn parse_cell(kind: ColumnKind, text: &str) -> Option<f64> {
+    match kind {
+        ColumnKind::ContinuousReal | ColumnKind::DiscreteReal => {
+            text.parse::<f64>().ok().filter(|v| v.is_finite())
+        }
+        ColumnKind::Integer => text.parse::<i32>().ok().map(f64::from),
+        ColumnKind::Boolean => match text {
+            "1" | "true" | "True" => Some(1.0),
+            "0" | "false" | "False" => Some(0.0),
+            _ => None,
+        },
+    }
+}
+
+fn input_names(md: &ModelDescription) -> String {
+    let names: Vec<&str> = md
+        .with_causality(Causality::Input)
+        .map(|v| v.name.as_str())
+        .collect();
+    if names.is_empty() {
+        "none".into()
+    } else {
+        names.join(", ")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn md() -> ModelDescription {
+        ModelDescription::parse(
+            r#"<fmiModelDescription fmiVersion="2.0" modelName="M" guid="g">
+  <CoSimulation modelIdentifier="m"/>
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="1" causality="input"><Real start="0"/></ScalarVariable>
+    <ScalarVariable name="k" valueReference="2" causality="input" variability="discrete"><Integer start="0"/></ScalarVariable>
+    <ScalarVariable name="b" valueReference="3" causality="input" variability="discrete"><Boolean start="false"/></ScalarVariable>
+    <ScalarVariable name="y" valueReference="4" causality="output"><Real/></ScalarVariable>
+  </ModelVariables>
+</fmiModelDescription>"#,
+        )
+        .unwrap()
+    }
+
+    fn err(text: &str) -> (usize, usize, String) {
+        match InputTable::parse(text, &md()).unwrap_err() {
+            InputError::At {
+                line,
+                column,
+                reason,
+            } => (line, column, reason),
+            other => panic!("{other}"),
+        }
+    }
+
+    #[test]
+    fn interpolates_reals_and_holds_discrete_values() {
+        let t = InputTable::parse("time,u,k,b\n0,0,1,0\n1,10,2,1\n2,20,3,0\n", &md()).unwrap();
+        assert_eq!(t.values_at(-1.0), vec![0.0, 1.0, 0.0]);
+        assert_eq!(t.values_at(0.25), vec![2.5, 1.0, 0.0]);
+        assert_eq!(t.values_at(1.0), vec![10.0, 2.0, 1.0]);
+        assert_eq!(t.values_at(1.5), vec![15.0, 2.0, 1.0]);
+        assert_eq!(t.values_at(5.0), vec![20.0, 3.0, 0.0]);
+    }
+
+    #[test]
+    fn a_repeated_time_is_a_step_taken_on_its_right_side() {
+        let t = InputTable::parse("time,u\n0,0\n1,0\n1,5\n2,5\n", &md()).unwrap();
+        assert_eq!(t.values_at(0.5), vec![0.0]);
+        assert_eq!(t.values_at(1.0), vec![5.0]);
+        assert_eq!(t.values_at(1.5), vec![5.0]);
+    }
+
+    #[test]
+    fn errors_name_line_and_column() {
+        let (l, c, r) = err("time,u,zz\n0,1,2\n");
+        assert_eq!((l, c), (1, 3), "{r}");
+        assert!(r.contains("zz") && r.contains("u, k, b"), "{r}");
+        let (l, c, r) = err("time,y\n0,1\n");
+        assert_eq!((l, c), (1, 2), "{r}");
+        let (l, c, _) = err("u,time\n0,1\n");
+        assert_eq!((l, c), (1, 1));
+        let (l, c, r) = err("# comment\ntime,u,k\n0,1,2\n1,1\n");
+        assert_eq!((l, c), (4, 3), "{r}");
+        assert!(r.contains("\"k\""), "{r}");
+        let (l, c, _) = err("time,u\n0,1\n1,2,3\n");
+        assert_eq!((l, c), (3, 3));
+        let (l, c, r) = err("time,u\n0,1\n2,1\n1,1\n");
+        assert_eq!((l, c), (4, 1), "{r}");
+        let (l, c, r) = err("time,u,k\n0,1.5e,2\n");
+        assert_eq!((l, c), (2, 2), "{r}");
+        assert!(r.contains("1.5e"));
+        let (l, c, _) = err("time,u,k\n0,1,2.5\n");
+        assert_eq!((l, c), (2, 3));
+        let (l, c, _) = err("time,b\n0,yes\n");
+        assert_eq!((l, c), (2, 2));
+        let (l, c, _) = err("time,u\nnan,1\n");
+        assert_eq!((l, c), (2, 1));
+        assert!(matches!(
+            InputTable::parse("time,u\n", &md()),
+            Err(InputError::Empty(_))
+        ));
+    }
+}

@@ -61,10 +61,9 @@ impl Value {
                     .filter(|v| v.is_finite())
                     .ok_or_else(|| bad("not a finite real number"))?,
             ),
-            VariableKind::Integer { .. } | VariableKind::Enumeration { .. } => Self::Integer(
-                t.parse::<i32>()
-                    .map_err(|_| bad("not a 32-bit integer"))?,
-            ),
+            VariableKind::Integer { .. } | VariableKind::Enumeration { .. } => {
+                Self::Integer(t.parse::<i32>().map_err(|_| bad("not a 32-bit integer"))?)
+            }
             VariableKind::Boolean { .. } => Self::Boolean(match t {
                 "true" | "1" => true,
                 "false" | "0" => false,
@@ -260,7 +259,9 @@ pub struct Instance<'a> {
 
 impl std::fmt::Debug for Instance<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Instance").field("name", &self.name).finish()
+        f.debug_struct("Instance")
+            .field("name", &self.name)
+            .finish()
     }
 }
 
@@ -328,7 +329,10 @@ impl<'a> Instance<'a> {
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization(&mut self) -> Result<(), MasterError> {
-        let f = self.functions().enter_initialization_mode.expect("required");
+        let f = self
+            .functions()
+            .enter_initialization_mode
+            .expect("required");
         // SAFETY: valid component.
         let s = unsafe { f(self.component) };
         self.check("fmi2EnterInitializationMode", s)
@@ -466,9 +470,10 @@ impl<'a> Instance<'a> {
         let vr = [v.value_reference];
         match (&v.kind, value) {
             (VariableKind::Real { .. }, Value::Real(x)) => self.set_real(&vr, &[x]),
-            (VariableKind::Integer { .. } | VariableKind::Enumeration { .. }, Value::Integer(x)) => {
-                self.set_integer(&vr, &[x])
-            }
+            (
+                VariableKind::Integer { .. } | VariableKind::Enumeration { .. },
+                Value::Integer(x),
+            ) => self.set_integer(&vr, &[x]),
             (VariableKind::Boolean { .. }, Value::Boolean(x)) => self.set_boolean(&vr, &[x]),
             (VariableKind::String { .. }, Value::String(x)) => self.set_string(&vr, &[&x]),
             (kind, value) => Err(MasterError::TypeMismatch {
@@ -690,7 +695,14 @@ impl<'a> Instance<'a> {
             })?;
         let mut state: sys::fmi2FMUstate = std::ptr::null_mut();
         // SAFETY: bytes.len() bytes are readable; a null state asks for a new one.
-        let s = unsafe { f(self.component, bytes.as_ptr().cast(), bytes.len(), &mut state) };
+        let s = unsafe {
+            f(
+                self.component,
+                bytes.as_ptr().cast(),
+                bytes.len(),
+                &mut state,
+            )
+        };
         self.check("fmi2DeSerializeFMUstate", s)?;
         Ok(self.keep_state(state))
     }

@@ -31,6 +31,6 @@ pub use description::{
     CoSimulationCaps, DescriptionError, ModelDescription, ScalarVariable, VariableKind,
 };
 pub use error::MasterError;
-
+pub use input_table::{InputError, InputTable};
 pub use instance::{Fmu, Instance, StateHandle, StepStatus, Value};
-
+pub use simulation::{simulate, SimulationOptions, SimulationResult};
