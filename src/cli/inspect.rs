@@ -1,10 +1,220 @@
-//! TODO(session): this subcommand is being written.
+//! `deltafmu inspect`: print an FMU's model description in readable form
+//! (like `fmpy info`). The binary is not loaded.
 
-/// Arguments.
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::Context;
+
+use crate::master::description::{Causality, ModelDescription, Variability, VariableKind};
+use crate::master::Fmu;
+
+/// Arguments of `deltafmu inspect`.
+///
+/// Values are shown as the FMU declares them, in its own units (SI for
+/// DeltaRobot.fmu), with the declared display unit (e.g. mm, deg) alongside.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The FMU archive (.fmu).
+    pub fmu: PathBuf,
+    /// Also list local and calculated-parameter variables.
+    #[arg(long)]
+    pub all: bool,
+}
 
-/// Run the subcommand.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this subcommand is not implemented yet")
+fn yes_no(b: bool) -> &'static str {
+    if b {
+        "yes"
+    } else {
+        "no"
+    }
+}
+
+fn causality_name(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculatedParameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Local => "local",
+    }
+}
+
+fn variability_name(v: Variability) -> &'static str {
+    match v {
+        Variability::Constant => "constant",
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".into(), |x| format!("{x}"))
+}
+
+/// Render the description as text.
+pub fn render(md: &ModelDescription, platforms: &[String], all: bool) -> String {
+    let mut s = String::new();
+    let cs = &md.co_simulation;
+    let _ = writeln!(s, "Model Info\n");
+    let rows = [
+        ("FMI Version", md.fmi_version.clone()),
+        (
+            "FMI Type",
+            if md.model_exchange {
+                "Co-Simulation, Model Exchange".into()
+            } else {
+                "Co-Simulation".into()
+            },
+        ),
+        ("Model Name", md.model_name.clone()),
+        ("Model Identifier", cs.model_identifier.clone()),
+        ("GUID", md.guid.clone()),
+        ("Description", md.description.clone().unwrap_or_default()),
+        ("Platforms", platforms.join(", ")),
+        ("Variables", md.variables.len().to_string()),
+        (
+            "Generation Tool",
+            md.generation_tool.clone().unwrap_or_default(),
+        ),
+    ];
+    for (k, v) in rows {
+        let _ = writeln!(s, "  {k:<20} {v}");
+    }
+    let de = &md.default_experiment;
+    let _ = writeln!(s, "\nDefault Experiment\n");
+    for (k, v) in [
+        ("Start Time", de.start_time),
+        ("Stop Time", de.stop_time),
+        ("Tolerance", de.tolerance),
+        ("Step Size", de.step_size),
+    ] {
+        let _ = writeln!(s, "  {k:<20} {}", opt(v));
+    }
+    let _ = writeln!(s, "\nCo-Simulation Capabilities\n");
+    for (k, v) in [
+        (
+            "canHandleVariableCommunicationStepSize",
+            cs.can_handle_variable_communication_step_size,
+        ),
+        ("canInterpolateInputs", cs.can_interpolate_inputs),
+        ("canGetAndSetFMUstate", cs.can_get_and_set_fmu_state),
+        ("canSerializeFMUstate", cs.can_serialize_fmu_state),
+        (
+            "providesDirectionalDerivative",
+            cs.provides_directional_derivative,
+        ),
+        ("canRunAsynchronuously", cs.can_run_asynchronously),
+        (
+            "canBeInstantiatedOnlyOncePerProcess",
+            cs.can_be_instantiated_only_once_per_process,
+        ),
+        (
+            "canNotUseMemoryManagementFunctions",
+            cs.can_not_use_memory_management_functions,
+        ),
+        ("needsExecutionTool", cs.needs_execution_tool),
+    ] {
+        let _ = writeln!(s, "  {k:<40} {}", yes_no(v));
+    }
+    let _ = writeln!(
+        s,
+        "  {:<40} {}",
+        "maxOutputDerivativeOrder", cs.max_output_derivative_order
+    );
+    if !md.units.is_empty() {
+        let _ = writeln!(s, "\nUnits\n");
+        for u in &md.units {
+            let du: Vec<String> = u
+                .display_units
+                .iter()
+                .map(|d| format!("{} (x{} + {})", d.name, d.factor, d.offset))
+                .collect();
+            let _ = writeln!(s, "  {:<12} {}", u.name, du.join(", "));
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nVariables ({})\n",
+        if all {
+            "all"
+        } else {
+            "parameters, inputs, outputs"
+        }
+    );
+    let header = [
+        "Name",
+        "Causality",
+        "Variability",
+        "Type",
+        "VR",
+        "Unit",
+        "Start",
+        "Description",
+    ];
+    let mut table: Vec<[String; 8]> = Vec::new();
+    for v in &md.variables {
+        let shown = all
+            || matches!(
+                v.causality,
+                Causality::Parameter | Causality::Input | Causality::Output
+            );
+        if !shown {
+            continue;
+        }
+        let unit = match &v.kind {
+            VariableKind::Real {
+                unit, display_unit, ..
+            } => match (unit, display_unit) {
+                (Some(u), Some(d)) if u != d => format!("{u} [{d}]"),
+                (Some(u), _) => u.clone(),
+                (None, Some(d)) => format!("[{d}]"),
+                (None, None) => String::new(),
+            },
+            _ => String::new(),
+        };
+        table.push([
+            v.name.clone(),
+            causality_name(v.causality).into(),
+            variability_name(v.variability).into(),
+            v.kind.type_name().into(),
+            v.value_reference.to_string(),
+            unit,
+            v.kind.start_text(),
+            v.description.clone().unwrap_or_default(),
+        ]);
+    }
+    let mut widths = header.map(str::len);
+    for row in &table {
+        for (w, cell) in widths.iter_mut().zip(row) {
+            *w = (*w).max(cell.chars().count());
+        }
+    }
+    let line = |cells: &[String]| {
+        let mut l = String::from(" ");
+        for (i, (c, w)) in cells.iter().zip(widths).enumerate() {
+            if i + 1 == cells.len() {
+                l.push(' ');
+                l.push_str(c);
+            } else {
+                let _ = write!(l, " {c:<w$}");
+            }
+        }
+        l.trim_end().to_string()
+    };
+    let _ = writeln!(s, "{}", line(&header.map(String::from)));
+    for row in &table {
+        let _ = writeln!(s, "{}", line(row));
+    }
+    s
+}
+
+/// Run `deltafmu inspect`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let (md, platforms) = Fmu::read_description(&args.fmu)
+        .with_context(|| format!("cannot inspect {}", args.fmu.display()))?;
+    print!("{}", render(&md, &platforms, args.all));
+    Ok(())
 }

@@ -1,10 +1,151 @@
-//! TODO(session): this subcommand is being written.
+//! `deltafmu simulate`: co-simulate any FMI 2.0 CS FMU with the built-in
+//! master ([`crate::master`]).
+//!
+//! Values on this command line are passed to the FMU unconverted, in the
+//! FMU's own units (SI for DeltaRobot.fmu: m, rad, s), unlike the other
+//! subcommands, which speak mm and degrees.
 
-/// Arguments.
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+
+use crate::master::simulation::parse_param;
+use crate::master::{logger, simulate, Fmu, InputTable, SimulationOptions};
+
+/// Arguments of `deltafmu simulate`.
+///
+/// Times are in seconds; parameter and input values are in the FMU's own
+/// units (SI for DeltaRobot.fmu: m, rad, s; no mm/deg conversion here).
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The FMU archive (.fmu), FMI 2.0 Co-Simulation, linux64 binary.
+    pub fmu: PathBuf,
+    /// Start time, s (default: the FMU's DefaultExperiment, else 0).
+    #[arg(long)]
+    pub start: Option<f64>,
+    /// Stop time, s (default: the FMU's DefaultExperiment, else start + 1).
+    #[arg(long)]
+    pub stop: Option<f64>,
+    /// Communication step, s (default: the FMU's DefaultExperiment, else (stop - start) / 500).
+    #[arg(long)]
+    pub step: Option<f64>,
+    /// Relative tolerance for fmi2SetupExperiment (default: the FMU's, else undefined).
+    #[arg(long)]
+    pub tolerance: Option<f64>,
+    /// Set a parameter or start value before initialization, NAME=VALUE, in
+    /// the FMU's units (Booleans: true/false/1/0). Repeatable.
+    #[arg(long = "param", short = 'p', value_name = "NAME=VALUE")]
+    pub params: Vec<String>,
+    /// Input signals: CSV with a `time` column (s) first, then one column
+    /// per input variable, named exactly as the variable. Reals are linearly
+    /// interpolated, Integers and Booleans held (sample-and-hold); a repeated
+    /// time is a step; values outside the table's time range are held.
+    #[arg(long, value_name = "FILE.csv")]
+    pub input: Option<PathBuf>,
+    /// Variables to record, comma-separated (default: every output).
+    #[arg(long, value_delimiter = ',', value_name = "NAME,...")]
+    pub outputs: Vec<String>,
+    /// Output CSV (default: standard output). Columns: time, then the
+    /// recorded variables, one row per communication point.
+    #[arg(long, short = 'o', value_name = "FILE.csv")]
+    pub out: Option<PathBuf>,
+    /// Show the FMU's informational messages (enables its debug logging).
+    #[arg(long, short = 'v')]
+    pub verbose: bool,
+    /// Never show the progress indicator.
+    #[arg(long)]
+    pub no_progress: bool,
+}
 
-/// Run the subcommand.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this subcommand is not implemented yet")
+/// A stderr progress line, shown only on a terminal and only once the run
+/// has lasted more than a second; redrawn at most four times a second.
+struct ProgressLine {
+    enabled: bool,
+    started: Instant,
+    last: Option<Instant>,
+}
+
+impl ProgressLine {
+    fn new(enabled: bool) -> Self {
+        Self {
+            enabled: enabled && std::io::stderr().is_terminal(),
+            started: Instant::now(),
+            last: None,
+        }
+    }
+
+    fn update(&mut self, t: f64, fraction: f64) {
+        if !self.enabled || self.started.elapsed() < Duration::from_secs(1) {
+            return;
+        }
+        if self
+            .last
+            .is_some_and(|l| l.elapsed() < Duration::from_millis(250))
+        {
+            return;
+        }
+        self.last = Some(Instant::now());
+        eprint!("\rsimulating: t = {t:.4} s ({:5.1} %)", 100.0 * fraction);
+        let _ = std::io::stderr().flush();
+    }
+
+    fn finish(&self) {
+        if self.last.is_some() {
+            eprintln!();
+        }
+    }
+}
+
+/// Run `deltafmu simulate`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    logger::install(if args.verbose {
+        log::LevelFilter::Info
+    } else {
+        log::LevelFilter::Warn
+    });
+    let fmu =
+        Fmu::open(&args.fmu).with_context(|| format!("cannot open {}", args.fmu.display()))?;
+    let md = fmu.description();
+    let params = args
+        .params
+        .iter()
+        .map(|p| parse_param(md, p))
+        .collect::<Result<Vec<_>, _>>()
+        .context("bad --param")?;
+    let inputs = args
+        .input
+        .as_ref()
+        .map(|p| InputTable::from_file(p, md))
+        .transpose()?;
+    let options = SimulationOptions {
+        start: args.start,
+        stop: args.stop,
+        step: args.step,
+        tolerance: args.tolerance,
+        params,
+        inputs,
+        outputs: args.outputs.clone(),
+    };
+    let mut progress = ProgressLine::new(!args.no_progress);
+    let result = simulate(&fmu, &options, &mut |t, f| progress.update(t, f));
+    progress.finish();
+    let result = result.with_context(|| format!("simulation of {} failed", args.fmu.display()))?;
+    if let Some(t) = result.terminated_at {
+        eprintln!("deltafmu: note: the FMU ended the simulation at t = {t} s");
+    }
+    match &args.out {
+        Some(path) => {
+            let file = std::fs::File::create(path)
+                .with_context(|| format!("cannot create {}", path.display()))?;
+            result
+                .write_csv(std::io::BufWriter::new(file))
+                .with_context(|| format!("cannot write {}", path.display()))?;
+        }
+        None => result
+            .write_csv(std::io::stdout().lock())
+            .context("cannot write to standard output")?,
+    }
+    Ok(())
 }

@@ -135,22 +135,43 @@ impl Fmu {
                 source,
             })?;
         archive::extract(path, dir.path(), limits)?;
-        let md_path = dir.path().join("modelDescription.xml");
-        if !md_path.is_file() {
-            return Err(MasterError::NoDescription);
-        }
-        let xml = std::fs::read_to_string(&md_path).map_err(|source| MasterError::Io {
-            context: "cannot read",
-            path: md_path.clone(),
-            source,
-        })?;
-        let description = ModelDescription::parse(&xml)?;
+        let description = read_model_description(dir.path())?;
         let library = Library::load(dir.path(), &description.co_simulation.model_identifier)?;
         Ok(Self {
             library,
             description,
             dir,
         })
+    }
+
+    /// Read only the model description of `path` (safe extraction into a
+    /// temporary directory that is removed before returning; the binary is not
+    /// loaded), with the platforms found under `binaries/`.
+    pub fn read_description(
+        path: impl AsRef<Path>,
+    ) -> Result<(ModelDescription, Vec<String>), MasterError> {
+        let path = path.as_ref();
+        let dir = tempfile::Builder::new()
+            .prefix("deltafmu-fmu-")
+            .tempdir()
+            .map_err(|source| MasterError::Io {
+                context: "cannot create a temporary directory for",
+                path: path.to_path_buf(),
+                source,
+            })?;
+        archive::extract(path, dir.path(), &ExtractLimits::default())?;
+        let description = read_model_description(dir.path())?;
+        let mut platforms: Vec<String> = std::fs::read_dir(dir.path().join("binaries"))
+            .map(|entries| {
+                entries
+                    .filter_map(Result::ok)
+                    .filter(|e| e.path().is_dir())
+                    .map(|e| e.file_name().to_string_lossy().into_owned())
+                    .collect()
+            })
+            .unwrap_or_default();
+        platforms.sort();
+        Ok((description, platforms))
     }
 
     /// The model description.
@@ -212,6 +233,19 @@ impl Fmu {
             states: Vec::new(),
         })
     }
+}
+
+fn read_model_description(root: &Path) -> Result<ModelDescription, MasterError> {
+    let md_path = root.join("modelDescription.xml");
+    if !md_path.is_file() {
+        return Err(MasterError::NoDescription);
+    }
+    let xml = std::fs::read_to_string(&md_path).map_err(|source| MasterError::Io {
+        context: "cannot read",
+        path: md_path.clone(),
+        source,
+    })?;
+    Ok(ModelDescription::parse(&xml)?)
 }
 
 /// Percent-encode a path into a `file://` URI (RFC 3986 unreserved and `/`
