@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 
 use crate::master::simulation::parse_param;
-use crate::master::{logger, simulate, Fmu, InputTable, SimulationOptions};
+use crate::master::{library, logger, simulate, Fmu, InputTable, SimulationOptions};
 
 /// Arguments of `deltafmu simulate`.
 ///
@@ -51,6 +51,10 @@ pub struct Args {
     /// recorded variables, one row per communication point.
     #[arg(long, short = 'o', value_name = "FILE.csv")]
     pub out: Option<PathBuf>,
+    /// Load a shared library with RTLD_GLOBAL before the FMU, for FMUs that
+    /// need a host runtime (e.g. libpython3.x.so for pythonfmu FMUs). Repeatable.
+    #[arg(long, value_name = "LIB.so")]
+    pub preload: Vec<PathBuf>,
     /// Show the FMU's informational messages (enables its debug logging).
     #[arg(long, short = 'v')]
     pub verbose: bool,
@@ -105,6 +109,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     } else {
         log::LevelFilter::Warn
     });
+    for lib in &args.preload {
+        library::preload_global(lib)?;
+    }
     let fmu =
         Fmu::open(&args.fmu).with_context(|| format!("cannot open {}", args.fmu.display()))?;
     let md = fmu.description();

@@ -38,6 +38,37 @@ pub enum LibraryError {
     },
 }
 
+/// `e` and its sources, `: `-separated (libloading puts dlerror() in the source).
+fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut cur = e.source();
+    while let Some(src) = cur {
+        s.push_str(": ");
+        s.push_str(&src.to_string());
+        cur = src.source();
+    }
+    s
+}
+
+/// Load a shared library into the process with `RTLD_GLOBAL`, so that the
+/// symbols it defines are visible to FMU binaries loaded afterwards, and keep
+/// it loaded for the life of the process. This is what FMUs that expect a
+/// host runtime need (e.g. pythonfmu FMUs, whose binary uses the Python C
+/// API from the process: preload `libpython3.x.so`).
+pub fn preload_global(path: &Path) -> Result<(), LibraryError> {
+    use libloading::os::unix::{Library as UnixLibrary, RTLD_GLOBAL, RTLD_NOW};
+    // SAFETY: loading runs the library's initialisers; the user named it.
+    let lib = unsafe { UnixLibrary::open(Some(path), RTLD_NOW | RTLD_GLOBAL) }.map_err(|e| {
+        LibraryError::Load {
+            path: path.to_path_buf(),
+            reason: error_chain(&e),
+        }
+    })?;
+    // Never unloaded: FMUs loaded later may depend on its symbols.
+    std::mem::forget(lib);
+    Ok(())
+}
+
 /// The platform directory under `binaries/`.
 pub const PLATFORM: &str = "linux64";
 
@@ -116,7 +147,7 @@ impl Library {
         // trusted code by the nature of co-simulation (the archive was checked).
         let lib = unsafe { libloading::Library::new(&path) }.map_err(|e| LibraryError::Load {
             path: path.clone(),
-            reason: e.to_string(),
+            reason: error_chain(&e),
         })?;
         macro_rules! resolve {
             ($name:literal) => {{
