@@ -1,0 +1,366 @@
+//! Malicious and broken FMU archives are refused with specific errors, nothing
+//! is written outside the private temporary directory, and that directory is
+//! removed afterwards.
+//!
+//! All cases run in one test function: they point `TMPDIR` at a scratch
+//! directory (process-wide) and then check that it is empty again.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use deltafmu::master::archive::ArchiveError;
+use deltafmu::master::library::LibraryError;
+use deltafmu::master::{DescriptionError, ExtractLimits, Fmu, MasterError};
+use zip::write::SimpleFileOptions;
+
+const GOOD_XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="stub" guid="{stub}">
+  <CoSimulation modelIdentifier="stub"/>
+  <ModelVariables>
+    <ScalarVariable name="y" valueReference="0" causality="output"><Real/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure><Outputs><Unknown index="1"/></Outputs></ModelStructure>
+</fmiModelDescription>"#;
+
+/// Every FMI 2.0 CS function the master requires, except those in `omit`.
+fn stub_c_source(omit: &[&str]) -> String {
+    let funcs = [
+        ("fmi2GetTypesPlatform", "const char* fmi2GetTypesPlatform(void) { return \"default\"; }"),
+        ("fmi2GetVersion", "const char* fmi2GetVersion(void) { return \"2.0\"; }"),
+        ("fmi2SetDebugLogging", "int fmi2SetDebugLogging(void* c, int on, size_t n, const char** k) { return 0; }"),
+        ("fmi2Instantiate", "void* fmi2Instantiate(const char* a, int t, const char* g, const char* r, const void* f, int v, int l) { return 0; }"),
+        ("fmi2FreeInstance", "void fmi2FreeInstance(void* c) {}"),
+        ("fmi2SetupExperiment", "int fmi2SetupExperiment(void* c, int a, double b, double d, int e, double f) { return 0; }"),
+        ("fmi2EnterInitializationMode", "int fmi2EnterInitializationMode(void* c) { return 0; }"),
+        ("fmi2ExitInitializationMode", "int fmi2ExitInitializationMode(void* c) { return 0; }"),
+        ("fmi2Terminate", "int fmi2Terminate(void* c) { return 0; }"),
+        ("fmi2Reset", "int fmi2Reset(void* c) { return 0; }"),
+        ("fmi2GetReal", "int fmi2GetReal(void* c, const unsigned* v, size_t n, double* x) { return 0; }"),
+        ("fmi2GetInteger", "int fmi2GetInteger(void* c, const unsigned* v, size_t n, int* x) { return 0; }"),
+        ("fmi2GetBoolean", "int fmi2GetBoolean(void* c, const unsigned* v, size_t n, int* x) { return 0; }"),
+        ("fmi2GetString", "int fmi2GetString(void* c, const unsigned* v, size_t n, const char** x) { return 0; }"),
+        ("fmi2SetReal", "int fmi2SetReal(void* c, const unsigned* v, size_t n, const double* x) { return 0; }"),
+        ("fmi2SetInteger", "int fmi2SetInteger(void* c, const unsigned* v, size_t n, const int* x) { return 0; }"),
+        ("fmi2SetBoolean", "int fmi2SetBoolean(void* c, const unsigned* v, size_t n, const int* x) { return 0; }"),
+        ("fmi2SetString", "int fmi2SetString(void* c, const unsigned* v, size_t n, const char** x) { return 0; }"),
+        ("fmi2DoStep", "int fmi2DoStep(void* c, double t, double h, int b) { return 0; }"),
+    ];
+    let mut s = String::from("#include <stddef.h>\n");
+    for (name, body) in funcs {
+        if !omit.contains(&name) {
+            s.push_str(body);
+            s.push('\n');
+        }
+    }
+    s
+}
+
+/// Compile the stub with the system C compiler; None if there is none.
+fn compile_stub(dir: &Path, omit: &[&str]) -> Option<Vec<u8>> {
+    let src = dir.join("stub.c");
+    let out = dir.join("stub.so");
+    std::fs::write(&src, stub_c_source(omit)).unwrap();
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let status = Command::new(cc)
+        .args(["-shared", "-fPIC", "-o"])
+        .arg(&out)
+        .arg(&src)
+        .status()
+        .ok()?;
+    status.success().then(|| std::fs::read(&out).unwrap())
+}
+
+enum Entry<'a> {
+    File(&'a str, &'a [u8]),
+    Symlink(&'a str, &'a str),
+}
+
+fn make_zip(path: &Path, entries: &[Entry<'_>]) {
+    let file = std::fs::File::create(path).unwrap();
+    let mut zip = zip::ZipWriter::new(file);
+    let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    for e in entries {
+        match e {
+            Entry::File(name, data) => {
+                zip.start_file(*name, options).unwrap();
+                zip.write_all(data).unwrap();
+            }
+            Entry::Symlink(name, target) => zip.add_symlink(*name, *target, options).unwrap(),
+        }
+    }
+    zip.finish().unwrap();
+}
+
+struct Scratch {
+    base: PathBuf,
+    tmp: PathBuf,
+}
+
+impl Scratch {
+    fn new() -> (tempfile::TempDir, Self) {
+        let holder = tempfile::tempdir().unwrap();
+        let base = holder.path().to_path_buf();
+        let tmp = base.join("tmp");
+        std::fs::create_dir(&tmp).unwrap();
+        // tempfile honours TMPDIR through std::env::temp_dir().
+        // SAFETY (not unsafe in edition 2021): single test function, set once.
+        std::env::set_var("TMPDIR", &tmp);
+        (holder, Self { base, tmp })
+    }
+
+    /// The temp dir is empty again and nothing appeared next to it.
+    fn assert_clean(&self, case: &str) {
+        let left: Vec<_> = std::fs::read_dir(&self.tmp).unwrap().collect();
+        assert!(
+            left.is_empty(),
+            "{case}: temporary files left behind: {left:?}"
+        );
+        let outside: Vec<_> = std::fs::read_dir(&self.base)
+            .unwrap()
+            .filter_map(Result::ok)
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n != "tmp" && n != "archives")
+            .collect();
+        assert!(outside.is_empty(), "{case}: written outside: {outside:?}");
+    }
+}
+
+fn open_err(path: &Path) -> MasterError {
+    match Fmu::open(path) {
+        Ok(_) => panic!("{} was accepted", path.display()),
+        Err(e) => e,
+    }
+}
+
+#[test]
+fn malicious_and_broken_archives_are_refused_without_side_effects() {
+    let (_holder, s) = Scratch::new();
+    let archives = s.base.join("archives");
+    std::fs::create_dir(&archives).unwrap();
+    let a = |name: &str| archives.join(name);
+    let xml = GOOD_XML.as_bytes();
+
+    // Path traversal: `../` and an absolute path.
+    make_zip(
+        &a("traversal.fmu"),
+        &[
+            Entry::File("modelDescription.xml", xml),
+            Entry::File("../../escaped.txt", b"owned"),
+        ],
+    );
+    let e = open_err(&a("traversal.fmu"));
+    assert!(
+        matches!(&e, MasterError::Archive(ArchiveError::UnsafeName { name, .. }) if name == "../../escaped.txt"),
+        "{e}"
+    );
+    assert!(e.to_string().contains(".."), "{e}");
+    s.assert_clean("traversal");
+
+    let abs_target = s.base.join("absolute.txt");
+    let abs_name = abs_target.to_string_lossy().into_owned();
+    make_zip(
+        &a("absolute.fmu"),
+        &[
+            Entry::File(&abs_name, b"owned"),
+            Entry::File("modelDescription.xml", xml),
+        ],
+    );
+    let e = open_err(&a("absolute.fmu"));
+    assert!(
+        matches!(&e, MasterError::Archive(ArchiveError::UnsafeName { reason, .. }) if reason.contains("absolute")),
+        "{e}"
+    );
+    assert!(!abs_target.exists());
+    s.assert_clean("absolute");
+
+    // A symbolic link entry (pointing outside), then a file through it.
+    make_zip(
+        &a("symlink.fmu"),
+        &[
+            Entry::Symlink("binaries", s.base.to_str().unwrap()),
+            Entry::File("binaries/evil.txt", b"owned"),
+        ],
+    );
+    let e = open_err(&a("symlink.fmu"));
+    assert!(
+        matches!(&e, MasterError::Archive(ArchiveError::Symlink { name }) if name == "binaries"),
+        "{e}"
+    );
+    s.assert_clean("symlink");
+
+    // Zip bomb: 64 MiB of zeros deflates to ~64 KiB (ratio ~1000).
+    let zeros = vec![0u8; 64 << 20];
+    make_zip(
+        &a("bomb.fmu"),
+        &[
+            Entry::File("modelDescription.xml", xml),
+            Entry::File("resources/zeros.bin", &zeros),
+        ],
+    );
+    drop(zeros);
+    let e = open_err(&a("bomb.fmu"));
+    assert!(
+        matches!(
+            &e,
+            MasterError::Archive(ArchiveError::TooLarge {
+                what: "compression ratio",
+                ..
+            })
+        ),
+        "{e}"
+    );
+    s.assert_clean("bomb");
+    // ... and a total-size limit, checked against the declared and the
+    // inflated sizes.
+    let limits = ExtractLimits {
+        max_total_bytes: 1000,
+        ..ExtractLimits::default()
+    };
+    make_zip(
+        &a("big.fmu"),
+        &[
+            Entry::File("modelDescription.xml", xml),
+            Entry::File("resources/big.txt", &[b'x'; 5000]),
+        ],
+    );
+    let e = Fmu::open_with_limits(a("big.fmu"), &limits).unwrap_err();
+    assert!(
+        matches!(&e, MasterError::Archive(ArchiveError::TooLarge { .. })),
+        "{e}"
+    );
+    s.assert_clean("total size");
+    let limits = ExtractLimits {
+        max_entries: 1,
+        ..ExtractLimits::default()
+    };
+    let e = Fmu::open_with_limits(a("big.fmu"), &limits).unwrap_err();
+    assert!(
+        matches!(
+            &e,
+            MasterError::Archive(ArchiveError::TooManyEntries { count: 2, limit: 1 })
+        ),
+        "{e}"
+    );
+    s.assert_clean("entry count");
+
+    // Truncated zip.
+    let bytes = std::fs::read(a("big.fmu")).unwrap();
+    std::fs::write(a("truncated.fmu"), &bytes[..bytes.len() / 2]).unwrap();
+    let e = open_err(&a("truncated.fmu"));
+    assert!(
+        matches!(&e, MasterError::Archive(ArchiveError::NotZip { .. })),
+        "{e}"
+    );
+    s.assert_clean("truncated");
+    std::fs::write(a("notzip.fmu"), b"this is not a zip file").unwrap();
+    let e = open_err(&a("notzip.fmu"));
+    assert!(
+        matches!(&e, MasterError::Archive(ArchiveError::NotZip { .. })),
+        "{e}"
+    );
+
+    // No model description; malformed XML; wrong FMI version; ME only.
+    make_zip(&a("nomd.fmu"), &[Entry::File("resources/a.txt", b"a")]);
+    assert!(matches!(
+        open_err(&a("nomd.fmu")),
+        MasterError::NoDescription
+    ));
+    s.assert_clean("no description");
+    make_zip(
+        &a("malformed.fmu"),
+        &[Entry::File(
+            "modelDescription.xml",
+            b"<fmiModelDescription fmiVersion=\"2.0\" <<",
+        )],
+    );
+    let e = open_err(&a("malformed.fmu"));
+    assert!(
+        matches!(&e, MasterError::Description(DescriptionError::Xml(_))),
+        "{e}"
+    );
+    s.assert_clean("malformed");
+    let v1 = GOOD_XML.replace("fmiVersion=\"2.0\"", "fmiVersion=\"1.0\"");
+    make_zip(
+        &a("v1.fmu"),
+        &[Entry::File("modelDescription.xml", v1.as_bytes())],
+    );
+    let e = open_err(&a("v1.fmu"));
+    assert!(
+        matches!(&e, MasterError::Description(DescriptionError::Version { found }) if found == "1.0"),
+        "{e}"
+    );
+    s.assert_clean("version");
+    let me = GOOD_XML.replace("<CoSimulation", "<ModelExchange");
+    make_zip(
+        &a("me.fmu"),
+        &[Entry::File("modelDescription.xml", me.as_bytes())],
+    );
+    let e = open_err(&a("me.fmu"));
+    assert!(
+        matches!(
+            &e,
+            MasterError::Description(DescriptionError::NoCoSimulation)
+        ),
+        "{e}"
+    );
+    s.assert_clean("model exchange");
+
+    // Missing binary.
+    make_zip(&a("nobin.fmu"), &[Entry::File("modelDescription.xml", xml)]);
+    let e = open_err(&a("nobin.fmu"));
+    assert!(
+        matches!(&e, MasterError::Library(LibraryError::MissingBinary { path }) if path.ends_with("binaries/linux64/stub.so")),
+        "{e}"
+    );
+    s.assert_clean("missing binary");
+
+    // Missing symbol: a real shared library exporting all but fmi2DoStep.
+    let build = tempfile::tempdir_in(&archives).unwrap();
+    match compile_stub(build.path(), &["fmi2DoStep"]) {
+        None => eprintln!("skipping the missing-symbol case: no C compiler (cc) available"),
+        Some(so) => {
+            make_zip(
+                &a("nosym.fmu"),
+                &[
+                    Entry::File("modelDescription.xml", xml),
+                    Entry::File("binaries/linux64/stub.so", &so),
+                ],
+            );
+            let e = open_err(&a("nosym.fmu"));
+            assert!(
+                matches!(
+                    &e,
+                    MasterError::Library(LibraryError::MissingFunction {
+                        function: "fmi2DoStep",
+                        ..
+                    })
+                ),
+                "{e}"
+            );
+            assert!(e.to_string().contains("fmi2DoStep"));
+            s.assert_clean("missing symbol");
+            // The complete stub loads; its fmi2Instantiate returns NULL, which
+            // is reported as such.
+            let so = compile_stub(build.path(), &[]).unwrap();
+            make_zip(
+                &a("stub.fmu"),
+                &[
+                    Entry::File("modelDescription.xml", xml),
+                    Entry::File("binaries/linux64/stub.so", &so),
+                ],
+            );
+            let fmu = Fmu::open(a("stub.fmu")).unwrap();
+            let dir = fmu.directory().to_path_buf();
+            assert!(dir.starts_with(&s.tmp) && dir.join("modelDescription.xml").is_file());
+            let e = fmu.instantiate("stub", false, false).unwrap_err();
+            assert!(
+                matches!(&e, MasterError::Instantiate { instance, .. } if instance == "stub"),
+                "{e}"
+            );
+            drop(fmu);
+            assert!(!dir.exists(), "extraction directory not removed on drop");
+            s.assert_clean("stub");
+        }
+    }
+}
