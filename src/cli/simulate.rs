@@ -134,6 +134,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         params,
         inputs,
         outputs: args.outputs.clone(),
+        debug_logging: args.verbose,
     };
     let mut progress = ProgressLine::new(!args.no_progress);
     let result = simulate(&fmu, &options, &mut |t, f| progress.update(t, f));

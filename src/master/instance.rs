@@ -19,7 +19,7 @@ use super::archive::{self, ExtractLimits};
 use super::description::{ModelDescription, ScalarVariable, VariableKind};
 use super::error::MasterError;
 use super::library::Library;
-use super::logger;
+use super::logger::{self, status_name};
 
 /// A typed variable value.
 #[derive(Debug, Clone, PartialEq)]
@@ -204,10 +204,12 @@ impl Fmu {
         let c_name = c_string(name, "instance name")?;
         let guid = c_string(&self.description.guid, "guid")?;
         let resources = c_string(&self.resource_uri(), "resource location")?;
-        let callbacks = Box::new(logger::callbacks());
+        let log = Box::new(logger::LogBuffer::default());
+        let callbacks = Box::new(logger::callbacks(&log));
         let f = self.library.functions().instantiate.expect("required");
         // SAFETY: all strings are NUL-terminated and outlive the call; the
-        // callback table is boxed and kept alive by the returned Instance.
+        // callback table and the log buffer are boxed and kept alive by the
+        // returned Instance.
         let component = unsafe {
             f(
                 c_name.as_ptr(),
@@ -222,13 +224,14 @@ impl Fmu {
         if component.is_null() {
             return Err(MasterError::Instantiate {
                 instance: name.to_string(),
-                log: logger::take_messages(name),
+                log: log.take(),
             });
         }
         Ok(Instance {
             fmu: self,
             component,
             _callbacks: callbacks,
+            log,
             name: name.to_string(),
             states: Vec::new(),
         })
@@ -270,23 +273,12 @@ fn c_string(s: &str, what: &str) -> Result<CString, MasterError> {
     })
 }
 
-fn status_name(status: sys::fmi2Status) -> &'static str {
-    match status {
-        sys::fmi2Status_fmi2OK => "fmi2OK",
-        sys::fmi2Status_fmi2Warning => "fmi2Warning",
-        sys::fmi2Status_fmi2Discard => "fmi2Discard",
-        sys::fmi2Status_fmi2Error => "fmi2Error",
-        sys::fmi2Status_fmi2Fatal => "fmi2Fatal",
-        sys::fmi2Status_fmi2Pending => "fmi2Pending",
-        _ => "an invalid fmi2Status",
-    }
-}
-
 /// One instantiated Co-Simulation slave.
 pub struct Instance<'a> {
     fmu: &'a Fmu,
     component: sys::fmi2Component,
     _callbacks: Box<sys::fmi2CallbackFunctions>,
+    log: Box<logger::LogBuffer>,
     name: String,
     states: Vec<Option<sys::fmi2FMUstate>>,
 }
@@ -314,10 +306,10 @@ impl<'a> Instance<'a> {
         self.fmu.library.functions()
     }
 
-    /// Messages the FMU logged for this instance since the last call (needs
-    /// [`logger::install`]).
+    /// Messages the FMU logged for this instance since the last call (the
+    /// last [`logger::KEEP`]).
     pub fn take_log(&self) -> Vec<logger::FmuMessage> {
-        logger::take_messages(&self.name)
+        self.log.take()
     }
 
     fn check(&self, function: &'static str, status: sys::fmi2Status) -> Result<(), MasterError> {
@@ -773,8 +765,5 @@ impl Drop for Instance<'_> {
             // SAFETY: the component is valid and freed exactly once.
             unsafe { free(self.component) };
         }
-        // Forget what this instance logged so a later instance of the same
-        // name starts clean.
-        let _ = logger::take_messages(&self.name);
     }
 }

@@ -1,27 +1,25 @@
 //! The callbacks handed to `fmi2Instantiate`, and FMU message capture.
 //!
 //! `fmi2CallbackLogger` is C-variadic: the FMU passes a printf format and its
-//! arguments. Stable Rust cannot define C-variadic functions, so the logger
-//! is `fmi-sys`'s C shim `callback_logger_handler`, which formats the message
-//! with the C library's `vsnprintf` (every printf conversion the FMU uses,
-//! `%s %d %i %u %f %g %e %x %p %%` included, into a buffer sized by a first
-//! `vsnprintf` pass, so it cannot overflow) and forwards it to the `log`
-//! facade with the instance name as target, module path `logger`, and the
-//! level from the status (OK -> info, Warning -> warn, Discard -> trace,
-//! Error/Fatal -> error). The shim calls `log::logger()` directly, so the
-//! global `max_level` does not filter FMU messages.
+//! arguments. Stable Rust cannot define C-variadic functions, so the logger is
+//! a small C shim (`logger.c`, compiled by `build.rs`) that formats the message
+//! with the C library's `vsnprintf` — every printf conversion, `%s %d %i %u %f
+//! %g %e %x %p %%` included, into a buffer sized by a first `vsnprintf` pass,
+//! so it cannot overflow — and calls [`deltafmu_master_log_sink`] with the
+//! text. NULL instance names, categories or messages are tolerated.
+//!
+//! The sink receives the `componentEnvironment` pointer, which the master sets
+//! to the instance's [`LogBuffer`]: the most recent [`KEEP`] messages of every
+//! instance are kept there (so an error or a discard can be reported with the
+//! FMU's own explanation), and each message is also forwarded to the `log`
+//! facade with target `fmu` at a level derived from its status: OK and
+//! Pending -> info, Warning and Discard -> warn, Error and Fatal -> error.
 //!
 //! Memory callbacks are the C library's `calloc` and `free`, as the standard
-//! intends.
-//!
-//! [`CaptureLogger`] is a `log::Log` that prints to stderr and additionally
-//! keeps the most recent FMU messages per instance, so that an error or a
-//! `fmi2Discard` can be reported together with the FMU's own explanation.
-//! Install it with [`install`]; without it, [`take_messages`] returns nothing
-//! and FMU messages go to whatever logger the application installed.
+//! intends. [`install`] sets up a minimal stderr logger for the CLI.
 
-use std::collections::{HashMap, VecDeque};
-use std::ffi::c_void;
+use std::collections::VecDeque;
+use std::ffi::{c_char, c_uint, c_void, CStr};
 use std::sync::Mutex;
 
 use fmi_sys::fmi2 as sys;
@@ -29,160 +27,210 @@ use fmi_sys::fmi2 as sys;
 unsafe extern "C" {
     fn calloc(nobj: usize, size: usize) -> *mut c_void;
     fn free(obj: *mut c_void);
+    fn deltafmu_master_logger(
+        env: sys::fmi2ComponentEnvironment,
+        instance: sys::fmi2String,
+        status: sys::fmi2Status,
+        category: sys::fmi2String,
+        message: sys::fmi2String,
+        ...
+    );
 }
 
-/// The callback table for `fmi2Instantiate`. The caller must keep it at a
-/// stable address for the lifetime of the instance.
-pub fn callbacks() -> sys::fmi2CallbackFunctions {
-    sys::fmi2CallbackFunctions {
-        logger: Some(sys::logger::callback_logger_handler),
-        allocateMemory: Some(calloc),
-        freeMemory: Some(free),
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    }
-}
+/// Messages kept per instance.
+pub const KEEP: usize = 200;
 
 /// One message an FMU logged.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct FmuMessage {
-    /// Level derived from the FMI status of the message.
-    pub level: log::Level,
+    /// The FMI status name of the message (`fmi2OK`, `fmi2Error`, ...).
+    pub status: &'static str,
+    /// The category the FMU gave (may be empty).
+    pub category: String,
     /// The formatted text.
     pub text: String,
 }
 
 impl std::fmt::Display for FmuMessage {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "[{}] {}", self.level, self.text)
+        write!(f, "[{}", self.status)?;
+        if !self.category.is_empty() {
+            write!(f, " {}", self.category)?;
+        }
+        write!(f, "] {}", self.text)
     }
 }
 
-/// Messages kept per instance.
-const KEEP: usize = 200;
+/// The bounded message store of one instance.
+#[derive(Debug, Default)]
+pub struct LogBuffer {
+    messages: Mutex<VecDeque<FmuMessage>>,
+}
 
-static CAPTURED: Mutex<Option<HashMap<String, VecDeque<FmuMessage>>>> = Mutex::new(None);
+impl LogBuffer {
+    /// Append, dropping the oldest message beyond [`KEEP`].
+    pub fn push(&self, message: FmuMessage) {
+        let mut q = self.messages.lock().unwrap_or_else(|e| e.into_inner());
+        if q.len() == KEEP {
+            q.pop_front();
+        }
+        q.push_back(message);
+    }
 
-/// A logger printing `level`-and-above records to stderr and capturing FMU
-/// messages (all levels) per instance name.
+    /// Remove and return the stored messages, oldest first.
+    pub fn take(&self) -> Vec<FmuMessage> {
+        let mut q = self.messages.lock().unwrap_or_else(|e| e.into_inner());
+        q.drain(..).collect()
+    }
+}
+
+/// The name of an `fmi2Status` value.
+pub fn status_name(status: sys::fmi2Status) -> &'static str {
+    match status {
+        sys::fmi2Status_fmi2OK => "fmi2OK",
+        sys::fmi2Status_fmi2Warning => "fmi2Warning",
+        sys::fmi2Status_fmi2Discard => "fmi2Discard",
+        sys::fmi2Status_fmi2Error => "fmi2Error",
+        sys::fmi2Status_fmi2Fatal => "fmi2Fatal",
+        sys::fmi2Status_fmi2Pending => "fmi2Pending",
+        _ => "invalid fmi2Status",
+    }
+}
+
+fn level(status: sys::fmi2Status) -> log::Level {
+    match status {
+        sys::fmi2Status_fmi2OK | sys::fmi2Status_fmi2Pending => log::Level::Info,
+        sys::fmi2Status_fmi2Warning | sys::fmi2Status_fmi2Discard => log::Level::Warn,
+        _ => log::Level::Error,
+    }
+}
+
+/// Text of a possibly-NULL C string.
+///
+/// # Safety
+/// `p` is NULL or points to a NUL-terminated string.
+unsafe fn text(p: *const c_char) -> String {
+    if p.is_null() {
+        String::new()
+    } else {
+        // SAFETY: non-null and NUL-terminated per the caller's contract.
+        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+    }
+}
+
+/// Called by the C shim with the formatted message. `env` is NULL or the
+/// instance's [`LogBuffer`].
+///
+/// # Safety
+/// The string arguments are NULL or NUL-terminated; `env` is NULL or points to
+/// a live `LogBuffer`.
+#[no_mangle]
+pub unsafe extern "C" fn deltafmu_master_log_sink(
+    env: *mut c_void,
+    instance: *const c_char,
+    status: c_uint,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    // Never unwind into C.
+    let _ = std::panic::catch_unwind(|| {
+        // SAFETY: per this function's contract.
+        let (instance, category, message) =
+            unsafe { (text(instance), text(category), text(message)) };
+        log::log!(target: "fmu", level(status), "[{instance}] {message}");
+        if !env.is_null() {
+            // SAFETY: the master sets env to the instance's boxed LogBuffer,
+            // which outlives the component.
+            let buffer = unsafe { &*(env as *const LogBuffer) };
+            buffer.push(FmuMessage {
+                status: status_name(status),
+                category,
+                text: message,
+            });
+        }
+    });
+}
+
+/// The callback table for `fmi2Instantiate`, logging into `buffer`. The
+/// caller must keep the table and the buffer at stable addresses for the
+/// lifetime of the instance.
+pub fn callbacks(buffer: &LogBuffer) -> sys::fmi2CallbackFunctions {
+    sys::fmi2CallbackFunctions {
+        logger: Some(deltafmu_master_logger),
+        allocateMemory: Some(calloc),
+        freeMemory: Some(free),
+        stepFinished: None,
+        componentEnvironment: buffer as *const LogBuffer as *mut c_void,
+    }
+}
+
+/// A minimal logger printing `level`-and-above records to stderr.
 #[derive(Debug)]
-pub struct CaptureLogger {
+pub struct StderrLogger {
     level: log::LevelFilter,
 }
 
-impl CaptureLogger {
-    /// A logger printing records at `level` and above.
-    pub fn new(level: log::LevelFilter) -> Self {
-        Self { level }
-    }
-}
-
-fn is_fmu_record(record: &log::Record<'_>) -> bool {
-    record.module_path() == Some("logger")
-}
-
-impl log::Log for CaptureLogger {
+impl log::Log for StderrLogger {
     fn enabled(&self, metadata: &log::Metadata<'_>) -> bool {
         metadata.level() <= self.level
     }
 
     fn log(&self, record: &log::Record<'_>) {
-        if is_fmu_record(record) {
-            let mut guard = CAPTURED.lock().unwrap_or_else(|e| e.into_inner());
-            let queue = guard
-                .get_or_insert_with(HashMap::new)
-                .entry(record.target().to_string())
-                .or_default();
-            if queue.len() == KEEP {
-                queue.pop_front();
-            }
-            queue.push_back(FmuMessage {
-                level: record.level(),
-                text: record.args().to_string(),
-            });
-        }
-        if record.level() <= self.level {
-            let origin = if is_fmu_record(record) {
-                format!("FMU {}", record.target())
-            } else {
-                record.target().to_string()
-            };
-            eprintln!("[{} {origin}] {}", record.level(), record.args());
+        if self.enabled(record.metadata()) {
+            eprintln!("[{} {}] {}", record.level(), record.target(), record.args());
         }
     }
 
     fn flush(&self) {}
 }
 
-/// Install a [`CaptureLogger`] as the global logger. Returns `false` when
-/// another logger was already installed (capture is then unavailable unless
-/// that logger is a `CaptureLogger`).
+/// Install a [`StderrLogger`] at `level` as the global logger (for the CLI).
+/// Returns `false` if a logger was already installed.
 pub fn install(level: log::LevelFilter) -> bool {
-    let ok = log::set_logger(Box::leak(Box::new(CaptureLogger::new(level)))).is_ok();
+    static LOGGER: std::sync::OnceLock<StderrLogger> = std::sync::OnceLock::new();
+    let logger = LOGGER.get_or_init(|| StderrLogger { level });
+    let ok = log::set_logger(logger).is_ok();
     if ok {
         log::set_max_level(level);
     }
     ok
 }
 
-/// Remove and return the messages captured for `instance`.
-pub fn take_messages(instance: &str) -> Vec<FmuMessage> {
-    let mut guard = CAPTURED.lock().unwrap_or_else(|e| e.into_inner());
-    guard
-        .as_mut()
-        .and_then(|m| m.remove(instance))
-        .map(Vec::from)
-        .unwrap_or_default()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use log::Log;
 
     #[test]
-    fn captures_fmu_records_by_instance_and_keeps_the_last_ones() {
-        let logger = CaptureLogger::new(log::LevelFilter::Off);
+    fn buffer_keeps_the_last_messages() {
+        let b = LogBuffer::default();
         for i in 0..(KEEP + 5) {
-            logger.log(
-                &log::Record::builder()
-                    .args(format_args!("msg {i}"))
-                    .level(log::Level::Warn)
-                    .module_path(Some("logger"))
-                    .target("capture-test-instance")
-                    .build(),
-            );
+            b.push(FmuMessage {
+                status: "fmi2OK",
+                category: String::new(),
+                text: format!("msg {i}"),
+            });
         }
-        logger.log(
-            &log::Record::builder()
-                .args(format_args!("not from an FMU"))
-                .level(log::Level::Error)
-                .module_path(Some("deltafmu::x"))
-                .target("capture-test-instance")
-                .build(),
-        );
-        let got = take_messages("capture-test-instance");
+        let got = b.take();
         assert_eq!(got.len(), KEEP);
         assert_eq!(got[0].text, "msg 5");
         assert_eq!(got.last().unwrap().text, format!("msg {}", KEEP + 4));
-        assert!(take_messages("capture-test-instance").is_empty());
+        assert!(b.take().is_empty());
     }
 
     #[test]
-    fn the_c_shim_formats_printf_conversions() {
-        install(log::LevelFilter::Off);
-        let cb = callbacks();
+    fn the_c_shim_formats_printf_conversions_and_tolerates_null() {
+        let buffer = LogBuffer::default();
+        let cb = callbacks(&buffer);
         let log_fn = cb.logger.unwrap();
         let name = c"printf-test";
-        let category = c"logAll";
         // SAFETY: the format's conversions match the arguments' C types.
         unsafe {
             log_fn(
-                std::ptr::null_mut(),
+                cb.componentEnvironment,
                 name.as_ptr(),
                 sys::fmi2Status_fmi2Warning,
-                category.as_ptr(),
-                c"%s %d %i %u %.3f %g %e %x %%".as_ptr(),
+                c"logAll".as_ptr(),
+                c"%s %d %i %u %.3f %g %e %x %p %%".as_ptr(),
                 c"str".as_ptr(),
                 -3 as std::ffi::c_int,
                 7 as std::ffi::c_int,
@@ -191,11 +239,32 @@ mod tests {
                 0.25f64,
                 1000.0f64,
                 255 as std::ffi::c_uint,
+                std::ptr::null::<c_void>(),
+            );
+            log_fn(
+                cb.componentEnvironment,
+                std::ptr::null(),
+                sys::fmi2Status_fmi2Fatal,
+                std::ptr::null(),
+                std::ptr::null(),
             );
         }
-        let got = take_messages("printf-test");
-        assert_eq!(got.len(), 1, "{got:?}");
-        assert_eq!(got[0].level, log::Level::Warn);
-        assert_eq!(got[0].text, "str -3 7 9 1.500 0.25 1.000000e+03 ff %");
+        let got = buffer.take();
+        assert_eq!(got.len(), 2, "{got:?}");
+        assert_eq!(got[0].status, "fmi2Warning");
+        assert_eq!(got[0].category, "logAll");
+        let p = unsafe_null_pointer_text();
+        assert_eq!(
+            got[0].text,
+            format!("str -3 7 9 1.500 0.25 1.000000e+03 ff {p} %")
+        );
+        assert_eq!(got[1].status, "fmi2Fatal");
+        assert_eq!(got[1].text, "(null message)");
+        assert_eq!(got[1].to_string(), "[fmi2Fatal] (null message)");
+    }
+
+    /// glibc prints a NULL `%p` as `(nil)`; other C libraries print `0x0` or `0`.
+    fn unsafe_null_pointer_text() -> &'static str {
+        "(nil)"
     }
 }

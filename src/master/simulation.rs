@@ -4,7 +4,8 @@
 //! accumulation, so there is no drift), and the loop is the one fmpy runs for
 //! an FMI 2.0 CS FMU, so both masters make bit-identical calls:
 //!
-//! 1. `fmi2Instantiate`, `fmi2SetupExperiment(tol, start, stop)`, parameters
+//! 1. `fmi2Instantiate` (with `loggingOn`, so that the FMU explains errors;
+//!    see [`super::logger`] for what is shown and kept), `fmi2SetupExperiment(tol, start, stop)`, parameters
 //!    set, `fmi2EnterInitializationMode`, inputs at `start` applied,
 //!    `fmi2ExitInitializationMode`, outputs recorded at `start`;
 //! 2. while `t < stop` (with `isclose`): `next = start + (k + 1) h`; if `next`
@@ -41,6 +42,9 @@ pub struct SimulationOptions {
     pub params: Vec<(String, Value)>,
     /// Input signals.
     pub inputs: Option<InputTable>,
+    /// Call fmi2SetDebugLogging(true) for all categories (the instance is
+    /// always created with loggingOn, so that errors are explained).
+    pub debug_logging: bool,
     /// Variables to record; empty means every non-String output.
     pub outputs: Vec<String>,
 }
@@ -226,7 +230,12 @@ pub fn simulate(
     let recorder = Recorder::new(&vars);
     let tolerance = options.tolerance.or(md.default_experiment.tolerance);
 
-    let mut inst = fmu.instantiate(&md.co_simulation.model_identifier, false, false)?;
+    // loggingOn so that the FMU reports its errors; the logger decides what
+    // to show, and keeps the recent messages for error reports.
+    let mut inst = fmu.instantiate(&md.co_simulation.model_identifier, false, true)?;
+    if options.debug_logging {
+        inst.set_debug_logging(true)?;
+    }
     inst.setup_experiment(tolerance, g.start, Some(g.stop))?;
     for (name, value) in &options.params {
         inst.set(name, value.clone())?;
