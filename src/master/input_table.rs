@@ -17,6 +17,10 @@
 //! - Integers, Booleans and discrete Reals: sample-and-hold, the value of the
 //!   last row with `time <= t`.
 //!
+//! Input events (see [`InputTable::events`]) are where a held value changes
+//! or a time repeats; the simulation loop ends a step there when the FMU
+//! accepts variable communication steps, as fmpy does.
+//!
 //! Times are compared with `isclose(a, b) = |a - b| <= 1e-9 max(|a|, |b|)`.
 //! Every error names the file line and column (both 1-based).
 
@@ -262,6 +266,35 @@ impl InputTable {
         &self.columns
     }
 
+    /// Input event times, sorted: every time that appears twice in a row
+    /// (a discontinuity) and every row time at which a held (Integer,
+    /// Boolean, discrete Real) column changes value.
+    pub fn events(&self) -> Vec<f64> {
+        let ts = &self.times;
+        let mut events: Vec<f64> = Vec::new();
+        for i in 1..ts.len() {
+            if ts[i] == ts[i - 1] {
+                events.push(ts[i]);
+            }
+            for c in &self.columns {
+                if c.kind != ColumnKind::ContinuousReal && c.values[i] != c.values[i - 1] {
+                    events.push(ts[i]);
+                }
+            }
+        }
+        events.sort_by(f64::total_cmp);
+        events.dedup();
+        events
+    }
+
+    /// The first event strictly after `t` (not `isclose` to it), or +inf.
+    pub fn next_event(&self, t: f64) -> f64 {
+        self.events()
+            .into_iter()
+            .find(|&e| e > t && !isclose(e, t))
+            .unwrap_or(f64::INFINITY)
+    }
+
     /// The value of every column at `t` (see the module docs).
     pub fn values_at(&self, t: f64) -> Vec<f64> {
         self.columns.iter().map(|c| self.value_at(c, t)).collect()
@@ -414,6 +447,20 @@ mod tests {
         assert_eq!(t.values_at(1.0), vec![10.0, 2.0, 1.0]);
         assert_eq!(t.values_at(1.5), vec![15.0, 2.0, 1.0]);
         assert_eq!(t.values_at(5.0), vec![20.0, 3.0, 0.0]);
+    }
+
+    #[test]
+    fn events_are_repeated_times_and_changes_of_held_values() {
+        let t = InputTable::parse(
+            "time,u,k,b\n0,0,1,0\n0.5,3,1,0\n0.5,4,1,0\n0.7,5,2,0\n0.9,6,2,1\n1.2,7,2,1\n",
+            &md(),
+        )
+        .unwrap();
+        assert_eq!(t.events(), vec![0.5, 0.7, 0.9]);
+        assert_eq!(t.next_event(0.0), 0.5);
+        assert_eq!(t.next_event(0.5), 0.7);
+        assert_eq!(t.next_event(0.7 - 1e-12), 0.9);
+        assert_eq!(t.next_event(0.95), f64::INFINITY);
     }
 
     #[test]

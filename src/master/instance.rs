@@ -99,7 +99,8 @@ pub enum StepStatus {
 
 /// A snapshot taken by [`Instance::get_state`], valid for that instance
 /// until freed with [`Instance::free_state`] or the instance is dropped.
-#[derive(Debug, PartialEq, Eq)]
+/// Using a freed handle is a [`MasterError::StaleState`] error, not UB.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct StateHandle(usize);
 
 /// An opened FMU: extracted archive, validated description, loaded library.
@@ -669,8 +670,8 @@ impl<'a> Instance<'a> {
     }
 
     /// `fmi2FreeFMUstate`.
-    pub fn free_state(&mut self, handle: StateHandle) -> Result<(), MasterError> {
-        let mut state = self.live_state(&handle)?;
+    pub fn free_state(&mut self, handle: &StateHandle) -> Result<(), MasterError> {
+        let mut state = self.live_state(handle)?;
         self.states[handle.0] = None;
         let f = self
             .functions()

@@ -8,10 +8,12 @@
 //!    see [`super::logger`] for what is shown and kept), `fmi2SetupExperiment(tol, start, stop)`, parameters
 //!    set, `fmi2EnterInitializationMode`, inputs at `start` applied,
 //!    `fmi2ExitInitializationMode`, outputs recorded at `start`;
-//! 2. while `t < stop` (with `isclose`): `next = start + (k + 1) h`; if `next`
-//!    overshoots `stop` the last step is shortened to `stop` when the FMU
-//!    accepts variable steps, otherwise the loop ends; inputs at `t` applied,
-//!    `fmi2DoStep(t, next - t)`, outputs recorded at `next`;
+//! 2. while `t < stop` (with `isclose`): `next = start + (k + 1) h`; when the
+//!    FMU accepts variable steps, a step ends early at the next input event
+//!    (see [`InputTable::events`]) and the last step is shortened to `stop`;
+//!    otherwise a step overshooting `stop` ends the loop; inputs at `t`
+//!    applied, `fmi2DoStep(t, next - t)`, outputs recorded at `next`
+//!    (event points included); `k` advances when `next` was the regular point;
 //! 3. `fmi2Discard`: if the FMU reports `fmi2Terminated`, the outputs at its
 //!    last successful time are recorded and the run ends early (reported in
 //!    [`SimulationResult::terminated_at`]); otherwise the discard is an error
@@ -255,11 +257,24 @@ pub fn simulate(
     let mut t = g.start;
     let mut k: u64 = 0;
     let mut terminated_at = None;
+    let events = options
+        .inputs
+        .as_ref()
+        .map(InputTable::events)
+        .unwrap_or_default();
     loop {
         if t > g.stop || isclose(t, g.stop) {
             break;
         }
-        let mut next = g.start + (k + 1) as f64 * g.step;
+        let next_regular = g.start + (k + 1) as f64 * g.step;
+        let mut next = next_regular;
+        if variable_step {
+            if let Some(ev) = events.iter().copied().find(|&e| e > t && !isclose(e, t)) {
+                if next > ev && !isclose(next, ev) {
+                    next = ev;
+                }
+            }
+        }
         if next > g.stop && !isclose(next, g.stop) {
             if variable_step {
                 next = g.stop;
@@ -294,7 +309,9 @@ pub fn simulate(
             }
         }
         rows.push(recorder.sample(&mut inst, t)?);
-        k += 1;
+        if isclose(t, next_regular) {
+            k += 1;
+        }
         let fraction = if span > 0.0 {
             ((t - g.start) / span).clamp(0.0, 1.0)
         } else {

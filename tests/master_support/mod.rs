@@ -1,0 +1,159 @@
+//! Shared helpers of the `master_*` integration tests: the Python virtualenv
+//! (pythonfmu, fmpy), reference runs with fmpy, CSV tables.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The test virtualenv: `$DELTAFMU_VENV`, else `<repo>/.venv`; None (the
+/// caller skips with a message) when neither exists.
+pub fn venv() -> Option<PathBuf> {
+    if let Some(v) = std::env::var_os("DELTAFMU_VENV") {
+        let v = PathBuf::from(v);
+        if v.join("bin/python").exists() {
+            return Some(v);
+        }
+        panic!("DELTAFMU_VENV={} has no bin/python", v.display());
+    }
+    let local = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv");
+    local.join("bin/python").exists().then_some(local)
+}
+
+/// Skip message for tests that need the virtualenv.
+pub fn skip_without_venv(test: &str) {
+    eprintln!(
+        "skipping {test}: no Python virtualenv (set DELTAFMU_VENV or run scripts/setup.sh to create .venv)"
+    );
+}
+
+/// The fixtures directory.
+pub fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
+}
+
+/// Run a command, panicking with its output on failure.
+pub fn run(cmd: &mut Command) -> String {
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {cmd:?}: {e}"));
+    assert!(
+        out.status.success(),
+        "{cmd:?} failed ({}):\n{}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// The shared libpython of the venv's interpreter (pythonfmu binaries take
+/// the Python C API from the host process).
+pub fn libpython(venv: &Path) -> PathBuf {
+    let out = run(Command::new(venv.join("bin/python")).args([
+        "-c",
+        "import sysconfig, os; print(os.path.join(sysconfig.get_config_var('LIBDIR'), sysconfig.get_config_var('LDLIBRARY')))",
+    ]));
+    let p = PathBuf::from(out.trim());
+    assert!(p.exists(), "libpython not found at {}", p.display());
+    p
+}
+
+/// Build `script` (a pythonfmu slave) into `dir`, returning the .fmu path.
+pub fn build_pythonfmu(venv: &Path, script: &Path, dir: &Path, extra: &[&str]) -> PathBuf {
+    run(Command::new(venv.join("bin/pythonfmu"))
+        .arg("build")
+        .arg("-f")
+        .arg(script)
+        .arg("-d")
+        .arg(dir)
+        .args(extra));
+    let stem = script.file_stem().unwrap().to_string_lossy().into_owned();
+    let fmu = dir.join(format!("{stem}.fmu"));
+    assert!(fmu.exists(), "pythonfmu did not produce {}", fmu.display());
+    fmu
+}
+
+/// Run fmpy on `fmu` (fixtures/fmpy_simulate.py) and return its table.
+pub fn fmpy_simulate(
+    venv: &Path,
+    fmu: &Path,
+    out: &Path,
+    (start, stop, step): (f64, f64, f64),
+    input: Option<&Path>,
+    params: &[&str],
+) -> Table {
+    run(Command::new(venv.join("bin/python"))
+        .arg(fixtures().join("fmpy_simulate.py"))
+        .arg(fmu)
+        .arg(out)
+        .arg(format!("{start:?}"))
+        .arg(format!("{stop:?}"))
+        .arg(format!("{step:?}"))
+        .arg(input.map_or_else(|| "-".into(), |p| p.display().to_string()))
+        .args(params));
+    Table::read(out)
+}
+
+/// A numeric CSV table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    pub names: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Table {
+    pub fn parse(text: &str) -> Self {
+        let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+        let names = lines
+            .next()
+            .expect("header")
+            .split(',')
+            .map(|s| s.trim().to_string())
+            .collect();
+        let rows = lines
+            .map(|l| {
+                l.split(',')
+                    .map(|c| match c.trim() {
+                        "True" => 1.0,
+                        "False" => 0.0,
+                        c => c.parse().unwrap_or_else(|_| panic!("bad number {c:?}")),
+                    })
+                    .collect()
+            })
+            .collect();
+        Self { names, rows }
+    }
+
+    pub fn read(path: &Path) -> Self {
+        Self::parse(&std::fs::read_to_string(path).unwrap())
+    }
+
+    pub fn column(&self, name: &str) -> Vec<f64> {
+        let j = self
+            .names
+            .iter()
+            .position(|n| n == name)
+            .unwrap_or_else(|| panic!("no column {name}"));
+        self.rows.iter().map(|r| r[j]).collect()
+    }
+}
+
+/// Same columns (by name, any order), same row count, every value within
+/// `tol` (absolute). Returns the largest difference.
+pub fn assert_tables_close(ours: &Table, reference: &Table, tol: f64) -> f64 {
+    assert_eq!(ours.rows.len(), reference.rows.len(), "row counts differ");
+    let mut worst = 0.0f64;
+    for name in &reference.names {
+        let a = ours.column(name);
+        let b = reference.column(name);
+        for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+            let d = (x - y).abs();
+            assert!(
+                d <= tol,
+                "column {name}, row {k}: ours {x:e} vs reference {y:e} (|diff| {d:e} > {tol:e})"
+            );
+            worst = worst.max(d);
+        }
+    }
+    worst
+}
