@@ -5,14 +5,14 @@
 //! All cases run in one test function: they point `TMPDIR` at a scratch
 //! directory (process-wide) and then check that it is empty again.
 
-use std::io::Write;
+mod master_support;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use deltafmu::master::archive::ArchiveError;
 use deltafmu::master::library::LibraryError;
 use deltafmu::master::{DescriptionError, ExtractLimits, Fmu, MasterError};
-use zip::write::SimpleFileOptions;
+use master_support::{compile_stub, make_zip, Entry};
 
 const GOOD_XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="stub" guid="{stub}">
@@ -22,75 +22,6 @@ const GOOD_XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
   </ModelVariables>
   <ModelStructure><Outputs><Unknown index="1"/></Outputs></ModelStructure>
 </fmiModelDescription>"#;
-
-/// Every FMI 2.0 CS function the master requires, except those in `omit`.
-fn stub_c_source(omit: &[&str]) -> String {
-    let funcs = [
-        ("fmi2GetTypesPlatform", "const char* fmi2GetTypesPlatform(void) { return \"default\"; }"),
-        ("fmi2GetVersion", "const char* fmi2GetVersion(void) { return \"2.0\"; }"),
-        ("fmi2SetDebugLogging", "int fmi2SetDebugLogging(void* c, int on, size_t n, const char** k) { return 0; }"),
-        ("fmi2Instantiate", "void* fmi2Instantiate(const char* a, int t, const char* g, const char* r, const void* f, int v, int l) { return 0; }"),
-        ("fmi2FreeInstance", "void fmi2FreeInstance(void* c) {}"),
-        ("fmi2SetupExperiment", "int fmi2SetupExperiment(void* c, int a, double b, double d, int e, double f) { return 0; }"),
-        ("fmi2EnterInitializationMode", "int fmi2EnterInitializationMode(void* c) { return 0; }"),
-        ("fmi2ExitInitializationMode", "int fmi2ExitInitializationMode(void* c) { return 0; }"),
-        ("fmi2Terminate", "int fmi2Terminate(void* c) { return 0; }"),
-        ("fmi2Reset", "int fmi2Reset(void* c) { return 0; }"),
-        ("fmi2GetReal", "int fmi2GetReal(void* c, const unsigned* v, size_t n, double* x) { return 0; }"),
-        ("fmi2GetInteger", "int fmi2GetInteger(void* c, const unsigned* v, size_t n, int* x) { return 0; }"),
-        ("fmi2GetBoolean", "int fmi2GetBoolean(void* c, const unsigned* v, size_t n, int* x) { return 0; }"),
-        ("fmi2GetString", "int fmi2GetString(void* c, const unsigned* v, size_t n, const char** x) { return 0; }"),
-        ("fmi2SetReal", "int fmi2SetReal(void* c, const unsigned* v, size_t n, const double* x) { return 0; }"),
-        ("fmi2SetInteger", "int fmi2SetInteger(void* c, const unsigned* v, size_t n, const int* x) { return 0; }"),
-        ("fmi2SetBoolean", "int fmi2SetBoolean(void* c, const unsigned* v, size_t n, const int* x) { return 0; }"),
-        ("fmi2SetString", "int fmi2SetString(void* c, const unsigned* v, size_t n, const char** x) { return 0; }"),
-        ("fmi2DoStep", "int fmi2DoStep(void* c, double t, double h, int b) { return 0; }"),
-    ];
-    let mut s = String::from("#include <stddef.h>\n");
-    for (name, body) in funcs {
-        if !omit.contains(&name) {
-            s.push_str(body);
-            s.push('\n');
-        }
-    }
-    s
-}
-
-/// Compile the stub with the system C compiler; None if there is none.
-fn compile_stub(dir: &Path, omit: &[&str]) -> Option<Vec<u8>> {
-    let src = dir.join("stub.c");
-    let out = dir.join("stub.so");
-    std::fs::write(&src, stub_c_source(omit)).unwrap();
-    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
-    let status = Command::new(cc)
-        .args(["-shared", "-fPIC", "-o"])
-        .arg(&out)
-        .arg(&src)
-        .status()
-        .ok()?;
-    status.success().then(|| std::fs::read(&out).unwrap())
-}
-
-enum Entry<'a> {
-    File(&'a str, &'a [u8]),
-    Symlink(&'a str, &'a str),
-}
-
-fn make_zip(path: &Path, entries: &[Entry<'_>]) {
-    let file = std::fs::File::create(path).unwrap();
-    let mut zip = zip::ZipWriter::new(file);
-    let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    for e in entries {
-        match e {
-            Entry::File(name, data) => {
-                zip.start_file(*name, options).unwrap();
-                zip.write_all(data).unwrap();
-            }
-            Entry::Symlink(name, target) => zip.add_symlink(*name, *target, options).unwrap(),
-        }
-    }
-    zip.finish().unwrap();
-}
 
 struct Scratch {
     base: PathBuf,

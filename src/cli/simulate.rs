@@ -23,16 +23,16 @@ pub struct Args {
     /// The FMU archive (.fmu), FMI 2.0 Co-Simulation, linux64 binary.
     pub fmu: PathBuf,
     /// Start time, s (default: the FMU's DefaultExperiment, else 0).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub start: Option<f64>,
     /// Stop time, s (default: the FMU's DefaultExperiment, else start + 1).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub stop: Option<f64>,
     /// Communication step, s (default: the FMU's DefaultExperiment, else (stop - start) / 500).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub step: Option<f64>,
     /// Relative tolerance for fmi2SetupExperiment (default: the FMU's, else undefined).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
     /// Set a parameter or start value before initialization, NAME=VALUE, in
     /// the FMU's units (Booleans: true/false/1/0). Repeatable.

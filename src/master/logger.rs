@@ -253,7 +253,7 @@ mod tests {
         assert_eq!(got.len(), 2, "{got:?}");
         assert_eq!(got[0].status, "fmi2Warning");
         assert_eq!(got[0].category, "logAll");
-        let p = unsafe_null_pointer_text();
+        let p = null_pointer_text();
         assert_eq!(
             got[0].text,
             format!("str -3 7 9 1.500 0.25 1.000000e+03 ff {p} %")
@@ -264,7 +264,7 @@ mod tests {
     }
 
     /// glibc prints a NULL `%p` as `(nil)`; other C libraries print `0x0` or `0`.
-    fn unsafe_null_pointer_text() -> &'static str {
+    fn null_pointer_text() -> &'static str {
         "(nil)"
     }
 }
