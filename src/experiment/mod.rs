@@ -1,1 +1,4 @@
-//! TODO(session): experiment
+//! The paper's gate pick-and-place co-simulation, end to end: CSV, plots and
+//! a report compared against the paper's published figures.
+
+pub mod plot;
