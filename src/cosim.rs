@@ -288,3 +288,176 @@ pub trait CoSimModel: Clone + Send + Sized + 'static {
     /// Restore from [`CoSimModel::serialize`] bytes of any instance of this model.
     fn deserialize(bytes: &[u8]) -> Result<Self, ModelError>;
 }
+
+/// The current values of every variable of a table, addressed by value
+/// reference. Value references must be dense per type (`0..n` for the Reals,
+/// `0..m` for the Integers, ...), which [`VariableStore::new`] checks; start
+/// values come from the table, variables without one start at 0 / false / "".
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct VariableStore {
+    /// Real values by value reference.
+    pub reals: Vec<f64>,
+    /// Integer values by value reference.
+    pub integers: Vec<i32>,
+    /// Boolean values by value reference.
+    pub booleans: Vec<bool>,
+    /// String values by value reference.
+    pub strings: Vec<String>,
+}
+
+impl VariableStore {
+    /// Start values of `table`. Errors if value references are not dense
+    /// and unique per type.
+    pub fn new(table: &[Variable]) -> Result<Self, String> {
+        let mut s = VariableStore {
+            reals: Vec::new(),
+            integers: Vec::new(),
+            booleans: Vec::new(),
+            strings: Vec::new(),
+        };
+        let mut seen: [Vec<u32>; 4] = Default::default();
+        for v in table {
+            let k = match v.ty {
+                VarType::Real(_) => 0,
+                VarType::Integer(_) => 1,
+                VarType::Boolean(_) => 2,
+                VarType::String(_) => 3,
+            };
+            seen[k].push(v.vr);
+        }
+        for (k, vrs) in seen.iter_mut().enumerate() {
+            vrs.sort_unstable();
+            for (i, vr) in vrs.iter().enumerate() {
+                if *vr as usize != i {
+                    return Err(format!(
+                        "value references of type {} are not dense and unique: expected {i}, found {vr}",
+                        ["Real", "Integer", "Boolean", "String"][k]
+                    ));
+                }
+            }
+        }
+        s.reals = vec![0.0; seen[0].len()];
+        s.integers = vec![0; seen[1].len()];
+        s.booleans = vec![false; seen[2].len()];
+        s.strings = vec![String::new(); seen[3].len()];
+        for v in table {
+            let i = v.vr as usize;
+            match v.ty {
+                VarType::Real(x) => s.reals[i] = x.unwrap_or(0.0),
+                VarType::Integer(x) => s.integers[i] = x.unwrap_or(0),
+                VarType::Boolean(x) => s.booleans[i] = x.unwrap_or(false),
+                VarType::String(x) => s.strings[i] = x.unwrap_or("").to_string(),
+            }
+        }
+        Ok(s)
+    }
+
+    /// A Real by value reference.
+    pub fn real(&self, vr: u32) -> Result<f64, ModelError> {
+        self.reals
+            .get(vr as usize)
+            .copied()
+            .ok_or(ModelError::UnknownVariable { vr, ty: "Real" })
+    }
+    /// An Integer by value reference.
+    pub fn integer(&self, vr: u32) -> Result<i32, ModelError> {
+        self.integers
+            .get(vr as usize)
+            .copied()
+            .ok_or(ModelError::UnknownVariable { vr, ty: "Integer" })
+    }
+    /// A Boolean by value reference.
+    pub fn boolean(&self, vr: u32) -> Result<bool, ModelError> {
+        self.booleans
+            .get(vr as usize)
+            .copied()
+            .ok_or(ModelError::UnknownVariable { vr, ty: "Boolean" })
+    }
+    /// A String by value reference.
+    pub fn string(&self, vr: u32) -> Result<&str, ModelError> {
+        self.strings
+            .get(vr as usize)
+            .map(String::as_str)
+            .ok_or(ModelError::UnknownVariable { vr, ty: "String" })
+    }
+    /// Mutable access to a Real slot.
+    pub fn real_mut(&mut self, vr: u32) -> Result<&mut f64, ModelError> {
+        self.reals
+            .get_mut(vr as usize)
+            .ok_or(ModelError::UnknownVariable { vr, ty: "Real" })
+    }
+    /// Mutable access to an Integer slot.
+    pub fn integer_mut(&mut self, vr: u32) -> Result<&mut i32, ModelError> {
+        self.integers
+            .get_mut(vr as usize)
+            .ok_or(ModelError::UnknownVariable { vr, ty: "Integer" })
+    }
+    /// Mutable access to a Boolean slot.
+    pub fn boolean_mut(&mut self, vr: u32) -> Result<&mut bool, ModelError> {
+        self.booleans
+            .get_mut(vr as usize)
+            .ok_or(ModelError::UnknownVariable { vr, ty: "Boolean" })
+    }
+    /// Mutable access to a String slot.
+    pub fn string_mut(&mut self, vr: u32) -> Result<&mut String, ModelError> {
+        self.strings
+            .get_mut(vr as usize)
+            .ok_or(ModelError::UnknownVariable { vr, ty: "String" })
+    }
+}
+
+/// The row of `table` with this type and value reference.
+pub fn find_variable<'a>(table: &'a [Variable], kind: &str, vr: u32) -> Option<&'a Variable> {
+    table.iter().find(|v| {
+        v.vr == vr
+            && matches!(
+                (kind, v.ty),
+                ("Real", VarType::Real(_))
+                    | ("Integer", VarType::Integer(_))
+                    | ("Boolean", VarType::Boolean(_))
+                    | ("String", VarType::String(_))
+            )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const fn real(name: &'static str, vr: u32, start: Option<f64>) -> Variable {
+        Variable {
+            name,
+            vr,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: None,
+            ty: VarType::Real(start),
+            unit: None,
+            display_unit: None,
+            min: None,
+            max: None,
+            description: "",
+            dependencies: None,
+        }
+    }
+
+    #[test]
+    fn store_starts_at_start_values_and_checks_density() {
+        let mut flag = real("flag", 0, None);
+        flag.ty = VarType::Boolean(Some(true));
+        let table = [real("a", 1, Some(2.5)), real("b", 0, None), flag];
+        let s = VariableStore::new(&table).unwrap();
+        assert_eq!(s.real(1).unwrap(), 2.5);
+        assert_eq!(s.real(0).unwrap(), 0.0);
+        assert!(s.boolean(0).unwrap());
+        assert!(matches!(
+            s.real(2),
+            Err(ModelError::UnknownVariable { vr: 2, .. })
+        ));
+        assert_eq!(find_variable(&table, "Boolean", 0).unwrap().name, "flag");
+        let gap = [real("a", 0, None), real("b", 2, None)];
+        assert!(VariableStore::new(&gap).unwrap_err().contains("dense"));
+        let dup = [real("a", 0, None), real("b", 0, None)];
+        assert!(VariableStore::new(&dup).is_err());
+    }
+}
