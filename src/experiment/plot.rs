@@ -129,7 +129,10 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(90, 90, 90),
 ];
 
-fn bounds(panel: &Panel) -> Result<((f64, f64), (f64, f64)), PlotError> {
+/// An axis range (low, high).
+type Range = (f64, f64);
+
+fn bounds(panel: &Panel) -> Result<(Range, Range), PlotError> {
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for s in &panel.series {
         let mut any = false;
