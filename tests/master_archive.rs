@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use deltafmu::master::archive::ArchiveError;
 use deltafmu::master::library::LibraryError;
 use deltafmu::master::{DescriptionError, ExtractLimits, Fmu, MasterError};
-use master_support::{compile_stub, make_zip, Entry};
+use master_support::{compile_c, compile_stub, make_zip, stub_c_source, Entry};
 
 const GOOD_XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="stub" guid="{stub}">
@@ -271,6 +271,22 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
             );
             assert!(e.to_string().contains("fmi2DoStep"));
             s.assert_clean("missing symbol");
+            // A binary that reports another FMI version.
+            let v1 = stub_c_source(&[]).replace("return \"2.0\"", "return \"1.0\"");
+            let so = compile_c(build.path(), &v1).unwrap();
+            make_zip(
+                &a("binv1.fmu"),
+                &[
+                    Entry::File("modelDescription.xml", xml),
+                    Entry::File("binaries/linux64/stub.so", &so),
+                ],
+            );
+            let e = open_err(&a("binv1.fmu"));
+            assert!(
+                matches!(&e, MasterError::Library(LibraryError::Mismatch { what: "fmi2GetVersion", found, .. }) if found == "1.0"),
+                "{e}"
+            );
+            s.assert_clean("binary version");
             // The complete stub loads; its fmi2Instantiate returns NULL, which
             // is reported as such.
             let so = compile_stub(build.path(), &[]).unwrap();

@@ -4,7 +4,9 @@
 //! missing one refuses the FMU with an error naming it. The capability
 //! functions (FMU state, serialization, directional derivatives, input/output
 //! derivatives, cancel and status queries) are resolved when present and
-//! reported by name when a caller needs one that is absent. Function pointer
+//! reported by name when a caller needs one that is absent. The binary must
+//! report `fmi2GetVersion() == "2.0"` and `fmi2GetTypesPlatform() ==
+//! "default"`. Function pointer
 //! types come from `fmi-sys` (bindgen of the standard headers).
 
 use std::path::{Path, PathBuf};
@@ -27,6 +29,18 @@ pub enum LibraryError {
         path: PathBuf,
         /// The loader's message.
         reason: String,
+    },
+    /// The binary reports another FMI version or types platform.
+    #[error("the FMU binary {path} reports {what} {found:?}, expected {expected:?}")]
+    Mismatch {
+        /// The library.
+        path: PathBuf,
+        /// `fmi2GetVersion` or `fmi2GetTypesPlatform`.
+        what: &'static str,
+        /// What it returned.
+        found: String,
+        /// What the master needs.
+        expected: &'static str,
     },
     /// A required function is not exported.
     #[error("the FMU binary {path} does not export the required function {function}")]
@@ -207,11 +221,36 @@ impl Library {
             get_boolean_status: resolve!("fmi2GetBooleanStatus"),
             get_string_status: resolve!("fmi2GetStringStatus"),
         };
-        Ok(Self {
+        let library = Self {
             path,
             functions,
             _lib: lib,
-        })
+        };
+        let version = library.version();
+        if version != "2.0" {
+            return Err(LibraryError::Mismatch {
+                path: library.path.clone(),
+                what: "fmi2GetVersion",
+                found: version,
+                expected: "2.0",
+            });
+        }
+        let platform = library.types_platform();
+        if platform != "default" {
+            return Err(LibraryError::Mismatch {
+                path: library.path.clone(),
+                what: "fmi2GetTypesPlatform",
+                found: platform,
+                expected: "default",
+            });
+        }
+        Ok(library)
+    }
+
+    /// `fmi2GetTypesPlatform()` of the binary.
+    pub fn types_platform(&self) -> String {
+        // SAFETY: fmi2GetTypesPlatform takes no arguments and returns a static C string.
+        static_string(self.functions.get_types_platform.map(|f| unsafe { f() }))
     }
 
     /// The resolved functions.
@@ -226,17 +265,20 @@ impl Library {
 
     /// `fmi2GetVersion()` of the binary.
     pub fn version(&self) -> String {
-        let Some(f) = self.functions.get_version else {
-            return String::new();
-        };
         // SAFETY: fmi2GetVersion takes no arguments and returns a static C string.
-        let p = unsafe { f() };
-        if p.is_null() {
-            return String::new();
+        static_string(self.functions.get_version.map(|f| unsafe { f() }))
+    }
+}
+
+/// Copy a static C string returned by the FMU (empty if absent or NULL).
+fn static_string(p: Option<*const std::ffi::c_char>) -> String {
+    match p {
+        Some(p) if !p.is_null() => {
+            // SAFETY: non-null, NUL-terminated per the standard.
+            unsafe { std::ffi::CStr::from_ptr(p) }
+                .to_string_lossy()
+                .into_owned()
         }
-        // SAFETY: non-null, NUL-terminated per the standard.
-        unsafe { std::ffi::CStr::from_ptr(p) }
-            .to_string_lossy()
-            .into_owned()
+        _ => String::new(),
     }
 }

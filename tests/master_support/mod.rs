@@ -196,9 +196,14 @@ pub fn stub_c_source(omit: &[&str]) -> String {
 
 /// Compile the stub with the system C compiler; None if there is none.
 pub fn compile_stub(dir: &Path, omit: &[&str]) -> Option<Vec<u8>> {
+    compile_c(dir, &stub_c_source(omit))
+}
+
+/// Compile C `source` into a shared library; None if there is no compiler.
+pub fn compile_c(dir: &Path, source: &str) -> Option<Vec<u8>> {
     let src = dir.join("stub.c");
     let out = dir.join("stub.so");
-    std::fs::write(&src, stub_c_source(omit)).unwrap();
+    std::fs::write(&src, source).unwrap();
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
     let status = Command::new(cc)
         .args(["-shared", "-fPIC", "-o"])
