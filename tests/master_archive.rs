@@ -175,6 +175,35 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
     );
     s.assert_clean("entry count");
 
+    // A header that understates the size (declared 10 bytes, inflates to
+    // 5000): the inflated bytes are counted, so the limit still holds.
+    let mut bytes = std::fs::read(a("big.fmu")).unwrap();
+    let name = b"resources/big.txt";
+    let mut patched = 0;
+    for i in 0..bytes.len().saturating_sub(46) {
+        let sig = u32::from_le_bytes(bytes[i..i + 4].try_into().unwrap());
+        let (size_at, name_len_at, name_at) = match sig {
+            0x0403_4b50 => (i + 22, i + 26, i + 30),
+            0x0201_4b50 => (i + 24, i + 28, i + 46),
+            _ => continue,
+        };
+        let n = u16::from_le_bytes(bytes[name_len_at..name_len_at + 2].try_into().unwrap());
+        if bytes.get(name_at..name_at + usize::from(n)) == Some(&name[..]) {
+            bytes[size_at..size_at + 4].copy_from_slice(&10u32.to_le_bytes());
+            patched += 1;
+        }
+    }
+    assert_eq!(patched, 2, "local and central headers");
+    std::fs::write(a("liar.fmu"), &bytes).unwrap();
+    let limits = ExtractLimits {
+        max_total_bytes: 1000,
+        ..ExtractLimits::default()
+    };
+    let e = Fmu::open_with_limits(a("liar.fmu"), &limits).unwrap_err();
+    assert!(matches!(&e, MasterError::Archive(_)), "{e}");
+    eprintln!("lying header refused: {e}");
+    s.assert_clean("lying header");
+
     // Truncated zip.
     let bytes = std::fs::read(a("big.fmu")).unwrap();
     std::fs::write(a("truncated.fmu"), &bytes[..bytes.len() / 2]).unwrap();
