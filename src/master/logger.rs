@@ -5,11 +5,14 @@
 //! a small C shim (`logger.c`, compiled by `build.rs`) that formats the message
 //! with the C library's `vsnprintf` — every printf conversion, `%s %d %i %u %f
 //! %g %e %x %p %%` included, into a buffer sized by a first `vsnprintf` pass,
-//! so it cannot overflow — and calls [`deltafmu_master_log_sink`] with the
-//! text. NULL instance names, categories or messages are tolerated.
+//! so it cannot overflow — and hands the text to a Rust sink. NULL instance
+//! names, categories or messages are tolerated.
 //!
-//! The sink receives the `componentEnvironment` pointer, which the master sets
-//! to the instance's [`LogBuffer`]: the most recent [`KEEP`] messages of every
+//! The master sets `componentEnvironment` to the instance's [`LogBuffer`], a
+//! `#[repr(C)]` struct whose first field is the sink's function pointer, so
+//! the shim finds the sink without any Rust symbol being exported by name
+//! (the FMU cdylib built from this crate exports exactly the FMI functions).
+//! The [`LogBuffer`] keeps the most recent [`KEEP`] messages of every
 //! instance are kept there (so an error or a discard can be reported with the
 //! FMU's own explanation), and each message is also forwarded to the `log`
 //! facade with target `fmu` at a level derived from its status: OK and
@@ -61,10 +64,37 @@ impl std::fmt::Display for FmuMessage {
     }
 }
 
-/// The bounded message store of one instance.
-#[derive(Debug, Default)]
+/// The signature of the sink the C shim calls.
+type Sink = unsafe extern "C" fn(
+    env: *mut c_void,
+    instance: *const c_char,
+    status: c_uint,
+    category: *const c_char,
+    message: *const c_char,
+);
+
+/// The bounded message store of one instance; also the
+/// `componentEnvironment` of its callbacks.
+#[repr(C)]
 pub struct LogBuffer {
+    // Must stay the first field: the C shim calls it through the pointer.
+    sink: Sink,
     messages: Mutex<VecDeque<FmuMessage>>,
+}
+
+impl Default for LogBuffer {
+    fn default() -> Self {
+        Self {
+            sink: log_sink,
+            messages: Mutex::default(),
+        }
+    }
+}
+
+impl std::fmt::Debug for LogBuffer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LogBuffer").finish_non_exhaustive()
+    }
 }
 
 impl LogBuffer {
@@ -118,14 +148,13 @@ unsafe fn text(p: *const c_char) -> String {
     }
 }
 
-/// Called by the C shim with the formatted message. `env` is NULL or the
+/// Called by the C shim with the formatted message; `env` is the
 /// instance's [`LogBuffer`].
 ///
 /// # Safety
-/// The string arguments are NULL or NUL-terminated; `env` is NULL or points to
-/// a live `LogBuffer`.
-#[no_mangle]
-pub unsafe extern "C" fn deltafmu_master_log_sink(
+/// The string arguments are NULL or NUL-terminated; `env` points to a live
+/// `LogBuffer`.
+unsafe extern "C" fn log_sink(
     env: *mut c_void,
     instance: *const c_char,
     status: c_uint,
@@ -247,6 +276,17 @@ mod tests {
                 sys::fmi2Status_fmi2Fatal,
                 std::ptr::null(),
                 std::ptr::null(),
+            );
+        }
+        // SAFETY: a NULL environment is tolerated (the message is dropped).
+        unsafe {
+            log_fn(
+                std::ptr::null_mut(),
+                name.as_ptr(),
+                sys::fmi2Status_fmi2OK,
+                std::ptr::null(),
+                c"%s".as_ptr(),
+                c"dropped".as_ptr(),
             );
         }
         let got = buffer.take();
