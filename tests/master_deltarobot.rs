@@ -1,30 +1,104 @@
-//! The master runs `DeltaRobot.fmu` (built with `deltafmu build-fmu`) and its
-//! output equals fmpy's to 1e-12 for the same steps and inputs (external joint
-//! commands, `mode = 2`).
+//! The master runs the FMU that `deltafmu build-fmu` produces
+//! (`DeltaRobot.fmu`) and its output equals fmpy's to 1e-12 for the same
+//! steps and inputs.
 //!
-//! Skips with a clear reason when no virtualenv is available, or when the
-//! `build-fmu` subcommand reports that it is not implemented yet; any other
-//! build failure is a test failure.
+//! Two comparisons: (1) whatever model build-fmu packages, with its default
+//! inputs over 1 s; (2) when it is the DeltaRobot model (it has the input
+//! `theta_cmd[1]`), external joint commands (`mode = 2`) with a magnet switch.
+//!
+//! The FMU is packaged from the release cdylib that `scripts/test.sh` builds
+//! first (`build-fmu --no-build`; a nested `cargo build` inside `cargo test`
+//! would wait on the build-directory lock). Skips with a clear reason when
+//! no virtualenv is available, when that library has not been built, or when
+//! the `build-fmu` subcommand reports it is not implemented; any other build
+//! failure is a test failure.
 
 mod master_support;
 
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use deltafmu::master::Fmu;
 use master_support::{assert_tables_close, fmpy_simulate, venv, Table};
 
 const TOL: f64 = 1e-12;
 
-/// Joint commands (rad, positive downward) with a ramp, a hold and a
-/// magnet switch (Boolean, held).
-const INPUT: &str = "\
+/// Joint commands (rad, positive downward) with ramps, a hold, a repeated
+/// time (a step) and a magnet switch (Boolean, held).
+const COMMANDS: &str = "\
 time,theta_cmd[1],theta_cmd[2],theta_cmd[3],magnet
 0.0,0.50,0.50,0.50,0
 0.2,0.55,0.45,0.50,0
 0.4,0.60,0.40,0.55,1
 0.6,0.60,0.40,0.55,1
+0.6,0.58,0.42,0.55,1
 0.8,0.45,0.55,0.50,0
 1.0,0.50,0.50,0.50,0
 ";
+
+fn deltafmu() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_deltafmu"))
+}
+
+fn release_lib() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target"))
+        .join("release")
+        .join("libdeltafmu.so")
+}
+
+/// Build the FMU, or None (with the reason printed) to skip.
+fn build_fmu(dir: &Path) -> Option<PathBuf> {
+    let fmu = dir.join("DeltaRobot.fmu");
+    let built = deltafmu()
+        .arg("build-fmu")
+        .arg("--no-build")
+        .arg("-o")
+        .arg(&fmu)
+        .output()
+        .unwrap();
+    if built.status.success() {
+        return Some(fmu);
+    }
+    let err = String::from_utf8_lossy(&built.stderr);
+    // The placeholder subcommand takes no arguments, so its options are
+    // rejected by the argument parser before its "not implemented" message.
+    let help = deltafmu().args(["build-fmu", "--help"]).output().unwrap();
+    let placeholder = !String::from_utf8_lossy(&help.stdout).contains("--no-build");
+    if err.contains("not implemented") || placeholder {
+        eprintln!(
+            "skipping deltarobot_fmu_matches_fmpy: `deltafmu build-fmu` reports it is not implemented yet ({})",
+            err.lines().next().unwrap_or("").trim()
+        );
+        return None;
+    }
+    if !release_lib().is_file() {
+        eprintln!(
+            "skipping deltarobot_fmu_matches_fmpy: {} is not built (run `cargo build --release --lib`; scripts/test.sh does)",
+            release_lib().display()
+        );
+        return None;
+    }
+    panic!("deltafmu build-fmu failed: {err}");
+}
+
+fn simulate_cli(fmu: &Path, out: &Path, args: &[&str]) -> Table {
+    let o = deltafmu()
+        .arg("simulate")
+        .arg(fmu)
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "deltafmu simulate failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    Table::read(out)
+}
 
 #[test]
 fn deltarobot_fmu_matches_fmpy() {
@@ -33,62 +107,67 @@ fn deltarobot_fmu_matches_fmpy() {
         return;
     };
     let work = tempfile::tempdir().unwrap();
-    let fmu = work.path().join("DeltaRobot.fmu");
-    let built = Command::new(env!("CARGO_BIN_EXE_deltafmu"))
-        .arg("build-fmu")
-        .arg("-o")
-        .arg(&fmu)
-        .output()
-        .unwrap();
-    if !built.status.success() {
-        let err = String::from_utf8_lossy(&built.stderr);
-        // The placeholder subcommand takes no arguments, so `-o` is rejected
-        // by the argument parser before its "not implemented" message.
-        let help = Command::new(env!("CARGO_BIN_EXE_deltafmu"))
-            .args(["build-fmu", "--help"])
-            .output()
-            .unwrap();
-        let placeholder = !String::from_utf8_lossy(&help.stdout).contains("-o");
-        if err.contains("not implemented") || placeholder {
-            eprintln!(
-                "skipping deltarobot_fmu_matches_fmpy: `deltafmu build-fmu` reports it is not implemented yet ({})",
-                err.trim()
-            );
-            return;
-        }
-        panic!("deltafmu build-fmu failed: {err}");
-    }
-    let input = work.path().join("commands.csv");
-    std::fs::write(&input, INPUT).unwrap();
+    let Some(fmu) = build_fmu(work.path()) else {
+        return;
+    };
+    let (md, _) = Fmu::read_description(&fmu).unwrap();
+    let w = work.path();
 
-    let (start, stop, step) = (0.0, 1.0, 0.01);
+    // (1) The packaged model with its default inputs.
     let reference = fmpy_simulate(
         &venv,
         &fmu,
-        &work.path().join("fmpy.csv"),
-        (start, stop, step),
+        &w.join("fmpy1.csv"),
+        (0.0, 1.0, 0.01),
+        None,
+        &[],
+    );
+    let ours = simulate_cli(
+        &fmu,
+        &w.join("ours1.csv"),
+        &["--start", "0", "--stop", "1", "--step", "0.01"],
+    );
+    assert_eq!(ours.rows.len(), 101);
+    let worst = assert_tables_close(&ours, &reference, TOL);
+    eprintln!(
+        "{}: deltafmu vs fmpy, default inputs, max |diff| = {worst:e}",
+        md.model_name
+    );
+
+    // (2) DeltaRobot with external joint commands.
+    if md.variable("theta_cmd[1]").is_none() {
+        eprintln!(
+            "skipping the joint-command comparison: build-fmu packaged {:?}, which has no input theta_cmd[1] (not the DeltaRobot model yet)",
+            md.model_name
+        );
+        return;
+    }
+    let input = w.join("commands.csv");
+    std::fs::write(&input, COMMANDS).unwrap();
+    let reference = fmpy_simulate(
+        &venv,
+        &fmu,
+        &w.join("fmpy2.csv"),
+        (0.0, 1.0, 0.01),
         Some(&input),
         &["mode=2"],
     );
-    let out = work.path().join("ours.csv");
-    let o = Command::new(env!("CARGO_BIN_EXE_deltafmu"))
-        .arg("simulate")
-        .arg(&fmu)
-        .args([
-            "--start", "0", "--stop", "1", "--step", "0.01", "-p", "mode=2",
-        ])
-        .arg("--input")
-        .arg(&input)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "deltafmu simulate failed: {}",
-        String::from_utf8_lossy(&o.stderr)
+    let ours = simulate_cli(
+        &fmu,
+        &w.join("ours2.csv"),
+        &[
+            "--start",
+            "0",
+            "--stop",
+            "1",
+            "--step",
+            "0.01",
+            "-p",
+            "mode=2",
+            "--input",
+            input.to_str().unwrap(),
+        ],
     );
-    let ours = Table::read(&out);
     for name in ["theta[1]", "tool.z", "magnet_on"] {
         assert!(
             ours.names.iter().any(|n| n == name),
@@ -96,9 +175,8 @@ fn deltarobot_fmu_matches_fmpy() {
             ours.names
         );
     }
-    assert_eq!(ours.rows.len(), 101);
     let worst = assert_tables_close(&ours, &reference, TOL);
-    eprintln!("DeltaRobot.fmu: deltafmu vs fmpy, max |diff| = {worst:e}");
+    eprintln!("DeltaRobot.fmu: deltafmu vs fmpy, joint commands, max |diff| = {worst:e}");
     // The commands drive the robot: the joints move.
     let theta1 = ours.column("theta[1]");
     let span = theta1.iter().cloned().fold(f64::MIN, f64::max)
