@@ -14,6 +14,10 @@ use crate::master::Fmu;
 /// Values are shown as the FMU declares them, in its own units (SI for
 /// DeltaRobot.fmu), with the declared display unit (e.g. mm, deg) alongside.
 #[derive(Debug, clap::Args)]
+#[command(
+    after_help = "Units: values are shown in the FMU's own units (SI for DeltaRobot.fmu: m, rad, s), \
+                  with the declared display unit (e.g. mm, deg) in brackets."
+)]
 pub struct Args {
     /// The FMU archive (.fmu).
     pub fmu: PathBuf,

@@ -19,6 +19,10 @@ use crate::master::{library, logger, simulate, Fmu, InputTable, SimulationOption
 /// Times are in seconds; parameter and input values are in the FMU's own
 /// units (SI for DeltaRobot.fmu: m, rad, s; no mm/deg conversion here).
 #[derive(Debug, clap::Args)]
+#[command(
+    after_help = "Units: times in seconds; parameter, input and output values in the FMU's own units \
+                  (SI for DeltaRobot.fmu: m, rad, s), not converted to mm/deg as elsewhere in deltafmu."
+)]
 pub struct Args {
     /// The FMU archive (.fmu), FMI 2.0 Co-Simulation, linux64 binary.
     pub fmu: PathBuf,
