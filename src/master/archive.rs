@@ -16,7 +16,7 @@
 //! On any error the caller discards the (temporary) destination directory.
 
 use std::fs;
-use std::io::{self, Read, Write};
+use std::io::{self, Read};
 use std::path::{Component, Path, PathBuf};
 
 /// Limits applied while extracting an archive.
@@ -235,7 +235,7 @@ pub fn extract(archive: &Path, dest: &Path, limits: &ExtractLimits) -> Result<()
             .max_entry_bytes
             .min(limits.max_total_bytes.saturating_sub(total));
         let mut limited = (&mut entry).take(budget.saturating_add(1));
-        let written = copy(&mut limited, &mut out).map_err(|source| ArchiveError::Entry {
+        let written = io::copy(&mut limited, &mut out).map_err(|source| ArchiveError::Entry {
             name: name.clone(),
             source,
         })?;
@@ -279,10 +279,6 @@ fn check_size(
         }
     }
     Ok(())
-}
-
-fn copy(reader: &mut impl Read, writer: &mut impl Write) -> io::Result<u64> {
-    io::copy(reader, writer)
 }
 
 #[cfg(test)]
