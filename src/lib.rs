@@ -34,3 +34,7 @@ pub mod planner;
 pub mod robot;
 pub mod units;
 pub mod workspace;
+
+// The model exported as this library's FMI 2.0 Co-Simulation symbols.
+// (Switch to `crate::robot::DeltaRobot` once the robot model exists.)
+crate::fmi::export_fmi2!(crate::fmi::dev_model::DevModel);
