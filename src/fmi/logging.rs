@@ -4,7 +4,7 @@
 //! model's ([`crate::cosim::ModelInfo::log_categories`]); all are declared
 //! in `<LogCategories>` of the model description. `fmi2SetDebugLogging`
 //! switches debug logging on or off and, with a list, enables only those
-//! categories. Messages with status `fmi2Error` or worse are always
+//! categories. Messages with status `fmi2Discard` or worse are always
 //! forwarded, so that a master learns why a call failed even with debug
 //! logging off; everything else needs logging on and its category enabled.
 
@@ -127,7 +127,7 @@ impl CallbackLogger {
 
     /// Forward one message with an explicit FMI status.
     pub fn emit(&self, status: fmi2::fmi2Status, category: &str, message: &str) {
-        if status < fmi2::fmi2Status_fmi2Error && !self.is_enabled(category) {
+        if status < fmi2::fmi2Status_fmi2Discard && !self.is_enabled(category) {
             return;
         }
         let category = to_cstring(category);
