@@ -273,14 +273,14 @@ pub unsafe extern "C" fn setup_experiment<M: CoSimModel>(
             if !start_time.is_finite() {
                 return fail(inst, F, &format!("startTime = {start_time} is not finite"));
             }
-            if stop_time_defined != 0 && !(stop_time >= start_time) {
+            if stop_time_defined != 0 && (stop_time.is_nan() || stop_time < start_time) {
                 return fail(
                     inst,
                     F,
                     &format!("stopTime = {stop_time} is before startTime = {start_time}"),
                 );
             }
-            if tolerance_defined != 0 && !(tolerance > 0.0) {
+            if tolerance_defined != 0 && (tolerance.is_nan() || tolerance <= 0.0) {
                 return fail(inst, F, &format!("tolerance = {tolerance} must be > 0"));
             }
             inst.experiment.tolerance = (tolerance_defined != 0).then_some(tolerance);
@@ -862,7 +862,7 @@ pub unsafe extern "C" fn do_step<M: CoSimModel>(
             }
             let t = inst.model.time();
             let tol = TIME_TOLERANCE * t.abs().max(1.0);
-            if !((tc - t).abs() <= tol) {
+            if tc.is_nan() || (tc - t).abs() > tol {
                 return fail(
                     inst,
                     F,
