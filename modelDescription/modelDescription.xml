@@ -29,7 +29,7 @@
   <LogCategories>
     <Category name="logStatusError" description="Errors: illegal call sequences, refused values, failed steps (always on)" />
     <Category name="logStatusWarning" description="Warnings" />
-    <Category name="logCalls" description="Every FMI function call with its arguments" />
+    <Category name="logCalls" description="Every FMI function call, by name" />
     <Category name="logModel" description="Model messages" />
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="10" tolerance="0.000001" stepSize="0.01" />

@@ -26,7 +26,7 @@ pub const LAYER_CATEGORIES: &[LogCategory] = &[
     },
     LogCategory {
         name: "logCalls",
-        description: "Every FMI function call with its arguments",
+        description: "Every FMI function call, by name",
     },
 ];
 

@@ -16,7 +16,7 @@
 //!   experiment and documentation do not enter it.
 //! - [`check_table`] validates the table itself (unique names and value
 //!   references, declared units, dependencies naming inputs, start values
-//!   where FMI requires them and inside the bounds).
+//!   where FMI requires them, finite and inside the bounds).
 
 use std::fmt::Write as _;
 
@@ -184,6 +184,11 @@ pub fn check_table<M: CoSimModel>() -> Vec<String> {
                     "{}: start {s} outside [{:?}, {:?}]",
                     v.name, v.min, v.max
                 ));
+            }
+        }
+        for (what, x) in [("min", v.min), ("max", v.max), ("start", start)] {
+            if x.is_some_and(|x| !x.is_finite()) {
+                errs.push(format!("{}: {what} must be finite (leave it out instead)", v.name));
             }
         }
         if let (Some(lo), Some(hi)) = (v.min, v.max) {
