@@ -280,7 +280,7 @@ impl Geometry {
         if is_json {
             serde_json::from_str(&text).map_err(|e| load(e.to_string()))
         } else {
-            toml::from_str(&text).map_err(|e| load(e.to_string()))
+            toml::from_str(&text).map_err(|e| load(one_line_toml_error(&text, &e)))
         }
     }
 
@@ -300,6 +300,22 @@ impl Geometry {
             toml::to_string(self).map_err(|e| load(e.to_string()))?
         };
         std::fs::write(path, text).map_err(|e| load(e.to_string()))
+    }
+}
+
+/// A TOML parse error as one line, `line L, column C: message`: the
+/// library's own rendering spans several lines (with a source snippet), which
+/// breaks one-line CLI error messages.
+fn one_line_toml_error(text: &str, e: &toml::de::Error) -> String {
+    let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("line {line}, column {column}: {message}")
+        }
+        None => message,
     }
 }
 
@@ -360,6 +376,11 @@ mod tests {
         .unwrap();
         let e = Geometry::from_file(&bad).unwrap_err();
         assert!(e.to_string().contains("L2"), "{e}");
+        assert!(!e.to_string().contains('\n'), "one line: {e}");
+        let garbled = dir.path().join("garbled.toml");
+        std::fs::write(&garbled, "R = 0.1\nr = = 3\n").unwrap();
+        let e = Geometry::from_file(&garbled).unwrap_err().to_string();
+        assert!(e.contains("line 2, column") && !e.contains('\n'), "{e}");
         let unknown = dir.path().join("u.toml");
         std::fs::write(
             &unknown,

@@ -21,13 +21,7 @@ pub fn inverse(g: &Geometry, p: &Point) -> Result<Joints, KinematicsError> {
 /// Joint angle (rad) of one arm (0-based index) for tool point `p` (m),
 /// including the joint-limit check.
 pub fn inverse_arm(g: &Geometry, arm: usize, p: &Point) -> Result<f64, KinematicsError> {
-    // Rotate p about Z so that this arm lies along +Y (where arm 2 is):
-    // the arm's azimuth phi maps to 90 deg, i.e. rotate by (90 deg - phi).
-    // cos(90-phi) = sin(phi), sin(90-phi) = cos(phi).
-    let (c, s) = arm_direction(arm);
-    let x = p.x * s - p.y * c;
-    let y = p.x * c + p.y * s;
-    let theta = inverse_planar(g, arm + 1, x, y, p.z)?;
+    let theta = arm_angle(&ArmDims::of(g), arm, p)?;
     if let Some(l) = g.joint_limits() {
         if !l.contains(theta) {
             return Err(KinematicsError::JointLimit {
@@ -41,16 +35,59 @@ pub fn inverse_arm(g: &Geometry, arm: usize, p: &Point) -> Result<f64, Kinematic
     Ok(theta)
 }
 
+/// The four combinations of dimensions that the inverse kinematics sees
+/// (m): `L1`, `L2`, `R - r` and `D + d`. Calibration varies these directly,
+/// without building (and validating) a full [`Geometry`] on each iteration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ArmDims {
+    /// `L1`.
+    pub active_arm: f64,
+    /// `L2`.
+    pub passive_arm: f64,
+    /// `R - r`.
+    pub radial_offset: f64,
+    /// `D + d`.
+    pub vertical_offset: f64,
+}
+
+impl ArmDims {
+    /// The combinations of a geometry.
+    pub fn of(g: &Geometry) -> Self {
+        ArmDims {
+            active_arm: g.active_arm(),
+            passive_arm: g.passive_arm(),
+            radial_offset: g.radial_offset(),
+            vertical_offset: g.vertical_offset(),
+        }
+    }
+}
+
+/// `p` rotated about Z so that arm `arm` (0-based) lies along +Y, where
+/// arm 2 is: the arm's azimuth phi maps to 90 deg, i.e. rotate by
+/// (90 deg - phi); cos(90-phi) = sin(phi), sin(90-phi) = cos(phi).
+/// Returns `(x', y')`; z is unchanged.
+pub(crate) fn arm_frame(arm: usize, p: &Point) -> (f64, f64) {
+    let (c, s) = arm_direction(arm);
+    (p.x * s - p.y * c, p.x * c + p.y * s)
+}
+
+/// Joint angle (rad) of one arm (0-based) for tool point `p` (m), without
+/// joint limits.
+pub(crate) fn arm_angle(dims: &ArmDims, arm: usize, p: &Point) -> Result<f64, KinematicsError> {
+    let (x, y) = arm_frame(arm, p);
+    inverse_planar(dims, arm + 1, x, y, p.z)
+}
+
 /// Arm 2's problem (arm along +Y) for the rotated point (x, y, z).
 fn inverse_planar(
-    g: &Geometry,
+    dims: &ArmDims,
     arm: usize,
     x: f64,
     y: f64,
     z: f64,
 ) -> Result<f64, KinematicsError> {
-    let l1 = g.active_arm();
-    let l2 = g.passive_arm();
+    let l1 = dims.active_arm;
+    let l2 = dims.passive_arm;
     let rho2 = l2 * l2 - x * x;
     if rho2 <= 0.0 {
         return Err(KinematicsError::PassiveArmCannotReach {
@@ -63,8 +100,8 @@ fn inverse_planar(
     // Coordinates relative to the motor axis A'_2 = (R, -D) in the YZ plane:
     // elbow circle centred at the origin with radius L1, passive-arm circle
     // centred at C_2 - A'_2 = (y + r - R, z + d + D).
-    let cy = y - g.radial_offset();
-    let cz = z + g.vertical_offset();
+    let cy = y - dims.radial_offset;
+    let cz = z + dims.vertical_offset;
     let q2 = cy * cy + cz * cz;
     let q = q2.sqrt();
     if q < 1e-12 {

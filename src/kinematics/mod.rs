@@ -11,6 +11,7 @@ mod inverse;
 mod jacobian;
 
 pub use forward::forward;
+pub(crate) use inverse::{arm_angle, arm_frame, ArmDims};
 pub use inverse::{inverse, inverse_arm};
 pub use jacobian::{Conditioning, Jacobian};
 
