@@ -10,6 +10,7 @@ pub mod build_fmu;
 pub mod calibrate;
 pub mod fk;
 pub mod gate;
+pub mod geometry_arg;
 pub mod ik;
 pub mod inspect;
 pub mod plan;

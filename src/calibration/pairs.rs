@@ -1,0 +1,210 @@
+//! Measured pose / joint-angle pairs and their CSV file format.
+//!
+//! ```text
+//! # comment lines start with '#'; blank lines are skipped
+//! node,x_mm,y_mm,z_mm,theta1_deg,theta2_deg,theta3_deg
+//! R0,0,0,-276,-16.61,-16.61,-16.61
+//! ```
+//!
+//! The header names the columns (any order); `node` is optional, the six
+//! numeric columns are required. The file speaks millimetres and degrees, as
+//! its column names say; [`Sample`] holds SI (m, rad). Errors name the line
+//! (1-based) and the column.
+
+use std::path::Path;
+
+use super::CalibrationError;
+use crate::kinematics::{Joints, Point};
+
+/// One measured pair: tool point and the three joint angles read there.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample {
+    /// Label from the `node` column, or `line N` when there is none.
+    pub label: String,
+    /// Measured tool point (m).
+    pub point: Point,
+    /// Measured joint angles (rad), positive downward.
+    pub joints: Joints,
+}
+
+/// The numeric columns, in the order they fill a [`Sample`].
+const NUMERIC: [&str; 6] = [
+    "x_mm",
+    "y_mm",
+    "z_mm",
+    "theta1_deg",
+    "theta2_deg",
+    "theta3_deg",
+];
+
+fn csv_error(line: usize, column: &str, reason: impl Into<String>) -> CalibrationError {
+    CalibrationError::Csv {
+        line,
+        column: column.to_string(),
+        reason: reason.into(),
+    }
+}
+
+/// Parse pairs from CSV text (format in the module docs).
+pub fn parse_pairs(text: &str) -> Result<Vec<Sample>, CalibrationError> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let (header_line, header) = lines
+        .next()
+        .ok_or_else(|| csv_error(1, "header", "the file has no header line"))?;
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let mut node_col = None;
+    let mut numeric_col = [usize::MAX; 6];
+    for (i, name) in names.iter().enumerate() {
+        if *name == "node" {
+            if node_col.replace(i).is_some() {
+                return Err(csv_error(header_line, name, "column appears twice"));
+            }
+        } else if let Some(k) = NUMERIC.iter().position(|n| n == name) {
+            if numeric_col[k] != usize::MAX {
+                return Err(csv_error(header_line, name, "column appears twice"));
+            }
+            numeric_col[k] = i;
+        } else {
+            return Err(csv_error(
+                header_line,
+                name,
+                format!(
+                    "unknown column (expected node (optional), {})",
+                    NUMERIC.join(", ")
+                ),
+            ));
+        }
+    }
+    if let Some(k) = numeric_col.iter().position(|&c| c == usize::MAX) {
+        return Err(csv_error(
+            header_line,
+            NUMERIC[k],
+            "required column is missing",
+        ));
+    }
+    let mut samples = Vec::new();
+    for (line, row) in lines {
+        let fields: Vec<&str> = row.split(',').map(str::trim).collect();
+        if fields.len() != names.len() {
+            return Err(csv_error(
+                line,
+                "row",
+                format!(
+                    "has {} fields, the header has {}",
+                    fields.len(),
+                    names.len()
+                ),
+            ));
+        }
+        let mut v = [0.0; 6];
+        for (k, &col) in numeric_col.iter().enumerate() {
+            let text = fields[col];
+            let x: f64 = text
+                .parse()
+                .map_err(|_| csv_error(line, NUMERIC[k], format!("'{text}' is not a number")))?;
+            if !x.is_finite() {
+                return Err(csv_error(
+                    line,
+                    NUMERIC[k],
+                    format!("'{text}' is not finite"),
+                ));
+            }
+            v[k] = x;
+        }
+        let label = match node_col {
+            Some(c) if !fields[c].is_empty() => fields[c].to_string(),
+            _ => format!("line {line}"),
+        };
+        samples.push(Sample {
+            label,
+            point: Point::new(v[0], v[1], v[2]) / 1000.0,
+            joints: Joints::new(v[3], v[4], v[5]).map(f64::to_radians),
+        });
+    }
+    Ok(samples)
+}
+
+/// Read pairs from a CSV file (format in the module docs).
+pub fn read_pairs(path: impl AsRef<Path>) -> Result<Vec<Sample>, CalibrationError> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path).map_err(|e| CalibrationError::Io {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    })?;
+    parse_pairs(&text).map_err(|e| match e {
+        CalibrationError::Csv {
+            line,
+            column,
+            reason,
+        } => CalibrationError::Csv {
+            line,
+            column,
+            reason: format!("{reason} (in {})", path.display()),
+        },
+        other => other,
+    })
+}
+
+/// Write pairs as CSV in the format [`parse_pairs`] reads (mm, deg), e.g. to
+/// ship synthetic data.
+pub fn format_pairs(samples: &[Sample]) -> String {
+    let mut out = String::from("node,x_mm,y_mm,z_mm,theta1_deg,theta2_deg,theta3_deg\n");
+    for s in samples {
+        let p = s.point * 1000.0;
+        let q = s.joints.map(f64::to_degrees);
+        out.push_str(&format!(
+            "{},{},{},{},{},{},{}\n",
+            s.label, p.x, p.y, p.z, q[0], q[1], q[2]
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_with_and_without_node_and_in_any_order() {
+        let s = parse_pairs("# c\n\nnode,x_mm,y_mm,z_mm,theta1_deg,theta2_deg,theta3_deg\nR0,0,0,-276,-16.61,-16.61,-16.61\n").unwrap();
+        assert_eq!(s.len(), 1);
+        assert_eq!(s[0].label, "R0");
+        assert!((s[0].point.z + 0.276).abs() < 1e-15);
+        assert!((s[0].joints[1] - (-16.61f64).to_radians()).abs() < 1e-15);
+        let s = parse_pairs("theta3_deg,theta2_deg,theta1_deg,z_mm,y_mm,x_mm\n3,2,1,-300,20,10\n")
+            .unwrap();
+        assert_eq!(s[0].label, "line 2");
+        assert!((s[0].point - Point::new(0.01, 0.02, -0.3)).norm() < 1e-15);
+        assert!((s[0].joints[0] - 1f64.to_radians()).abs() < 1e-15);
+        let back = parse_pairs(&format_pairs(&s)).unwrap();
+        assert!((back[0].joints - s[0].joints).norm() < 1e-15);
+    }
+
+    #[test]
+    fn errors_name_line_and_column() {
+        let head = "node,x_mm,y_mm,z_mm,theta1_deg,theta2_deg,theta3_deg\n";
+        let e = parse_pairs(&format!("{head}R0,0,0,-276,abc,1,1\n")).unwrap_err();
+        assert!(
+            matches!(&e, CalibrationError::Csv { line: 2, column, .. } if column == "theta1_deg"),
+            "{e}"
+        );
+        assert!(
+            e.to_string().contains("line 2") && e.to_string().contains("abc"),
+            "{e}"
+        );
+        let e = parse_pairs(&format!("#x\n{head}R0,0,0\n")).unwrap_err();
+        assert!(matches!(e, CalibrationError::Csv { line: 3, .. }), "{e}");
+        let e = parse_pairs("node,x_mm,y_mm,z_mm,theta1_deg,theta2_deg\n").unwrap_err();
+        assert!(e.to_string().contains("theta3_deg"), "{e}");
+        let e =
+            parse_pairs("node,x_mm,y_mm,z_mm,theta1_deg,theta2_deg,theta3_deg,w\n").unwrap_err();
+        assert!(e.to_string().contains("unknown column"), "{e}");
+        let e = parse_pairs(&format!("{head}R0,0,0,inf,1,1,1\n")).unwrap_err();
+        assert!(e.to_string().contains("z_mm"), "{e}");
+        assert!(parse_pairs("# only comments\n").is_err());
+    }
+}
