@@ -316,6 +316,11 @@ pub fn calibrate(
     }
     if m == n {
         warnings.push("as many residuals as parameters: no redundancy, no standard errors".into());
+    } else if m - n < n {
+        warnings.push(format!(
+            "only {m} angle residuals for {n} parameters ({} degrees of freedom): the standard errors are rough",
+            m - n
+        ));
     }
     for (c, p) in params.iter().enumerate() {
         if j.column(c).norm() == 0.0 {
