@@ -137,9 +137,9 @@ impl Problem<'_> {
         let mut r = DVector::zeros(m);
         let mut j = DMatrix::zeros(m, n);
         let mut reachable = vec![true; m];
-        if !(dims.active_arm > 0.0 && dims.passive_arm > 0.0)
-            || !self.x.iter().all(|v| v.is_finite())
-        {
+        let physical =
+            dims.active_arm > 0.0 && dims.passive_arm > 0.0 && self.x.iter().all(|v| v.is_finite());
+        if !physical {
             // Not a robot: every angle is "unreachable".
             r.fill(UNREACHABLE_RESIDUAL_RAD);
             reachable.fill(false);
