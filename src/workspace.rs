@@ -124,7 +124,7 @@ pub fn probe(g: &Geometry, p: &Point) -> Result<WorkspacePoint, KinematicsError>
     Ok(WorkspacePoint {
         point: *p,
         joints,
-        conditioning: Jacobian::new(g, &joints, p).conditioning(),
+        conditioning: Jacobian::new(g, &joints, p).conditioning_in(g),
     })
 }
 

@@ -58,7 +58,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
         }
     }
-    if let Some(w) = Jacobian::new(&g, &q, &p).conditioning().warning() {
+    if let Some(w) = Jacobian::new(&g, &q, &p).conditioning_in(&g).warning() {
         eprintln!("deltafmu: warning: {w}");
     }
     let mm = p.map(m_to_mm);

@@ -45,7 +45,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args.x, args.y, args.z
         )
     })?;
-    if let Some(w) = Jacobian::new(&g, &q, &p).conditioning().warning() {
+    if let Some(w) = Jacobian::new(&g, &q, &p).conditioning_in(&g).warning() {
         eprintln!("deltafmu: warning: {w}");
     }
     let deg = q.map(rad_to_deg);

@@ -12,6 +12,12 @@
 //! `J = A^-1 B`), the joint rates `omega = B^-1 A v`. `A` singular is a
 //! parallel (forward) singularity, a zero on `B`'s diagonal a serial
 //! (inverse) singularity.
+//!
+//! Since `|O' - B'_i| = L2` and `|dB'_i/dtheta_i| = L1`, the per-arm serial
+//! margin `|B_ii| / (L1 |O' - B'_i|)` is the |cosine| of the angle between the
+//! passive arm and the elbow's direction of motion: 1 at best, 0 when the arm
+//! is stretched along or folded onto its passive arm
+//! ([`Jacobian::serial_margins`], used by [`Jacobian::conditioning_in`]).
 
 use nalgebra::Matrix3;
 
@@ -38,7 +44,9 @@ pub struct Conditioning {
     /// Reciprocal condition number (smallest / largest singular value) of
     /// `A`: goes to 0 at parallel singularities.
     pub rcond_parallel: f64,
-    /// Smallest / largest |B_ii|: goes to 0 at serial singularities.
+    /// Serial measure: from [`Jacobian::conditioning`] the smallest /
+    /// largest |B_ii|, from [`Jacobian::conditioning_in`] the smallest
+    /// per-arm serial margin; goes to 0 at serial singularities.
     pub rcond_serial: f64,
     /// Condition number of the full forward Jacobian `J = A^-1 B`.
     pub condition_number: f64,
@@ -140,7 +148,36 @@ impl Jacobian {
         Ok(self.inverse_matrix()? * v)
     }
 
-    /// Conditioning measures of this pose.
+    /// Per-arm serial margins `|B_ii| / (L1 |O' - B'_i|)` in [0, 1]
+    /// (module docs): 0 when arm i is stretched or folded onto its passive
+    /// arm.
+    pub fn serial_margins(&self, g: &Geometry) -> Joints {
+        Joints::from_fn(|arm, _| {
+            let den = g.active_arm() * self.a.row(arm).norm();
+            if den > 0.0 {
+                self.b[arm].abs() / den
+            } else {
+                0.0
+            }
+        })
+    }
+
+    /// Conditioning measures of this pose, with `rcond_serial` the smallest
+    /// [`Jacobian::serial_margins`]. Prefer this to
+    /// [`Jacobian::conditioning`], whose serial measure compares the arms
+    /// with each other and so misses a serial singularity that all three arms
+    /// reach together (e.g. the lowest point of the Z axis, every arm
+    /// stretched).
+    pub fn conditioning_in(&self, g: &Geometry) -> Conditioning {
+        Conditioning {
+            rcond_serial: self.serial_margins(g).min(),
+            ..self.conditioning()
+        }
+    }
+
+    /// Conditioning measures of this pose. `rcond_serial` here is
+    /// min/max |B_ii|, relative between the arms; see
+    /// [`Jacobian::conditioning_in`] for the absolute per-arm measure.
     pub fn conditioning(&self) -> Conditioning {
         let sv = self.a.singular_values();
         let rcond_parallel = sv.min() / sv.max();
@@ -203,6 +240,27 @@ mod tests {
             assert!((jac.joint_rates(&v).unwrap() - omega).norm() < 1e-9);
             assert!(!jac.conditioning().near_singular());
         }
+    }
+
+    #[test]
+    fn all_arms_stretched_on_the_axis_is_flagged_by_the_margins() {
+        // Lowest axis point, closed form: |C_i - A'_i| = L1 + L2 with the
+        // radial gap R - r, so z = -(D + d) - sqrt((L1 + L2)^2 - (R - r)^2).
+        let g = Geometry::default();
+        let reach = g.active_arm() + g.passive_arm();
+        let z_low = -g.vertical_offset() - (reach * reach - g.radial_offset().powi(2)).sqrt();
+        let p = Point::new(0.0, 0.0, z_low + 1e-9);
+        let q = inverse(&g, &p).unwrap();
+        let jac = Jacobian::new(&g, &q, &p);
+        // Symmetric: the relative measure does not see it, the margins do.
+        assert!(jac.conditioning().rcond_serial > 0.99);
+        let c = jac.conditioning_in(&g);
+        assert!(c.rcond_serial < 1e-3, "{c:?}");
+        assert!(c.warning().unwrap().contains("serial"));
+        // Margins are cosines: at home they are well inside (0, 1].
+        let home = Point::new(0.0, 0.0, -0.276);
+        let m = Jacobian::new(&g, &inverse(&g, &home).unwrap(), &home).serial_margins(&g);
+        assert!(m.iter().all(|&v| v > 0.1 && v <= 1.0), "{m:?}");
     }
 
     #[test]
