@@ -30,8 +30,8 @@
 //! reachable set narrower than the march step are not seen.)
 //!
 //! Each sampled point carries the Jacobian conditioning
-//! ([`crate::kinematics::Conditioning`]) so near-singular regions can be
-//! flagged.
+//! ([`Jacobian::conditioning_in`]: parallel rcond of `A` and the per-arm
+//! serial margins) so near-singular regions can be flagged.
 
 use crate::geometry::Geometry;
 use crate::kinematics::{forward, inverse, Conditioning, Jacobian, Joints, KinematicsError, Point};
