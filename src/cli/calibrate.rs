@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use serde_json::json;
 
-use super::geometry_arg::GeometryArg;
+use super::args::GeometryArg;
 use crate::calibration::{calibrate, read_pairs, Calibration, CalibrationOptions};
 use crate::units::{m_to_mm, rad_to_deg};
 

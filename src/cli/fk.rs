@@ -3,7 +3,7 @@
 
 use anyhow::Context;
 
-use super::geometry_arg::GeometryArg;
+use super::args::{finite_number, GeometryArg};
 use crate::kinematics::{forward, Jacobian, Joints};
 use crate::units::{deg_to_rad, m_to_mm};
 
@@ -20,13 +20,13 @@ use crate::units::{deg_to_rad, m_to_mm};
 )]
 pub struct Args {
     /// Joint angle of arm 1 (deg, positive downward).
-    #[arg(allow_negative_numbers = true)]
+    #[arg(allow_negative_numbers = true, value_parser = finite_number)]
     pub t1: f64,
     /// Joint angle of arm 2 (deg, positive downward).
-    #[arg(allow_negative_numbers = true)]
+    #[arg(allow_negative_numbers = true, value_parser = finite_number)]
     pub t2: f64,
     /// Joint angle of arm 3 (deg, positive downward).
-    #[arg(allow_negative_numbers = true)]
+    #[arg(allow_negative_numbers = true, value_parser = finite_number)]
     pub t3: f64,
     #[command(flatten)]
     pub geometry: GeometryArg,

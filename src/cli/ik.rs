@@ -3,30 +3,33 @@
 
 use anyhow::Context;
 
-use super::geometry_arg::GeometryArg;
-use crate::kinematics::{inverse, Jacobian, Point};
+use super::args::{finite_number, GeometryArg};
+use crate::kinematics::{Jacobian, Point};
 use crate::units::{mm_to_m, rad_to_deg};
+use crate::workspace::reach;
 
 /// Inverse kinematics: tool point X Y Z in millimetres (world frame, Z up, so
 /// working points have Z < 0) -> joint angles theta1 theta2 theta3 in degrees
 /// (positive downward).
 ///
 /// Text output: one `thetaN = V deg` line per arm, 4 decimals. With --json:
-/// `{"theta_deg": [t1, t2, t3]}`. An unreachable point is a one-line error
-/// and exit code 1; a near-singular pose is a warning on stderr.
+/// `{"theta_deg": [t1, t2, t3]}`. A point outside the workspace (see
+/// [`crate::workspace`]: IK solvable within the joint limits, in the working
+/// assembly mode) is a one-line error and exit code 1; a near-singular pose
+/// is a warning on stderr.
 #[derive(Debug, clap::Args)]
 #[command(
     after_help = "Units: X Y Z in mm (world frame, Z up: working points have Z < 0); output angles in degrees, positive downward.\nOutput: `thetaN = V deg` lines (4 decimals), or with --json {\"theta_deg\": [t1, t2, t3]}.\nAn unreachable point is a one-line error on stderr with exit code 1; a near-singular pose prints a warning on stderr."
 )]
 pub struct Args {
     /// Tool point X (mm).
-    #[arg(allow_negative_numbers = true)]
+    #[arg(allow_negative_numbers = true, value_parser = finite_number)]
     pub x: f64,
     /// Tool point Y (mm).
-    #[arg(allow_negative_numbers = true)]
+    #[arg(allow_negative_numbers = true, value_parser = finite_number)]
     pub y: f64,
     /// Tool point Z (mm, negative below the base).
-    #[arg(allow_negative_numbers = true)]
+    #[arg(allow_negative_numbers = true, value_parser = finite_number)]
     pub z: f64,
     #[command(flatten)]
     pub geometry: GeometryArg,
@@ -39,7 +42,7 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let g = args.geometry.load()?;
     let p = Point::new(mm_to_m(args.x), mm_to_m(args.y), mm_to_m(args.z));
-    let q = inverse(&g, &p).with_context(|| {
+    let q = reach(&g, &p).with_context(|| {
         format!(
             "tool point ({}, {}, {}) mm is not reachable",
             args.x, args.y, args.z

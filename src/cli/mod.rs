@@ -6,11 +6,11 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod args;
 pub mod build_fmu;
 pub mod calibrate;
 pub mod fk;
 pub mod gate;
-pub mod geometry_arg;
 pub mod ik;
 pub mod inspect;
 pub mod plan;

@@ -7,7 +7,7 @@ use std::str::FromStr;
 
 use anyhow::Context;
 
-use super::geometry_arg::GeometryArg;
+use super::args::GeometryArg;
 use crate::geometry::JointLimits;
 use crate::units::{deg_to_rad, m_to_mm, mm_to_m, rad_to_deg};
 use crate::workspace::{axis_range, envelope, sample, EnvelopeOptions, GridBox, Sampling};

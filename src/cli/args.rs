@@ -1,4 +1,5 @@
-//! The `--geometry FILE` option shared by the kinematics commands.
+//! Arguments shared by the kinematics commands: `--geometry FILE` and
+//! finite numbers.
 
 use std::path::PathBuf;
 
@@ -23,5 +24,19 @@ impl GeometryArg {
             Some(path) => Ok(Geometry::from_file(path)?),
             None => Ok(Geometry::default()),
         }
+    }
+}
+
+/// Parse a finite number (clap value parser): `nan` and `inf` are refused
+/// at the command line rather than deep inside the kinematics.
+pub fn finite_number(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("'{s}' is not a finite number"))
     }
 }
