@@ -239,3 +239,61 @@ fn csv_round_trip_of_synthetic_pairs() {
         assert!((a.joints - b.joints).norm() < 1e-14);
     }
 }
+
+#[test]
+fn standard_errors_match_an_independent_finite_difference_covariance() {
+    // s^2 (J^T J)^-1 with J from central differences of the public inverse
+    // kinematics on perturbed geometries, at the fitted parameters.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/paper_table.csv");
+    let samples = read_pairs(path).unwrap();
+    let cal = calibrate(
+        &Geometry::default(),
+        &samples,
+        &CalibrationOptions::default(),
+    )
+    .unwrap();
+    let g = cal.geometry;
+    let build = |k: usize, h: f64| {
+        let mut v = [
+            g.base_radius(),
+            g.platform_radius(),
+            g.active_arm(),
+            g.passive_arm(),
+            g.motor_drop(),
+            g.tool_offset(),
+        ];
+        // R-r via R, D+d via d, L1, L2.
+        let idx = [0, 5, 2, 3][k];
+        v[idx] += h;
+        Geometry::new(v[0], v[1], v[2], v[3], v[4], v[5]).unwrap()
+    };
+    let angles = |geo: &Geometry| -> Vec<f64> {
+        samples
+            .iter()
+            .flat_map(|s| {
+                let q = inverse(geo, &s.point).unwrap();
+                (0..3).map(move |i| q[i] - s.joints[i])
+            })
+            .collect()
+    };
+    let e = angles(&g);
+    let m = e.len();
+    let h = 1e-7;
+    let mut j = nalgebra::DMatrix::zeros(m, 4);
+    for k in 0..4 {
+        let (p, q) = (angles(&build(k, h)), angles(&build(k, -h)));
+        for r in 0..m {
+            j[(r, k)] = (p[r] - q[r]) / (2.0 * h);
+        }
+    }
+    let s2 = e.iter().map(|x| x * x).sum::<f64>() / (m - 4) as f64;
+    let cov = (j.transpose() * &j).try_inverse().unwrap() * s2;
+    for k in 0..4 {
+        let se = cal.parameters[k].std_error.unwrap();
+        let want = cov[(k, k)].sqrt();
+        assert!((se - want).abs() < 1e-4 * want, "{k}: {se} vs {want}");
+    }
+    let c = cal.correlations.as_ref().unwrap();
+    let want = cov[(1, 3)] / (cov[(1, 1)] * cov[(3, 3)]).sqrt();
+    assert!((c[(1, 3)] - want).abs() < 1e-4, "{} vs {want}", c[(1, 3)]);
+}

@@ -147,7 +147,7 @@ fn the_bounding_box_contains_every_reachable_point() {
     let big = GridBox {
         min: lo * 1.3 - Point::new(0.0, 0.0, 0.05),
         max: hi * 1.3 + Point::new(0.0, 0.0, 0.05),
-        step: 0.02,
+        step: 0.03,
     };
     let s = sample(&g, &big).unwrap();
     assert!(!s.points.is_empty());

@@ -88,6 +88,9 @@ fn to_json(cal: &Calibration) -> serde_json::Value {
             "D": m_to_mm(g.motor_drop()), "d": m_to_mm(g.tool_offset()),
         },
         "relative_singular_values": cal.singular_values,
+        "correlations": cal.correlations.as_ref().map(|c| {
+            (0..c.nrows()).map(|i| c.row(i).iter().copied().collect::<Vec<_>>()).collect::<Vec<_>>()
+        }),
         "warnings": cal.warnings,
         "termination": cal.termination,
         "evaluations": cal.evaluations,
@@ -180,6 +183,19 @@ fn print_text(args: &Args, cal: &Calibration) {
         "relative singular values of the scaled Jacobian: {}",
         sv.join(" ")
     );
+    if let Some(c) = &cal.correlations {
+        let names: Vec<String> = cal.parameters.iter().map(|p| p.parameter.name()).collect();
+        println!("correlations:");
+        println!(
+            "{:<6}{}",
+            "",
+            names.iter().map(|n| format!("{n:>7}")).collect::<String>()
+        );
+        for (i, n) in names.iter().enumerate() {
+            let row: String = c.row(i).iter().map(|v| format!("{v:7.3}")).collect();
+            println!("{n:<6}{row}");
+        }
+    }
     println!(
         "optimiser: {} after {} evaluations",
         cal.termination, cal.evaluations
