@@ -518,6 +518,35 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_split_keeps_r_and_d_of_the_base_unless_d_would_be_negative() {
+        let dims = ArmDims {
+            radial_offset: 0.06,
+            vertical_offset: 0.07,
+            active_arm: 0.12,
+            passive_arm: 0.29,
+        };
+        let base = Geometry::default();
+        let g = split_geometry(&base, &dims).unwrap();
+        assert_eq!(g.platform_radius(), base.platform_radius());
+        assert_eq!(g.motor_drop(), base.motor_drop());
+        assert!((g.radial_offset() - 0.06).abs() < 1e-15);
+        assert!((g.vertical_offset() - 0.07).abs() < 1e-15);
+        let deep = Geometry::new(0.1, 0.04, 0.12, 0.29, 0.09, 0.01).unwrap();
+        let g = split_geometry(&deep, &dims).unwrap();
+        assert_eq!((g.motor_drop(), g.tool_offset()), (0.07, 0.0));
+        // A negative vertical gap is no geometry: a named error.
+        let e = split_geometry(
+            &base,
+            &ArmDims {
+                vertical_offset: -0.01,
+                ..dims
+            },
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("D"), "{e}");
+    }
+
+    #[test]
     fn too_few_samples_is_an_error() {
         let s = [Sample {
             label: "a".into(),

@@ -13,7 +13,7 @@ mod jacobian;
 pub use forward::forward;
 pub(crate) use inverse::{arm_angle, arm_frame, ArmDims};
 pub use inverse::{inverse, inverse_arm};
-pub use jacobian::{Conditioning, Jacobian};
+pub use jacobian::{Conditioning, Jacobian, NEAR_SINGULAR_RCOND};
 
 use nalgebra::Vector3;
 
