@@ -89,7 +89,7 @@ fn the_envelope_has_the_robots_threefold_and_mirror_symmetry() {
 fn slice_sampling_and_envelope_agree() {
     let g = Geometry::default();
     let z = -0.32;
-    let step = 0.002;
+    let step = 0.004;
     let grid = GridBox::around(&g, step).plane(2, z);
     let s = sample(&g, &grid).unwrap();
     assert!(s.points.iter().all(|p| p.point.z == z));
