@@ -188,7 +188,10 @@ pub fn check_table<M: CoSimModel>() -> Vec<String> {
         }
         for (what, x) in [("min", v.min), ("max", v.max), ("start", start)] {
             if x.is_some_and(|x| !x.is_finite()) {
-                errs.push(format!("{}: {what} must be finite (leave it out instead)", v.name));
+                errs.push(format!(
+                    "{}: {what} must be finite (leave it out instead)",
+                    v.name
+                ));
             }
         }
         if let (Some(lo), Some(hi)) = (v.min, v.max) {
