@@ -97,9 +97,16 @@ fn instantiate_refuses_wrong_guid_type_and_missing_callbacks() {
         f::instantiate::<DevModel>(std::ptr::null(), 1, guid.as_ptr(), res.as_ptr(), &cb, 0, 0)
     };
     assert!(c.is_null());
-    // The right GUID works and the platform strings are the standard's.
+    // The right GUID works, the resource URI is decoded (%20 -> space) and
+    // the platform strings are the standard's.
     let ok = Fmu::<DevModel>::new("good");
     assert!(!ok.c.is_null());
+    let inst = unsafe { &*(ok.c as *const deltafmu::fmi::instance::Instance<DevModel>) };
+    assert_eq!(
+        inst.context.resource_dir.as_deref(),
+        Some(std::path::Path::new("/tmp/some where/resources"))
+    );
+    assert_eq!(inst.context.instance_name, "good");
     unsafe {
         assert_eq!(
             std::ffi::CStr::from_ptr(f::get_version()).to_str().unwrap(),

@@ -10,6 +10,14 @@
 //! Communication points: `fmi2DoStep(t, h)` requires `h > 0`, `t` equal to
 //! the instance time within `1e-9 * max(1, |t|)` s and, when a stop time was
 //! defined, `t + h <= stop` within the same tolerance.
+//!
+//! # Safety
+//!
+//! All functions are `unsafe` with the pointer contract of FMI 2.0: a
+//! non-NULL component is one returned by [`instantiate`] for the same `M` and
+//! not yet freed, arrays hold the number of elements passed with them, an
+//! `fmi2FMUstate` comes from this FMU, and strings are NUL-terminated.
+//! NULL components, arrays and strings are detected and refused.
 
 #![allow(clippy::missing_safety_doc)]
 
