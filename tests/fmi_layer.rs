@@ -419,6 +419,16 @@ fn fmu_state_round_trips_reproduce_the_trajectory_bit_for_bit() {
             ERROR
         );
     }
+    // A state is freed by the instance that made it, not by another one.
+    assert_eq!(b.free_state(&mut st), ERROR);
+    assert!(!st.is_null());
+    assert!(any_message("state-b", &["not created by this instance"]));
+    // A state left unfreed is released by fmi2FreeInstance (a double free or a
+    // dangling list entry would crash here).
+    let d = Fmu::<DevModel>::new("state-d");
+    let (s, _leftover) = d.get_state();
+    assert_eq!(s, OK);
+    drop(d);
     // Free sets the pointer to NULL; freeing NULL is fine.
     assert_eq!(a.free_state(&mut st), OK);
     assert!(st.is_null());

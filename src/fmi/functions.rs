@@ -232,7 +232,11 @@ pub unsafe extern "C" fn free_instance<M: CoSimModel>(c: fmi2Component) {
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: `c` came from `instantiate::<M>`; ownership returns here once.
-        drop(unsafe { Box::from_raw(c as *mut Instance<M>) });
+        let inst = unsafe { Box::from_raw(c as *mut Instance<M>) };
+        for p in &inst.fmu_states {
+            // SAFETY: listed states were boxed by this instance and not freed.
+            drop(unsafe { Box::from_raw(*p as *mut Snapshot<M>) });
+        }
     }));
 }
 
@@ -614,7 +618,9 @@ pub unsafe extern "C" fn get_fmu_state<M: CoSimModel>(
             }
             let snap = Snapshot::of(inst);
             if (*state).is_null() {
-                *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
+                let p = Box::into_raw(Box::new(snap));
+                inst.fmu_states.push(p as usize);
+                *state = p as fmi2FMUstate;
             } else {
                 *(*state as *mut Snapshot<M>) = snap;
             }
@@ -641,18 +647,30 @@ pub unsafe extern "C" fn set_fmu_state<M: CoSimModel>(
     }
 }
 
-/// `fmi2FreeFMUstate`: frees `*state` and sets it to NULL.
+/// `fmi2FreeFMUstate`: frees `*state` (which this instance must have
+/// created) and sets it to NULL; a NULL state is a no-op.
 pub unsafe extern "C" fn free_fmu_state<M: CoSimModel>(
     c: fmi2Component,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
+    const F: &str = "fmi2FreeFMUstate";
     // SAFETY: pointer checks inside.
     unsafe {
-        with_instance::<M>(c, "fmi2FreeFMUstate", sm::FMU_STATE, |_| {
-            if !state.is_null() && !(*state).is_null() {
-                drop(Box::from_raw(*state as *mut Snapshot<M>));
-                *state = std::ptr::null_mut();
+        with_instance::<M>(c, F, sm::FMU_STATE, |inst| {
+            if state.is_null() || (*state).is_null() {
+                return OK;
             }
+            let addr = *state as usize;
+            let Some(i) = inst.fmu_states.iter().position(|&p| p == addr) else {
+                return fail(
+                    inst,
+                    F,
+                    "FMU state was not created by this instance (or is freed)",
+                );
+            };
+            inst.fmu_states.swap_remove(i);
+            drop(Box::from_raw(addr as *mut Snapshot<M>));
+            *state = std::ptr::null_mut();
             OK
         })
     }
@@ -729,7 +747,9 @@ pub unsafe extern "C" fn de_serialize_fmu_state<M: CoSimModel>(
                 Err(e) => return fail(inst, F, &e),
             };
             if (*state).is_null() {
-                *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
+                let p = Box::into_raw(Box::new(snap));
+                inst.fmu_states.push(p as usize);
+                *state = p as fmi2FMUstate;
             } else {
                 *(*state as *mut Snapshot<M>) = snap;
             }

@@ -169,6 +169,10 @@ pub struct Instance<M: CoSimModel> {
     pub terminate_requested: bool,
     /// Buffers behind the pointers `fmi2GetString` returned last.
     pub strings: Vec<CString>,
+    /// FMU states this instance created (`fmi2GetFMUstate`,
+    /// `fmi2DeSerializeFMUstate`) and that are not freed yet, as addresses of
+    /// `Box<Snapshot<M>>`; `fmi2FreeInstance` frees what is left.
+    pub fmu_states: Vec<usize>,
     /// `(kind, vr)` -> index into `M::variables()`, sorted for lookup.
     index: Vec<((u8, u32), usize)>,
 }
@@ -191,6 +195,7 @@ impl<M: CoSimModel> Instance<M> {
             last_successful_time: 0.0,
             terminate_requested: false,
             strings: Vec::new(),
+            fmu_states: Vec::new(),
             index,
         }
     }
