@@ -1,10 +1,168 @@
-//! TODO(session): this subcommand is being written.
+//! `deltafmu plan`: plan a program with one joint profile and write the
+//! sampled table as CSV.
+//!
+//! Units at this boundary: degrees, deg/s, deg/s^2, deg/s^3, mm, s. Columns:
+//! `time_s, theta{1,2,3}_deg, omega{1,2,3}_deg_s, alpha{1,2,3}_deg_s2,
+//! jerk{1,2,3}_deg_s3, x_mm, y_mm, z_mm, segment, magnet` (magnet 0/1),
+//! reals with 9 decimals.
 
-/// Arguments.
+use crate::geometry::Geometry;
+use crate::planner::{Plan, PlannerSettings, ProfileKind, Program, Sample};
+use anyhow::Context;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Planner options shared by `plan` and `profiles` (CLI units).
+#[derive(Debug, Clone, clap::Args)]
+pub struct PlannerArgs {
+    /// Program: `gate` (the paper's, built in), a TOML/JSON program file
+    /// (positions in mm, see data/programs/), or inline TOML/JSON text.
+    #[arg(long, default_value = "gate")]
+    pub program: String,
+    /// Joint speed limit of the leading axis (deg/s). Default 90.
+    #[arg(long, value_name = "DEG_PER_S")]
+    pub vmax: Option<f64>,
+    /// Sine only: acceleration time T1 (s), the paper's way. Default 0.2.
+    #[arg(long, value_name = "S", conflicts_with_all = ["amax", "jmax"])]
+    pub t1: Option<f64>,
+    /// Joint acceleration limit (deg/s^2). Default 900. For sine it selects
+    /// the smallest T1 within --amax/--jmax instead of a fixed T1.
+    #[arg(long, value_name = "DEG_PER_S2")]
+    pub amax: Option<f64>,
+    /// Joint jerk limit (deg/s^3). Default 2 pi 90 / 0.2^2 = 14137.
+    #[arg(long, value_name = "DEG_PER_S3")]
+    pub jmax: Option<f64>,
+    /// Quintic / adams-step only: fixed duration of every move (s).
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// Sub-moves per move along the Cartesian line (the paper's co-sim 2:
+    /// "STEP called several times"). Default 1.
+    #[arg(long, value_name = "N")]
+    pub substeps: Option<usize>,
+    /// Sampling interval (s). Default 0.01 as the paper.
+    #[arg(long, value_name = "S")]
+    pub dt: Option<f64>,
+    /// Robot geometry file (TOML/JSON, keys R r L1 L2 D d in metres).
+    /// Default: the paper's robot.
+    #[arg(long, value_name = "FILE")]
+    pub geometry: Option<PathBuf>,
+}
+
+impl PlannerArgs {
+    /// Planner settings for `kind` (SI), validated.
+    pub fn settings(&self, kind: ProfileKind) -> anyhow::Result<PlannerSettings> {
+        let mut s = PlannerSettings {
+            kind,
+            ..PlannerSettings::default()
+        };
+        if let Some(v) = self.vmax {
+            s.v_max = v.to_radians();
+        }
+        if self.amax.is_some() || self.jmax.is_some() {
+            s.t1 = None;
+        }
+        if let Some(a) = self.amax {
+            s.a_max = a.to_radians();
+        }
+        if let Some(j) = self.jmax {
+            s.j_max = j.to_radians();
+        }
+        if let Some(t1) = self.t1 {
+            s.t1 = Some(t1);
+        }
+        s.duration = self.duration;
+        if let Some(n) = self.substeps {
+            s.substeps = n;
+        }
+        if let Some(dt) = self.dt {
+            s.sample_interval = dt;
+        }
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// The geometry (file or default).
+    pub fn geometry(&self) -> anyhow::Result<Geometry> {
+        match &self.geometry {
+            Some(p) => Ok(Geometry::from_file(p)?),
+            None => Ok(Geometry::default()),
+        }
+    }
+
+    /// The program.
+    pub fn program(&self) -> anyhow::Result<Program> {
+        Program::resolve(&self.program).with_context(|| format!("program `{}`", self.program))
+    }
+}
+
+/// Arguments of `deltafmu plan`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+#[command(
+    about = "Plan a program with one joint profile and write the sampled table as CSV \
+             (angles in deg, rates in deg/s, deg/s^2, deg/s^3, tool point in mm)"
+)]
+pub struct Args {
+    /// Planner options.
+    #[command(flatten)]
+    pub planner: PlannerArgs,
+    /// Joint profile: sine | trapezoid | quintic | adams-step.
+    #[arg(long, default_value = "sine")]
+    pub profile: ProfileKind,
+    /// Output CSV file.
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+}
+
+/// The CSV header of a sampled plan.
+pub const CSV_HEADER: &str = "time_s,theta1_deg,theta2_deg,theta3_deg,\
+omega1_deg_s,omega2_deg_s,omega3_deg_s,alpha1_deg_s2,alpha2_deg_s2,alpha3_deg_s2,\
+jerk1_deg_s3,jerk2_deg_s3,jerk3_deg_s3,x_mm,y_mm,z_mm,segment,magnet";
+
+/// Write samples as CSV (CLI units) to `w`.
+pub fn write_samples(mut w: impl Write, samples: &[Sample]) -> std::io::Result<()> {
+    writeln!(w, "{CSV_HEADER}")?;
+    for s in samples {
+        let st = &s.state;
+        write!(w, "{:.9}", s.time_s)?;
+        for v in [&st.q, &st.qd, &st.qdd, &st.qddd] {
+            for i in 0..3 {
+                write!(w, ",{:.9}", v[i].to_degrees())?;
+            }
+        }
+        for i in 0..3 {
+            write!(w, ",{:.9}", s.tool[i] * 1000.0)?;
+        }
+        writeln!(w, ",{},{}", st.segment, u8::from(st.magnet))?;
+    }
+    Ok(())
+}
+
+/// Write samples to a CSV file.
+pub fn write_samples_file(path: &Path, samples: &[Sample]) -> anyhow::Result<()> {
+    let f =
+        std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    let mut w = std::io::BufWriter::new(f);
+    write_samples(&mut w, samples)?;
+    w.flush()?;
+    Ok(())
+}
 
 /// Run the subcommand.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this subcommand is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let g = args.planner.geometry()?;
+    let program = args.planner.program()?;
+    let settings = args.planner.settings(args.profile)?;
+    let plan = Plan::new(&g, &program, &settings)?;
+    let samples = plan.samples(&g)?;
+    write_samples_file(&args.out, &samples)?;
+    println!(
+        "planned `{}` with {}: {} segments, cycle time {:.4} s, {} samples -> {}",
+        program.name,
+        settings.kind,
+        plan.segments().len(),
+        plan.duration(),
+        samples.len(),
+        args.out.display()
+    );
+    Ok(())
 }

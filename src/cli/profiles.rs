@@ -1,10 +1,126 @@
-//! TODO(session): this subcommand is being written.
+//! `deltafmu profiles`: plan one program with every profile and compare the
+//! metrics side by side (the paper's Fig. 4 argument as a table).
+//!
+//! Units: deg/s, deg/s^2, deg/s^3, s. With `--out DIR` it also writes
+//! `DIR/profiles_metrics.csv` (one row per profile) and each profile's
+//! sampled table `DIR/plan_<profile>.csv` (the `plan` CSV format).
 
-/// Arguments.
+use super::plan::{write_samples_file, PlannerArgs};
+use crate::planner::{Metrics, Plan, ProfileKind};
+use anyhow::Context;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `deltafmu profiles`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+#[command(
+    about = "Plan a program with every profile and print the metrics side by side \
+             (deg/s, deg/s^2, deg/s^3, s)"
+)]
+pub struct Args {
+    /// Planner options (the same limits for every profile).
+    #[command(flatten)]
+    pub planner: PlannerArgs,
+    /// Directory for profiles_metrics.csv and plan_<profile>.csv.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// The metric rows: name and value getter (CLI units).
+fn rows() -> Vec<(String, Box<dyn Fn(&Metrics) -> f64>)> {
+    let mut out: Vec<(String, Box<dyn Fn(&Metrics) -> f64>)> = vec![(
+        "cycle_time_s".into(),
+        Box::new(|m: &Metrics| m.cycle_time_s),
+    )];
+    for i in 0..3 {
+        let n = i + 1;
+        out.push((
+            format!("peak_omega{n}_deg_s"),
+            Box::new(move |m: &Metrics| m.peak_velocity[i].to_degrees()),
+        ));
+        out.push((
+            format!("peak_alpha{n}_deg_s2"),
+            Box::new(move |m: &Metrics| m.peak_acceleration[i].to_degrees()),
+        ));
+        out.push((
+            format!("peak_jerk{n}_deg_s3"),
+            Box::new(move |m: &Metrics| m.peak_jerk[i].to_degrees()),
+        ));
+        out.push((
+            format!("rms_jerk{n}_deg_s3"),
+            Box::new(move |m: &Metrics| m.rms_jerk[i].to_degrees()),
+        ));
+        out.push((
+            format!("jerk_steps{n}"),
+            Box::new(move |m: &Metrics| m.jerk_steps.count[i] as f64),
+        ));
+        out.push((
+            format!("max_jerk_step{n}_deg_s3"),
+            Box::new(move |m: &Metrics| m.jerk_steps.max[i].to_degrees()),
+        ));
+        out.push((
+            format!("accel_steps{n}"),
+            Box::new(move |m: &Metrics| m.acceleration_steps.count[i] as f64),
+        ));
+    }
+    out
+}
 
 /// Run the subcommand.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this subcommand is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let g = args.planner.geometry()?;
+    let program = args.planner.program()?;
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create directory {}", dir.display()))?;
+    }
+    let mut metrics = Vec::new();
+    for kind in ProfileKind::ALL {
+        let settings = args.planner.settings(kind)?;
+        let plan = Plan::new(&g, &program, &settings).with_context(|| format!("profile {kind}"))?;
+        if let Some(dir) = &args.out {
+            let samples = plan.samples(&g)?;
+            write_samples_file(&dir.join(format!("plan_{kind}.csv")), &samples)?;
+        }
+        metrics.push(plan.metrics());
+    }
+    let rows = rows();
+    let mut table = String::new();
+    write!(table, "{:<24}", "metric")?;
+    for m in &metrics {
+        write!(table, " {:>14}", m.kind.to_string())?;
+    }
+    writeln!(table)?;
+    for (name, get) in &rows {
+        write!(table, "{name:<24}")?;
+        for m in &metrics {
+            let v = get(m);
+            if name.contains("steps") {
+                write!(table, " {v:>14}")?;
+            } else {
+                write!(table, " {v:>14.4}")?;
+            }
+        }
+        writeln!(table)?;
+    }
+    println!("program `{}`, same limits for every profile", program.name);
+    print!("{table}");
+    if let Some(dir) = &args.out {
+        let mut csv = String::from("profile");
+        for (name, _) in &rows {
+            write!(csv, ",{name}")?;
+        }
+        csv.push('\n');
+        for m in &metrics {
+            write!(csv, "{}", m.kind)?;
+            for (_, get) in &rows {
+                write!(csv, ",{}", get(m))?;
+            }
+            csv.push('\n');
+        }
+        let path = dir.join("profiles_metrics.csv");
+        std::fs::write(&path, csv).with_context(|| format!("cannot write {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
 }
