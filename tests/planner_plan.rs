@@ -371,7 +371,7 @@ fn adams_substeps_follow_the_cartesian_line() {
             let f = (k + 1) as f64 / 5.0;
             assert!((p - (a + (b - a) * f)).norm() < 1e-9);
             // Each sub-move is a rest-to-rest STEP.
-            assert_eq!(plan.state_at(m.end_s() + 1e-12).qd.amax() < 1e-9, true);
+            assert!(plan.state_at(m.end_s()).qd.amax() < 1e-9);
         }
     }
     let one = gate_plan(ProfileKind::AdamsStep);

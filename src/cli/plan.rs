@@ -155,7 +155,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let plan = Plan::new(&g, &program, &settings)?;
     let samples = plan.samples(&g)?;
     write_samples_file(&args.out, &samples)?;
-    println!(
+    writeln!(
+        std::io::stdout().lock(),
         "planned `{}` with {}: {} segments, cycle time {:.4} s, {} samples -> {}",
         program.name,
         settings.kind,
@@ -163,6 +164,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         plan.duration(),
         samples.len(),
         args.out.display()
-    );
+    )?;
     Ok(())
 }

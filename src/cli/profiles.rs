@@ -9,6 +9,7 @@ use super::plan::{write_samples_file, PlannerArgs};
 use crate::planner::{Metrics, Plan, ProfileKind};
 use anyhow::Context;
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `deltafmu profiles`.
@@ -26,42 +27,36 @@ pub struct Args {
     pub out: Option<PathBuf>,
 }
 
-/// The metric rows: name and value getter (CLI units).
-fn rows() -> Vec<(String, Box<dyn Fn(&Metrics) -> f64>)> {
-    let mut out: Vec<(String, Box<dyn Fn(&Metrics) -> f64>)> = vec![(
-        "cycle_time_s".into(),
-        Box::new(|m: &Metrics| m.cycle_time_s),
-    )];
+/// The metric rows of one profile: name and value (CLI units).
+fn rows(m: &Metrics) -> Vec<(String, f64)> {
+    let mut out = vec![("cycle_time_s".to_string(), m.cycle_time_s)];
     for i in 0..3 {
         let n = i + 1;
-        out.push((
-            format!("peak_omega{n}_deg_s"),
-            Box::new(move |m: &Metrics| m.peak_velocity[i].to_degrees()),
-        ));
-        out.push((
-            format!("peak_alpha{n}_deg_s2"),
-            Box::new(move |m: &Metrics| m.peak_acceleration[i].to_degrees()),
-        ));
-        out.push((
-            format!("peak_jerk{n}_deg_s3"),
-            Box::new(move |m: &Metrics| m.peak_jerk[i].to_degrees()),
-        ));
-        out.push((
-            format!("rms_jerk{n}_deg_s3"),
-            Box::new(move |m: &Metrics| m.rms_jerk[i].to_degrees()),
-        ));
-        out.push((
-            format!("jerk_steps{n}"),
-            Box::new(move |m: &Metrics| m.jerk_steps.count[i] as f64),
-        ));
-        out.push((
-            format!("max_jerk_step{n}_deg_s3"),
-            Box::new(move |m: &Metrics| m.jerk_steps.max[i].to_degrees()),
-        ));
-        out.push((
-            format!("accel_steps{n}"),
-            Box::new(move |m: &Metrics| m.acceleration_steps.count[i] as f64),
-        ));
+        out.extend([
+            (
+                format!("peak_omega{n}_deg_s"),
+                m.peak_velocity[i].to_degrees(),
+            ),
+            (
+                format!("peak_alpha{n}_deg_s2"),
+                m.peak_acceleration[i].to_degrees(),
+            ),
+            (format!("peak_jerk{n}_deg_s3"), m.peak_jerk[i].to_degrees()),
+            (format!("rms_jerk{n}_deg_s3"), m.rms_jerk[i].to_degrees()),
+            (format!("jerk_steps{n}"), m.jerk_steps.count[i] as f64),
+            (
+                format!("max_jerk_step{n}_deg_s3"),
+                m.jerk_steps.max[i].to_degrees(),
+            ),
+            (
+                format!("accel_steps{n}"),
+                m.acceleration_steps.count[i] as f64,
+            ),
+            (
+                format!("max_accel_step{n}_deg_s2"),
+                m.acceleration_steps.max[i].to_degrees(),
+            ),
+        ]);
     }
     out
 }
@@ -84,17 +79,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         metrics.push(plan.metrics());
     }
-    let rows = rows();
+    let rows: Vec<Vec<(String, f64)>> = metrics.iter().map(rows).collect();
+    let names: Vec<&str> = rows[0].iter().map(|(n, _)| n.as_str()).collect();
     let mut table = String::new();
     write!(table, "{:<24}", "metric")?;
     for m in &metrics {
         write!(table, " {:>14}", m.kind.to_string())?;
     }
     writeln!(table)?;
-    for (name, get) in &rows {
+    for (r, name) in names.iter().enumerate() {
         write!(table, "{name:<24}")?;
-        for m in &metrics {
-            let v = get(m);
+        for row in &rows {
+            let v = row[r].1;
             if name.contains("steps") {
                 write!(table, " {v:>14}")?;
             } else {
@@ -103,24 +99,29 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         writeln!(table)?;
     }
-    println!("program `{}`, same limits for every profile", program.name);
-    print!("{table}");
+    let mut stdout = std::io::stdout().lock();
+    writeln!(
+        stdout,
+        "program `{}`, same limits for every profile",
+        program.name
+    )?;
+    write!(stdout, "{table}")?;
     if let Some(dir) = &args.out {
         let mut csv = String::from("profile");
-        for (name, _) in &rows {
+        for name in &names {
             write!(csv, ",{name}")?;
         }
         csv.push('\n');
-        for m in &metrics {
+        for (m, row) in metrics.iter().zip(&rows) {
             write!(csv, "{}", m.kind)?;
-            for (_, get) in &rows {
-                write!(csv, ",{}", get(m))?;
+            for (_, v) in row {
+                write!(csv, ",{v}")?;
             }
             csv.push('\n');
         }
         let path = dir.join("profiles_metrics.csv");
         std::fs::write(&path, csv).with_context(|| format!("cannot write {}", path.display()))?;
-        println!("wrote {}", path.display());
+        writeln!(stdout, "wrote {}", path.display())?;
     }
     Ok(())
 }
