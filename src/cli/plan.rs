@@ -20,27 +20,27 @@ pub struct PlannerArgs {
     #[arg(long, default_value = "gate")]
     pub program: String,
     /// Joint speed limit of the leading axis (deg/s). Default 90.
-    #[arg(long, value_name = "DEG_PER_S")]
+    #[arg(long, value_name = "DEG_PER_S", allow_negative_numbers = true)]
     pub vmax: Option<f64>,
     /// Sine only: acceleration time T1 (s), the paper's way. Default 0.2.
-    #[arg(long, value_name = "S", conflicts_with_all = ["amax", "jmax"])]
+    #[arg(long, value_name = "S", conflicts_with_all = ["amax", "jmax"], allow_negative_numbers = true)]
     pub t1: Option<f64>,
     /// Joint acceleration limit (deg/s^2). Default 900. For sine it selects
     /// the smallest T1 within --amax/--jmax instead of a fixed T1.
-    #[arg(long, value_name = "DEG_PER_S2")]
+    #[arg(long, value_name = "DEG_PER_S2", allow_negative_numbers = true)]
     pub amax: Option<f64>,
     /// Joint jerk limit (deg/s^3). Default 2 pi 90 / 0.2^2 = 14137.
-    #[arg(long, value_name = "DEG_PER_S3")]
+    #[arg(long, value_name = "DEG_PER_S3", allow_negative_numbers = true)]
     pub jmax: Option<f64>,
     /// Quintic / adams-step only: fixed duration of every move (s).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Sub-moves per move along the Cartesian line (the paper's co-sim 2:
     /// "STEP called several times"). Default 1.
     #[arg(long, value_name = "N")]
     pub substeps: Option<usize>,
     /// Sampling interval (s). Default 0.01 as the paper.
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub dt: Option<f64>,
     /// Robot geometry file (TOML/JSON, keys R r L1 L2 D d in metres).
     /// Default: the paper's robot.
@@ -51,6 +51,20 @@ pub struct PlannerArgs {
 impl PlannerArgs {
     /// Planner settings for `kind` (SI), validated.
     pub fn settings(&self, kind: ProfileKind) -> anyhow::Result<PlannerSettings> {
+        for (flag, value, unit) in [
+            ("--vmax", self.vmax, "deg/s"),
+            ("--amax", self.amax, "deg/s^2"),
+            ("--jmax", self.jmax, "deg/s^3"),
+            ("--t1", self.t1, "s"),
+            ("--duration", self.duration, "s"),
+            ("--dt", self.dt, "s"),
+        ] {
+            if let Some(v) = value {
+                if !(v.is_finite() && v > 0.0) {
+                    anyhow::bail!("{flag} = {v} {unit} must be a finite number > 0");
+                }
+            }
+        }
         let mut s = PlannerSettings {
             kind,
             ..PlannerSettings::default()

@@ -39,7 +39,9 @@ pub enum PlanError {
     #[error(transparent)]
     Program(#[from] ProgramError),
     /// A waypoint is out of reach (the kinematics error names the arm).
-    #[error("waypoint {index} `{name}` at ({x_mm:.3}, {y_mm:.3}, {z_mm:.3}) mm is unreachable: {source}")]
+    #[error(
+        "waypoint {index} `{name}` at ({x_mm:.3}, {y_mm:.3}, {z_mm:.3}) mm is unreachable: {cause}"
+    )]
     Unreachable {
         /// 1-based waypoint index.
         index: usize,
@@ -52,11 +54,11 @@ pub enum PlanError {
         /// Position (mm).
         z_mm: f64,
         /// Why.
-        source: KinematicsError,
+        cause: KinematicsError,
     },
     /// An intermediate point of a sub-stepped move is out of reach.
     #[error(
-        "sub-move point {sub} of segment {segment} (`{from}` -> `{to}`) is unreachable: {source}"
+        "sub-move point {sub} of segment {segment} (`{from}` -> `{to}`) is unreachable: {cause}"
     )]
     UnreachableSubstep {
         /// 1-based segment.
@@ -68,10 +70,10 @@ pub enum PlanError {
         /// Target waypoint.
         to: String,
         /// Why.
-        source: KinematicsError,
+        cause: KinematicsError,
     },
     /// A move's profile could not be built.
-    #[error("segment {segment} (`{from}` -> `{to}`): {source}")]
+    #[error("segment {segment} (`{from}` -> `{to}`): {cause}")]
     Profile {
         /// 1-based segment.
         segment: usize,
@@ -80,7 +82,7 @@ pub enum PlanError {
         /// Target waypoint.
         to: String,
         /// Why.
-        source: ProfileError,
+        cause: ProfileError,
     },
     /// The sampling interval is invalid.
     #[error("sampling interval dt = {dt} s must be a finite number >= 1e-6 s")]
@@ -99,12 +101,12 @@ pub enum PlanError {
         max: usize,
     },
     /// Forward kinematics failed along the planned joint path.
-    #[error("forward kinematics failed at t = {time_s} s: {source}")]
+    #[error("forward kinematics failed at t = {time_s} s: {cause}")]
     ForwardKinematics {
         /// Time.
         time_s: f64,
         /// Why.
-        source: KinematicsError,
+        cause: KinematicsError,
     },
 }
 
@@ -223,13 +225,13 @@ impl Plan {
         let wps = &program.waypoints;
         let mut targets = Vec::with_capacity(wps.len());
         for (i, w) in wps.iter().enumerate() {
-            let q = inverse(g, &w.position).map_err(|source| PlanError::Unreachable {
+            let q = inverse(g, &w.position).map_err(|cause| PlanError::Unreachable {
                 index: i + 1,
                 name: w.name.clone(),
                 x_mm: w.position.x * 1000.0,
                 y_mm: w.position.y * 1000.0,
                 z_mm: w.position.z * 1000.0,
-                source,
+                cause,
             })?;
             targets.push(q);
         }
@@ -242,11 +244,11 @@ impl Plan {
         let mut t = wps[0].dwell_s;
         for k in 1..wps.len() {
             let (a, b) = (&wps[k - 1], &wps[k]);
-            let profile_err = |source| PlanError::Profile {
+            let profile_err = |cause| PlanError::Profile {
                 segment: k,
                 from: a.name.clone(),
                 to: b.name.clone(),
-                source,
+                cause,
             };
             let start_s = t;
             let first_move = moves.len();
@@ -257,12 +259,12 @@ impl Plan {
                 } else {
                     let f = sub as f64 / n_sub as f64;
                     let p = a.position + (b.position - a.position) * f;
-                    inverse(g, &p).map_err(|source| PlanError::UnreachableSubstep {
+                    inverse(g, &p).map_err(|cause| PlanError::UnreachableSubstep {
                         segment: k,
                         sub,
                         from: a.name.clone(),
                         to: b.name.clone(),
-                        source,
+                        cause,
                     })?
                 };
                 let motion =

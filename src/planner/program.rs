@@ -66,12 +66,12 @@ pub struct Program {
 #[derive(Debug, thiserror::Error)]
 pub enum ProgramError {
     /// The file could not be read.
-    #[error("cannot read program file {path}: {source}")]
+    #[error("cannot read program file {path}: {cause}")]
     Io {
         /// The path.
         path: String,
         /// The cause.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// TOML syntax or schema error.
     #[error("program is not valid TOML: {0}")]
@@ -218,9 +218,9 @@ impl Program {
     /// Read a program file (TOML or JSON).
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ProgramError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| ProgramError::Io {
+        let text = std::fs::read_to_string(path).map_err(|cause| ProgramError::Io {
             path: path.display().to_string(),
-            source,
+            cause,
         })?;
         Self::parse(&text)
     }

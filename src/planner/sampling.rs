@@ -87,7 +87,7 @@ impl Plan {
             .map(|t| {
                 let state = self.state_at(t);
                 let tool = forward(g, &state.q)
-                    .map_err(|source| PlanError::ForwardKinematics { time_s: t, source })?;
+                    .map_err(|cause| PlanError::ForwardKinematics { time_s: t, cause })?;
                 Ok(Sample {
                     time_s: t,
                     state,
