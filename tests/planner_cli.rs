@@ -69,7 +69,7 @@ fn bad_limits_and_unreachable_programs_fail_cleanly() {
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("deltafmu: error:") && err.contains("v_max"),
+        err.contains("deltafmu: error:") && err.contains("--vmax = -5 deg/s must be"),
         "{err}"
     );
     let prog = dir.path().join("far.toml");
