@@ -20,7 +20,7 @@ fn bench(c: &mut Criterion) {
         c.bench_function(&format!("plan+sample gate {kind} dt=0.01 (with FK)"), |b| {
             b.iter(|| {
                 let p = Plan::new(black_box(&g), black_box(&program), black_box(&s)).unwrap();
-                p.sample(&g, 0.01).unwrap()
+                p.sample(0.01).unwrap()
             })
         });
         c.bench_function(&format!("state_at x1000 gate {kind}"), |b| {

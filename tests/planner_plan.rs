@@ -92,7 +92,7 @@ fn gate_passes_through_every_table1_node_at_segment_ends() {
         assert_eq!(segs.len(), 7);
         let names: Vec<&str> = segs.iter().map(|s| s.to.as_str()).collect();
         assert_eq!(names, ["R1", "R2", "R1", "R3", "R4", "R3", "R0"]);
-        let samples = plan.sample(&g, 0.01).unwrap();
+        let samples = plan.sample(0.01).unwrap();
         for seg in segs {
             let node = GATE_NODES_MM.iter().find(|n| n.0 == seg.to).unwrap().1;
             for t in [seg.arrive_s, seg.end_s] {
@@ -119,10 +119,9 @@ fn gate_passes_through_every_table1_node_at_segment_ends() {
 
 #[test]
 fn sampling_grid_is_uniform_apart_from_node_instants() {
-    let g = Geometry::default();
     let plan = gate_plan(ProfileKind::Sine);
     let dt = 0.01;
-    let samples = plan.sample(&g, dt).unwrap();
+    let samples = plan.sample(dt).unwrap();
     let nodes = plan.node_times();
     for w in samples.windows(2) {
         assert!(w[1].time_s > w[0].time_s);
@@ -138,11 +137,11 @@ fn sampling_grid_is_uniform_apart_from_node_instants() {
     let n = (plan.duration() / dt).ceil() as usize;
     assert!(samples.len() >= n && samples.len() <= n + nodes.len() + 1);
     assert!(matches!(
-        plan.sample(&g, 0.0),
+        plan.sample(0.0),
         Err(PlanError::SampleInterval { .. })
     ));
     assert!(matches!(
-        plan.sample(&g, f64::NAN),
+        plan.sample(f64::NAN),
         Err(PlanError::SampleInterval { .. })
     ));
 }
@@ -401,4 +400,22 @@ fn programs_parse_from_toml_and_json_and_files() {
                [[waypoint]]\nname = \"B\"\nposition_mm = [0, 0, -310]\n";
     let e = Program::parse(neg).unwrap_err().to_string();
     assert!(e.contains("dwell_s") && e.contains("`A`"), "{e}");
+}
+
+#[test]
+fn example_program_files_plan_with_every_profile() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/data/programs");
+    let mut n = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        let prog = Program::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        for kind in ProfileKind::ALL {
+            let plan = Plan::new(&Geometry::default(), &prog, &settings(kind)).unwrap();
+            let last = plan.sample(0.01).unwrap().pop().unwrap();
+            let end = prog.waypoints.last().unwrap().position;
+            assert!((last.tool - end).norm() < 1e-9, "{}", path.display());
+        }
+        n += 1;
+    }
+    assert!(n >= 2);
 }

@@ -396,3 +396,26 @@ fn kind_names_round_trip() {
         Err(ProfileError::UnknownKind(_))
     ));
 }
+
+#[test]
+fn sine_short_move_from_limits_uses_the_smallest_t1() {
+    // S / v_max below the long-move T1: T2 = T1 and T1 is re-minimised for
+    // the lowered speed v = S / T1 (module docs of `sine`).
+    let lim = Limits::new(2.0, 10.0, 200.0).unwrap();
+    let long_t1 = (2.0 * 2.0 / 10.0f64).max((2.0 * PI * 2.0 / 200.0).sqrt());
+    let s = 0.05;
+    assert!(s / lim.v_max < long_t1);
+    let p = Sine::with_limits(s, &lim).unwrap();
+    let t1 = (2.0 * s / 10.0f64)
+        .sqrt()
+        .max((2.0 * PI * s / 200.0).cbrt())
+        .max(s / 2.0);
+    assert!((p.t1() - t1).abs() < 1e-15);
+    assert_eq!(p.t2(), p.t1());
+    assert!((p.cruise_speed() - s / t1).abs() < 1e-15);
+    assert!(p.duration() < 2.0 * long_t1);
+    // The binding limit is met with equality.
+    let pk = p.peaks();
+    let r = (pk.a / 10.0).max(pk.j / 200.0).max(pk.v / 2.0);
+    assert!((r - 1.0).abs() < 1e-12);
+}

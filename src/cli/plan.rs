@@ -167,7 +167,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let program = args.planner.program()?;
     let settings = args.planner.settings(args.profile)?;
     let plan = Plan::new(&g, &program, &settings)?;
-    let samples = plan.samples(&g)?;
+    let samples = plan.samples()?;
     write_samples_file(&args.out, &samples)?;
     writeln!(
         std::io::stdout().lock(),

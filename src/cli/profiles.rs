@@ -74,7 +74,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let settings = args.planner.settings(kind)?;
         let plan = Plan::new(&g, &program, &settings).with_context(|| format!("profile {kind}"))?;
         if let Some(dir) = &args.out {
-            let samples = plan.samples(&g)?;
+            let samples = plan.samples()?;
             write_samples_file(&dir.join(format!("plan_{kind}.csv")), &samples)?;
         }
         metrics.push(plan.metrics());

@@ -24,7 +24,7 @@ use crate::kinematics::{inverse, Joints, KinematicsError, Point};
 #[derive(Debug, thiserror::Error)]
 pub enum PlanError {
     /// A setting is out of range.
-    #[error("{name} = {value} {unit} {requirement}")]
+    #[error("{name} = {value}{sep}{unit} {requirement}", sep = if .unit.is_empty() { "" } else { " " })]
     Setting {
         /// Which setting.
         name: &'static str,
@@ -192,6 +192,7 @@ pub struct JointState {
 /// A planned program.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
+    geometry: Geometry,
     settings: PlannerSettings,
     start_q: Joints,
     start_p: Point,
@@ -294,6 +295,7 @@ impl Plan {
             });
         }
         Ok(Self {
+            geometry: *g,
             settings: *settings,
             start_q: targets[0],
             start_p: wps[0].position,
@@ -304,6 +306,11 @@ impl Plan {
             moves,
             duration: t,
         })
+    }
+
+    /// The geometry the plan was built on.
+    pub fn geometry(&self) -> &Geometry {
+        &self.geometry
     }
 
     /// The settings the plan was built with.
@@ -353,7 +360,8 @@ impl Plan {
     }
 
     /// The exact joint state at time `t` (module docs). Allocation-free,
-    /// `O(log n)` in the number of moves.
+    /// `O(log n)` in the number of moves. A NaN `t` is treated as before the
+    /// start.
     pub fn state_at(&self, t: f64) -> JointState {
         let rest = |q: Joints, segment, magnet, done| JointState {
             q,

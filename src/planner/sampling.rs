@@ -10,7 +10,6 @@
 
 use super::plan::{JointState, Plan, PlanError};
 use super::settings::MIN_SAMPLE_INTERVAL;
-use crate::geometry::Geometry;
 use crate::kinematics::{forward, Point};
 
 /// Most samples one call may produce.
@@ -48,11 +47,12 @@ impl Plan {
     }
 
     /// Sample every `dt` seconds (module docs), with the tool point by FK
-    /// on geometry `g` (the geometry the plan was built with).
-    pub fn sample(&self, g: &Geometry, dt: f64) -> Result<Vec<Sample>, PlanError> {
+    /// on the plan's geometry.
+    pub fn sample(&self, dt: f64) -> Result<Vec<Sample>, PlanError> {
         if !(dt.is_finite() && dt >= MIN_SAMPLE_INTERVAL) {
             return Err(PlanError::SampleInterval { dt });
         }
+        let g = self.geometry();
         let total = self.duration();
         let n_grid = (total / dt).ceil();
         if n_grid > MAX_SAMPLES as f64 {
@@ -98,7 +98,7 @@ impl Plan {
     }
 
     /// Sample at the settings' interval.
-    pub fn samples(&self, g: &Geometry) -> Result<Vec<Sample>, PlanError> {
-        self.sample(g, self.settings().sample_interval)
+    pub fn samples(&self) -> Result<Vec<Sample>, PlanError> {
+        self.sample(self.settings().sample_interval)
     }
 }
