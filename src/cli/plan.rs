@@ -6,6 +6,8 @@
 //! jerk{1,2,3}_deg_s3, x_mm, y_mm, z_mm, segment, magnet` (magnet 0/1),
 //! reals with 9 decimals.
 
+#![warn(missing_docs)]
+
 use crate::geometry::Geometry;
 use crate::planner::{Plan, PlannerSettings, ProfileKind, Program, Sample};
 use anyhow::Context;

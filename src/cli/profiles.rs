@@ -5,6 +5,8 @@
 //! `DIR/profiles_metrics.csv` (one row per profile) and each profile's
 //! sampled table `DIR/plan_<profile>.csv` (the `plan` CSV format).
 
+#![warn(missing_docs)]
+
 use super::plan::{write_samples_file, PlannerArgs};
 use crate::planner::{Metrics, Plan, ProfileKind};
 use anyhow::Context;

@@ -14,6 +14,8 @@
 //!
 //! Everything is SI: rad, rad/s, rad/s^2, rad/s^3, s, m.
 
+#![warn(missing_docs)]
+
 pub mod adams_step;
 pub mod metrics;
 pub mod plan;

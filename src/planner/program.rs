@@ -215,14 +215,21 @@ impl Program {
         }
     }
 
-    /// Read a program file (TOML or JSON).
+    /// Read a program file (TOML or JSON); an unnamed program takes the
+    /// file's stem as its name.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ProgramError> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|cause| ProgramError::Io {
             path: path.display().to_string(),
             cause,
         })?;
-        Self::parse(&text)
+        let mut program = Self::parse(&text)?;
+        if program.name.is_empty() {
+            if let Some(stem) = path.file_stem() {
+                program.name = stem.to_string_lossy().into_owned();
+            }
+        }
+        Ok(program)
     }
 
     /// Resolve a program specification as the CLI and the FMU's `program`
