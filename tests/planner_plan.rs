@@ -419,3 +419,25 @@ fn example_program_files_plan_with_every_profile() {
     }
     assert!(n >= 2);
 }
+
+#[test]
+fn repeated_waypoint_is_an_empty_move_plus_its_dwell() {
+    let text = "[[waypoint]]\nname = \"A\"\nposition_mm = [0, 0, -300]\n\
+                [[waypoint]]\nname = \"A again\"\nposition_mm = [0, 0, -300]\ndwell_s = 0.5\n\
+                magnet = \"on\"\n\
+                [[waypoint]]\nname = \"B\"\nposition_mm = [10, 0, -300]\n";
+    let prog = Program::parse(text).unwrap();
+    for kind in ProfileKind::ALL {
+        let plan = Plan::new(&Geometry::default(), &prog, &settings(kind)).unwrap();
+        let s = &plan.segments()[0];
+        assert_eq!((s.start_s, s.arrive_s), (0.0, 0.0));
+        assert!((s.end_s - 0.5).abs() < 1e-15);
+        let mid = plan.state_at(0.25);
+        assert_eq!(
+            (mid.q, mid.qd, mid.segment, mid.magnet),
+            (s.q_to, Joints::zeros(), 1, true)
+        );
+        let m = plan.metrics();
+        assert!(m.cycle_time_s > 0.5 && m.rms_jerk.iter().all(|v| v.is_finite()));
+    }
+}

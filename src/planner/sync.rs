@@ -144,8 +144,6 @@ impl SyncMove {
         let p = self.profile.state(tau);
         let q = if tau >= self.duration() {
             self.to
-        } else if tau <= 0.0 && p.s == 0.0 {
-            self.from
         } else {
             self.from + self.scale * p.s
         };
