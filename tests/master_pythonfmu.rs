@@ -48,7 +48,12 @@ fn pythonfmu_oscillator_matches_fmpy() {
         work.path(),
         &["--handle-state", "--serialize-state"],
     );
-    let libpy = libpython(&venv);
+    let Some(libpy) = libpython(&venv) else {
+        eprintln!(
+            "skipping pythonfmu_oscillator_matches_fmpy: the virtualenv's Python has no shared libpython to preload"
+        );
+        return;
+    };
     let input = fixtures().join("oscillator_input.csv");
 
     // 1. CLI vs fmpy, with inputs (interpolated Real, held Integer and

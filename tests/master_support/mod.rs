@@ -50,15 +50,19 @@ pub fn run(cmd: &mut Command) -> String {
 }
 
 /// The shared libpython of the venv's interpreter (pythonfmu binaries take
-/// the Python C API from the host process).
-pub fn libpython(venv: &Path) -> PathBuf {
+/// the Python C API from the host process), or None when that Python has no
+/// shared library (a statically linked interpreter cannot host them here).
+pub fn libpython(venv: &Path) -> Option<PathBuf> {
     let out = run(Command::new(venv.join("bin/python")).args([
         "-c",
-        "import sysconfig, os; print(os.path.join(sysconfig.get_config_var('LIBDIR'), sysconfig.get_config_var('LDLIBRARY')))",
+        "import sysconfig as s, os\n\
+         d = s.get_config_var('LIBDIR') or ''\n\
+         m = s.get_config_var('MULTIARCH') or ''\n\
+         for n in (s.get_config_var('LDLIBRARY'), s.get_config_var('INSTSONAME')):\n\
+         \x20   for p in (os.path.join(d, n or ''), os.path.join(d, m, n or '')):\n\
+         \x20       if '.so' in os.path.basename(p) and os.path.isfile(p): print(p)",
     ]));
-    let p = PathBuf::from(out.trim());
-    assert!(p.exists(), "libpython not found at {}", p.display());
-    p
+    out.lines().next().map(|l| PathBuf::from(l.trim()))
 }
 
 /// Build `script` (a pythonfmu slave) into `dir`, returning the .fmu path.
