@@ -7,15 +7,19 @@
 //!   with serde-xml-rs and validated into typed structs.
 //! - [`library`]: loading `binaries/linux64/<modelIdentifier>.so` and resolving
 //!   the FMI 2.0 CS functions (typed with `fmi-sys`).
-//! - [`logger`]: the `fmi2CallbackFunctions` handed to the FMU; messages are
-//!   forwarded to the `log` facade (and can be captured for error reports).
+//! - [`logger`]: the `fmi2CallbackFunctions` handed to the FMU; the variadic
+//!   logger is a C shim (`logger.c`, compiled by `build.rs`) that formats with
+//!   `vsnprintf`; messages are kept per instance for error reports and
+//!   forwarded to the `log` facade.
 //! - [`instance`]: the safe API ([`Fmu`], [`Instance`], [`Value`]).
 //! - [`input_table`]: CSV input signals (`time` + one column per input).
 //! - [`simulation`]: the fixed-step stepping loop used by `deltafmu simulate`
 //!   and the gate experiment.
 //!
 //! The master never trusts the archive: every error names the offending entry,
-//! variable, function or status.
+//! variable, function or status. FMUs that need a host runtime (pythonfmu
+//! FMUs use the Python C API of the host process) can be served by preloading
+//! it with [`library::preload_global`] (`deltafmu simulate --preload`).
 
 pub mod archive;
 pub mod description;
