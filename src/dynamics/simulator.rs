@@ -1,0 +1,357 @@
+//! The simulator: state, time grid, outer-step handling, payload switching.
+//!
+//! **Outer-step independence.** The state is integrated on a fixed grid
+//! `t_k = t_0 + k h` (`t_0` = start, reset or last payload switch). An
+//! outer step `advance(t_end)` takes the grid steps with `t_k <= t_end` and
+//! then, if `t_end` is not a grid point, one partial RK4 step from the last
+//! grid state to `t_end` whose result is only reported and never integrated
+//! further. The grid trajectory therefore does not depend on how a run is
+//! split into outer steps at all (bit-identical), and outputs between grid
+//! points are RK4-accurate. A payload switch at `t` makes `t` the new grid
+//! origin (it is an event of the run, not of the splitting).
+//!
+//! **Divergence guard.** After every grid step the state must be finite,
+//! every rod within 5% of L2 and the tilt below 0.35 rad; otherwise
+//! [`DynamicsError::Diverged`] names what broke and when.
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use super::command::{JointCommand, JointTarget};
+use super::equilibrium::equilibrium;
+use super::integrator::{choose_step, rk4_step, spectral_radius, Vector};
+use super::model::Model;
+use super::outputs::Outputs;
+use super::parameters::Parameters;
+use super::state::State;
+use super::DynamicsError;
+use crate::geometry::Geometry;
+use crate::kinematics::{forward, Joints};
+
+/// Largest relative rod stretch before the run is declared diverged.
+pub const MAX_ROD_STRAIN: f64 = 0.05;
+/// Largest platform tilt (rad) before the run is declared diverged.
+pub const MAX_TILT: f64 = 0.35;
+
+/// The lumped rigid-flexible Delta model in time. `Clone` is a full
+/// snapshot; serde (de)serialises the complete state.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(try_from = "Snapshot", into = "Snapshot")]
+pub struct Simulator {
+    model: Model,
+    step: f64,
+    grid_origin: f64,
+    grid_index: u64,
+    grid_state: State,
+    time: f64,
+    state: State,
+    target: JointTarget,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Snapshot {
+    geometry: Geometry,
+    params: Parameters,
+    payload: bool,
+    step: f64,
+    grid_origin: f64,
+    grid_index: u64,
+    grid_state: State,
+    time: f64,
+    state: State,
+    target: [[f64; 3]; 3],
+}
+
+impl From<Simulator> for Snapshot {
+    fn from(s: Simulator) -> Self {
+        Snapshot {
+            geometry: s.model.geometry,
+            params: s.model.params,
+            payload: s.model.payload,
+            step: s.step,
+            grid_origin: s.grid_origin,
+            grid_index: s.grid_index,
+            grid_state: s.grid_state,
+            time: s.time,
+            state: s.state,
+            target: [s.target.q.into(), s.target.qd.into(), s.target.qdd.into()],
+        }
+    }
+}
+
+impl TryFrom<Snapshot> for Simulator {
+    type Error = DynamicsError;
+    fn try_from(s: Snapshot) -> Result<Self, DynamicsError> {
+        s.params.validate()?;
+        if !(s.step > 0.0 && s.step.is_finite()) {
+            return Err(DynamicsError::InvalidParameter {
+                field: "step".into(),
+                value: s.step,
+                limit: "> 0".into(),
+            });
+        }
+        Ok(Simulator {
+            model: Model::new(&s.geometry, &s.params, s.payload),
+            step: s.step,
+            grid_origin: s.grid_origin,
+            grid_index: s.grid_index,
+            grid_state: s.grid_state,
+            time: s.time,
+            state: s.state,
+            target: JointTarget {
+                q: s.target[0].into(),
+                qd: s.target[1].into(),
+                qdd: s.target[2].into(),
+            },
+        })
+    }
+}
+
+impl Simulator {
+    /// A simulator at rest in static equilibrium at arm angles `q0` (rad),
+    /// time 0, payload as in `params.platform.payload_attached`.
+    pub fn new(geometry: Geometry, params: Parameters, q0: Joints) -> Result<Self, DynamicsError> {
+        params.validate()?;
+        for (i, v) in q0.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(DynamicsError::NonFinite {
+                    what: format!("initial angle of arm {}", i + 1),
+                    time: 0.0,
+                });
+            }
+        }
+        let model = Model::new(&geometry, &params, params.platform.payload_attached);
+        let state = equilibrium(&model, &q0)?;
+        let target = JointTarget::hold(q0);
+        let step = match params.integration.fixed_step {
+            Some(h) => h,
+            None => {
+                // The lightest platform (no payload) has the fastest modes.
+                let light = Model::new(&geometry, &params, false);
+                let light_state = equilibrium(&light, &q0)?;
+                let mut f = |x: &Vector| light.evaluate(&State { x: *x }, &target).derivative;
+                let rho = spectral_radius(&mut f, &light_state.x);
+                choose_step(rho, params.integration.max_step, params.integration.step_factor)
+            }
+        };
+        Ok(Simulator {
+            model,
+            step,
+            grid_origin: 0.0,
+            grid_index: 0,
+            grid_state: state,
+            time: 0.0,
+            state,
+            target,
+        })
+    }
+
+    /// Back to rest in static equilibrium at `q0`, time 0, the payload state
+    /// from the parameters; the internal step is kept.
+    pub fn reset(&mut self, q0: Joints) -> Result<(), DynamicsError> {
+        let params = self.model.params;
+        let model = Model::new(&self.model.geometry, &params, params.platform.payload_attached);
+        let state = equilibrium(&model, &q0)?;
+        *self = Simulator {
+            model,
+            step: self.step,
+            grid_origin: 0.0,
+            grid_index: 0,
+            grid_state: state,
+            time: 0.0,
+            state,
+            target: JointTarget::hold(q0),
+        };
+        Ok(())
+    }
+
+    /// Current time (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Internal integration step (s).
+    pub fn step(&self) -> f64 {
+        self.step
+    }
+
+    /// The geometry.
+    pub fn geometry(&self) -> &Geometry {
+        &self.model.geometry
+    }
+
+    /// The parameters.
+    pub fn parameters(&self) -> &Parameters {
+        &self.model.params
+    }
+
+    /// The current state.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Whether the payload is attached.
+    pub fn payload_attached(&self) -> bool {
+        self.model.payload
+    }
+
+    /// Attach or release the payload at the current time. The platform's
+    /// velocity field is continuous; its mass properties change.
+    pub fn set_payload_attached(&mut self, attached: bool) {
+        if attached == self.model.payload {
+            return;
+        }
+        self.model.switch_payload(&mut self.state, attached);
+        self.restart_grid();
+    }
+
+    /// Add a velocity change (world frame, m/s and rad/s) to the platform:
+    /// an impulse, e.g. to excite free oscillations.
+    pub fn kick_platform(&mut self, linear: Vector3<f64>, angular: Vector3<f64>) {
+        let v = self.state.com_velocity() + linear;
+        self.state.set_com_velocity(&v);
+        let w = self.state.omega_body() + self.state.attitude().inverse() * angular;
+        self.state.set_omega_body(&w);
+        self.restart_grid();
+    }
+
+    fn restart_grid(&mut self) {
+        self.grid_origin = self.time;
+        self.grid_index = 0;
+        self.grid_state = self.state;
+    }
+
+    fn grid_time(&self, k: u64) -> f64 {
+        self.grid_origin + k as f64 * self.step
+    }
+
+    /// Integrate to `t_end` (s) under `command`. Errors if `t_end` is before
+    /// the current time or not finite, or if the state diverges.
+    pub fn advance(&mut self, t_end: f64, command: &impl JointCommand) -> Result<(), DynamicsError> {
+        if !t_end.is_finite() {
+            return Err(DynamicsError::NonFinite {
+                what: "advance target time".into(),
+                time: self.time,
+            });
+        }
+        let tol = 1e-9 * self.step;
+        if t_end < self.time - tol {
+            return Err(DynamicsError::TimeBackwards {
+                t_end,
+                time: self.time,
+            });
+        }
+        let model = self.model;
+        let mut f = |t: f64, x: &Vector| model.evaluate(&State { x: *x }, &command.target(t)).derivative;
+        loop {
+            let t_next = self.grid_time(self.grid_index + 1);
+            if t_next > t_end + tol {
+                break;
+            }
+            let t_k = self.grid_time(self.grid_index);
+            let mut next = State {
+                x: rk4_step(&mut f, t_k, &self.grid_state.x, t_next - t_k),
+            };
+            let q = next.quaternion().normalize();
+            next.set_quaternion(&q);
+            self.check(&next, t_next, command)?;
+            self.grid_state = next;
+            self.grid_index += 1;
+        }
+        let t_grid = self.grid_time(self.grid_index);
+        let dt = t_end - t_grid;
+        self.state = if dt.abs() <= tol {
+            self.grid_state
+        } else {
+            let mut s = State {
+                x: rk4_step(&mut f, t_grid, &self.grid_state.x, dt),
+            };
+            let q = s.quaternion().normalize();
+            s.set_quaternion(&q);
+            s
+        };
+        self.time = t_end.max(self.time);
+        self.target = command.target(self.time);
+        if self.model.prescribed() {
+            self.state.set_theta(&self.target.q);
+            self.state.set_theta_dot(&self.target.qd);
+        }
+        Ok(())
+    }
+
+    fn check(&self, s: &State, t: f64, command: &impl JointCommand) -> Result<(), DynamicsError> {
+        if !s.is_finite() {
+            return Err(DynamicsError::NonFinite {
+                what: "model state (try a smaller integration.step_factor or softer rods)".into(),
+                time: t,
+            });
+        }
+        let target = command.target(t);
+        let (theta, _) = self.model.arm_motion(s, &target);
+        let rot = self.model.rotation(s);
+        let half_w = self.model.params.rod.width / 2.0;
+        let l2 = self.model.geometry.passive_arm();
+        for (i, arm) in self.model.arms.iter().enumerate() {
+            let (b, _) = arm.elbow(theta[i]);
+            for j in 0..2 {
+                let sign = if j == 0 { half_w } else { -half_w };
+                let f = s.com() + rot * (self.model.joints[i][j] - self.model.mass.com);
+                let l = (f - b - arm.axis * sign).norm();
+                let strain = (l - l2) / l2;
+                if strain.abs() > MAX_ROD_STRAIN {
+                    return Err(DynamicsError::Diverged {
+                        what: format!("strain of rod {} of arm {}", j + 1, i + 1),
+                        value: strain,
+                        limit: MAX_ROD_STRAIN,
+                        time: t,
+                    });
+                }
+            }
+        }
+        let tilt = tilt_of(&rot);
+        if tilt > MAX_TILT {
+            return Err(DynamicsError::Diverged {
+                what: "platform tilt (rad)".into(),
+                value: tilt,
+                limit: MAX_TILT,
+                time: t,
+            });
+        }
+        Ok(())
+    }
+
+    /// The outputs at the current time.
+    pub fn outputs(&self) -> Outputs {
+        let m = &self.model;
+        let s = &self.state;
+        let ev = m.evaluate(s, &self.target);
+        let (tool, tool_velocity) = m.tool(s);
+        let tool_ideal = forward(&m.geometry, &ev.theta).unwrap_or(Vector3::from_element(f64::NAN));
+        let (kinetic_energy, potential_energy) = m.energy(s, &ev.theta, &ev.theta_dot, &ev.lengths);
+        let rot = m.rotation(s);
+        let max_t = ev.tensions.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        Outputs {
+            time: self.time,
+            q: ev.theta,
+            qd: ev.theta_dot,
+            tau: ev.tau,
+            tool,
+            tool_velocity,
+            tool_ideal,
+            deviation: tool - tool_ideal,
+            rod_forces: ev.tensions,
+            tilt: tilt_of(&rot),
+            rotation: s.attitude().scaled_axis(),
+            kinetic_energy,
+            potential_energy,
+            preload_margin: m.params.rod.preload - max_t,
+            payload_attached: m.payload,
+        }
+    }
+}
+
+fn tilt_of(rot: &nalgebra::Matrix3<f64>) -> f64 {
+    let n = rot.column(2);
+    let s = (n.x * n.x + n.y * n.y).sqrt();
+    s.atan2(n.z)
+}
