@@ -72,7 +72,8 @@ pub fn equilibrium(model: &Model, q: &Joints) -> Result<State, DynamicsError> {
     }
     if !converged {
         let r = residual(model, &base, &y, &target);
-        if !(r.amax() < 1e-9 * model.params.gravity.max(1.0)) {
+        let tol = 1e-9 * model.params.gravity.max(1.0);
+        if r.amax().is_nan() || r.amax() >= tol {
             return Err(DynamicsError::Equilibrium {
                 reason: format!("Newton did not converge (residual {:.3e})", r.amax()),
             });
