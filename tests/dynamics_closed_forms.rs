@@ -44,7 +44,10 @@ fn static_sag_at_the_symmetric_pose_matches_the_jacobian_closed_form() {
     assert!(expected.z < -1e-6);
     let rel = (got - expected).norm() / expected.norm();
     println!("R0 rel {rel:e}");
-    assert!(rel < 0.01, "sag {got:?} vs closed form {expected:?} ({rel:.2e})");
+    assert!(
+        rel < 0.01,
+        "sag {got:?} vs closed form {expected:?} ({rel:.2e})"
+    );
 }
 
 fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
@@ -86,14 +89,16 @@ fn tangent_stiffness(
 ) -> SMatrix<f64, 6, 6> {
     let mut k = SMatrix::<f64, 6, 6>::zeros();
     for ((n, rho), t) in rods.iter().zip(t) {
-        let s = n * n.transpose() * p.rod.stiffness + (Matrix3::identity() - n * n.transpose()) * (t / l2);
+        let s = n * n.transpose() * p.rod.stiffness
+            + (Matrix3::identity() - n * n.transpose()) * (t / l2);
         let f0 = -n * *t;
         let r = skew(rho);
         let mut add = SMatrix::<f64, 6, 6>::zeros();
         add.fixed_view_mut::<3, 3>(0, 0).copy_from(&s);
         add.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-s * r));
         add.fixed_view_mut::<3, 3>(3, 0).copy_from(&(r * s));
-        add.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-r * s * r - skew(&f0) * r));
+        add.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(-r * s * r - skew(&f0) * r));
         k += add;
     }
     let g = -skew(w) * skew(c);
@@ -139,10 +144,16 @@ fn static_sag_at_an_asymmetric_pose_matches_the_rod_jacobian_closed_form() {
         let expected = dp + phi.cross(&Vector3::new(0.0, 0.0, -g.tool_offset()));
         let got = sim.outputs().deviation;
         let rel = (got - expected).norm() / expected.norm();
-        assert!(rel < 0.01, "payload {payload}: sag {got:?} vs {expected:?} ({rel:.2e})");
+        assert!(
+            rel < 0.01,
+            "payload {payload}: sag {got:?} vs {expected:?} ({rel:.2e})"
+        );
         let tilt = sim.outputs().rotation;
         println!("phi sim {tilt:?} cf {phi:?}");
-        assert!((tilt - phi).norm() < 0.01 * phi.norm(), "{tilt:?} vs {phi:?}");
+        assert!(
+            (tilt - phi).norm() < 0.01 * phi.norm(),
+            "{tilt:?} vs {phi:?}"
+        );
         // The linear elastic solution alone (no load terms) is within a few percent.
         let k0 = tangent_stiffness(&p, &rods, &[0.0; 6], g.passive_arm(), &Vector3::zeros(), &c);
         let x0 = k0.lu().solve(&load).unwrap();
@@ -184,7 +195,10 @@ fn vertical_free_oscillation_has_the_analytic_frequency() {
     let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
     let measured = 2.0 * std::f64::consts::PI / period;
     let rel = (measured - omega).abs() / omega;
-    assert!(rel < 0.01, "omega {measured} vs analytic {omega} ({rel:.2e})");
+    assert!(
+        rel < 0.01,
+        "omega {measured} vs analytic {omega} ({rel:.2e})"
+    );
 }
 
 fn total_energy(sim: &Simulator) -> f64 {
@@ -201,7 +215,10 @@ fn energy_is_conserved_without_damping_with_the_arms_held() {
     let q = inverse(&g, &Point::new(0.0, 0.082, -0.32)).unwrap();
     let mut sim = Simulator::new(g, p, q).unwrap();
     // Translational and rotational kick: 6-DOF nonlinear free motion.
-    sim.kick_platform(Vector3::new(0.02, -0.01, 0.03), Vector3::new(0.5, -0.3, 0.4));
+    sim.kick_platform(
+        Vector3::new(0.02, -0.01, 0.03),
+        Vector3::new(0.5, -0.3, 0.4),
+    );
     let e0 = total_energy(&sim);
     let injected = sim.outputs().kinetic_energy;
     let hold = JointTarget::hold(q);
@@ -211,7 +228,10 @@ fn energy_is_conserved_without_damping_with_the_arms_held() {
         worst = worst.max((total_energy(&sim) - e0).abs());
     }
     assert!(worst / e0.abs() < 1e-6, "drift {worst:e} J of {e0} J");
-    assert!(worst / injected < 1e-3, "drift {worst:e} J vs kick energy {injected:e} J");
+    assert!(
+        worst / injected < 1e-3,
+        "drift {worst:e} J vs kick energy {injected:e} J"
+    );
 }
 
 #[test]
@@ -240,7 +260,9 @@ fn energy_is_conserved_with_free_arms_and_a_conservative_servo() {
     let energy = |s: &Simulator| {
         let o = s.outputs();
         let dq = o.q - q0;
-        let servo: f64 = (0..3).map(|i| 0.5 * servo.kp * dq[i] * dq[i] - z0[i] * dq[i]).sum();
+        let servo: f64 = (0..3)
+            .map(|i| 0.5 * servo.kp * dq[i] * dq[i] - z0[i] * dq[i])
+            .sum();
         o.kinetic_energy + o.potential_energy + servo
     };
     let e0 = energy(&sim);
@@ -253,9 +275,15 @@ fn energy_is_conserved_with_free_arms_and_a_conservative_servo() {
         worst = worst.max((energy(&sim) - e0).abs());
         max_swing = max_swing.max((sim.outputs().q - q0).amax());
     }
-    assert!(max_swing > 1e-3, "the arms must actually move ({max_swing})");
+    assert!(
+        max_swing > 1e-3,
+        "the arms must actually move ({max_swing})"
+    );
     assert!(worst / e0.abs() < 1e-6, "drift {worst:e} J of {e0} J");
-    assert!(worst / injected < 1e-3, "drift {worst:e} J vs kick energy {injected:e} J");
+    assert!(
+        worst / injected < 1e-3,
+        "drift {worst:e} J vs kick energy {injected:e} J"
+    );
 }
 
 #[test]
@@ -273,5 +301,8 @@ fn rod_forces_carry_the_weight() {
         vertical -= (o.rod_forces[2 * i] + o.rod_forces[2 * i + 1]) * nz;
     }
     let weight = platform_mass(&p, false) * p.gravity;
-    assert!((vertical - weight).abs() < 1e-3 * weight, "{vertical} vs {weight}");
+    assert!(
+        (vertical - weight).abs() < 1e-3 * weight,
+        "{vertical} vs {weight}"
+    );
 }

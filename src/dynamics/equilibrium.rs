@@ -23,7 +23,12 @@ fn pose(base: &State, y: &SVector<f64, 6>) -> State {
     s
 }
 
-fn residual(model: &Model, base: &State, y: &SVector<f64, 6>, target: &JointTarget) -> SVector<f64, 6> {
+fn residual(
+    model: &Model,
+    base: &State,
+    y: &SVector<f64, 6>,
+    target: &JointTarget,
+) -> SVector<f64, 6> {
     let s = pose(base, y);
     let d = model.evaluate(&s, target).derivative;
     let mut r = SVector::<f64, 6>::zeros();
@@ -58,9 +63,12 @@ pub fn equilibrium(model: &Model, q: &Joints) -> Result<State, DynamicsError> {
                 / (2.0 * eps);
             jac.set_column(c, &col);
         }
-        let step = jac.lu().solve(&r).ok_or_else(|| DynamicsError::Equilibrium {
-            reason: "the platform stiffness matrix is singular".into(),
-        })?;
+        let step = jac
+            .lu()
+            .solve(&r)
+            .ok_or_else(|| DynamicsError::Equilibrium {
+                reason: "the platform stiffness matrix is singular".into(),
+            })?;
         y -= step;
         if !y.iter().all(|v| v.is_finite()) {
             break;

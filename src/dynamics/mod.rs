@@ -90,7 +90,9 @@ pub enum DynamicsError {
         time: f64,
     },
     /// The state left the model's range of validity.
-    #[error("simulation diverged at t = {time} s: {what} = {value:.4e} exceeds the limit {limit:.4e}")]
+    #[error(
+        "simulation diverged at t = {time} s: {what} = {value:.4e} exceeds the limit {limit:.4e}"
+    )]
     Diverged {
         /// Which quantity.
         what: String,

@@ -221,7 +221,13 @@ impl Model {
     /// Kinetic and potential energy (J) at state `s` with arm motion
     /// `theta`, `theta_dot`. Potential: gravity (datum z = 0, the base
     /// plane) plus the rods' elastic energy.
-    pub fn energy(&self, s: &State, theta: &Joints, theta_dot: &Joints, lengths: &[f64; 6]) -> (f64, f64) {
+    pub fn energy(
+        &self,
+        s: &State,
+        theta: &Joints,
+        theta_dot: &Joints,
+        lengths: &[f64; 6],
+    ) -> (f64, f64) {
         let wb = s.omega_body();
         let mut ke = 0.5 * self.mass.mass * s.com_velocity().norm_squared()
             + 0.5 * wb.dot(&(self.mass.inertia * wb));

@@ -70,7 +70,7 @@ impl Default for ArmParams {
             gear_inertia: 2.0e-5,
             viscous: 0.01,
             coulomb: 0.05,
-            coulomb_smoothing: 0.05,
+            coulomb_smoothing: 0.1,
         }
     }
 }
@@ -96,7 +96,7 @@ impl Default for RodParams {
         RodParams {
             mass: 0.015,
             stiffness: 3.0e4,
-            damping: 0.5,
+            damping: 3.5,
             preload: 20.0,
             width: 0.05,
         }
@@ -329,17 +329,16 @@ impl Parameters {
             ));
         }
         if let DriveMode::Servo(s) = &self.drive {
-            let fields = [
-                ("drive.kp", s.kp),
-                ("drive.kv", s.kv),
-                ("drive.ki", s.ki),
-            ];
+            let fields = [("drive.kp", s.kp), ("drive.kv", s.kv), ("drive.ki", s.ki)];
             for (field, value) in fields {
                 if !(value.is_finite() && value >= 0.0) {
                     return Err(invalid(field, value, ">= 0 and finite"));
                 }
             }
-            for (field, value) in [("drive.tau_max", s.tau_max), ("drive.omega_max", s.omega_max)] {
+            for (field, value) in [
+                ("drive.tau_max", s.tau_max),
+                ("drive.omega_max", s.omega_max),
+            ] {
                 if !(value.is_finite() && value > 0.0) {
                     return Err(invalid(field, value, "> 0 and finite"));
                 }

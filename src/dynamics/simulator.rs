@@ -131,7 +131,11 @@ impl Simulator {
                 let light_state = equilibrium(&light, &q0)?;
                 let mut f = |x: &Vector| light.evaluate(&State { x: *x }, &target).derivative;
                 let rho = spectral_radius(&mut f, &light_state.x);
-                choose_step(rho, params.integration.max_step, params.integration.step_factor)
+                choose_step(
+                    rho,
+                    params.integration.max_step,
+                    params.integration.step_factor,
+                )
             }
         };
         Ok(Simulator {
@@ -150,7 +154,11 @@ impl Simulator {
     /// from the parameters; the internal step is kept.
     pub fn reset(&mut self, q0: Joints) -> Result<(), DynamicsError> {
         let params = self.model.params;
-        let model = Model::new(&self.model.geometry, &params, params.platform.payload_attached);
+        let model = Model::new(
+            &self.model.geometry,
+            &params,
+            params.platform.payload_attached,
+        );
         let state = equilibrium(&model, &q0)?;
         *self = Simulator {
             model,
@@ -227,7 +235,11 @@ impl Simulator {
 
     /// Integrate to `t_end` (s) under `command`. Errors if `t_end` is before
     /// the current time or not finite, or if the state diverges.
-    pub fn advance(&mut self, t_end: f64, command: &impl JointCommand) -> Result<(), DynamicsError> {
+    pub fn advance(
+        &mut self,
+        t_end: f64,
+        command: &impl JointCommand,
+    ) -> Result<(), DynamicsError> {
         if !t_end.is_finite() {
             return Err(DynamicsError::NonFinite {
                 what: "advance target time".into(),
@@ -242,7 +254,11 @@ impl Simulator {
             });
         }
         let model = self.model;
-        let mut f = |t: f64, x: &Vector| model.evaluate(&State { x: *x }, &command.target(t)).derivative;
+        let mut f = |t: f64, x: &Vector| {
+            model
+                .evaluate(&State { x: *x }, &command.target(t))
+                .derivative
+        };
         loop {
             let t_next = self.grid_time(self.grid_index + 1);
             if t_next > t_end + tol {
@@ -329,7 +345,11 @@ impl Simulator {
         let tool_ideal = forward(&m.geometry, &ev.theta).unwrap_or(Vector3::from_element(f64::NAN));
         let (kinetic_energy, potential_energy) = m.energy(s, &ev.theta, &ev.theta_dot, &ev.lengths);
         let rot = m.rotation(s);
-        let max_t = ev.tensions.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let max_t = ev
+            .tensions
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
         Outputs {
             time: self.time,
             q: ev.theta,

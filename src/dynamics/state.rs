@@ -51,11 +51,26 @@ impl State {
     }
 
     vec3!(com, set_com, 0, "Platform centre of mass (m).");
-    vec3!(com_velocity, set_com_velocity, 3, "Platform centre-of-mass velocity (m/s).");
-    vec3!(omega_body, set_omega_body, 10, "Platform angular velocity, body frame (rad/s).");
+    vec3!(
+        com_velocity,
+        set_com_velocity,
+        3,
+        "Platform centre-of-mass velocity (m/s)."
+    );
+    vec3!(
+        omega_body,
+        set_omega_body,
+        10,
+        "Platform angular velocity, body frame (rad/s)."
+    );
     vec3!(theta, set_theta, 13, "Arm angles (rad).");
     vec3!(theta_dot, set_theta_dot, 16, "Arm rates (rad/s).");
-    vec3!(servo_integral, set_servo_integral, 19, "Servo integrator torques (N m).");
+    vec3!(
+        servo_integral,
+        set_servo_integral,
+        19,
+        "Servo integrator torques (N m)."
+    );
 
     /// The raw attitude quaternion (not necessarily of unit norm).
     pub fn quaternion(&self) -> Quaternion<f64> {

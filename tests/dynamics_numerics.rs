@@ -1,0 +1,275 @@
+//! Numerical properties of the simulator: outer-step independence,
+//! determinism, order of convergence, payload switching, rigid limit.
+
+use deltafmu::dynamics::{
+    rigid_inverse_dynamics, DriveMode, JointCommand, JointTarget, Parameters, ServoParams,
+    Simulator,
+};
+use deltafmu::geometry::Geometry;
+use deltafmu::kinematics::{forward, inverse, Joints, Point};
+
+/// A smooth joint command through the gate nodes of Table 1 (R0 R1 R2 R1 R3
+/// R4 R3 R0), each move a quintic blend `10 s^3 - 15 s^4 + 6 s^5` (rest to rest,
+/// zero acceleration at both ends).
+struct NodeCommand {
+    nodes: Vec<Joints>,
+    move_time: f64,
+}
+
+impl NodeCommand {
+    fn gate(g: &Geometry, move_time: f64) -> Self {
+        let pts = [
+            (0.0, 0.0, -276.0),
+            (0.0, 82.0, -320.0),
+            (0.0, 82.0, -373.5),
+            (0.0, 82.0, -320.0),
+            (0.0, -25.0, -320.0),
+            (0.0, -25.0, -373.5),
+            (0.0, -25.0, -320.0),
+            (0.0, 0.0, -276.0),
+        ];
+        let nodes = pts
+            .iter()
+            .map(|&(x, y, z)| inverse(g, &(Point::new(x, y, z) * 1e-3)).unwrap())
+            .collect();
+        NodeCommand { nodes, move_time }
+    }
+
+    fn duration(&self) -> f64 {
+        (self.nodes.len() - 1) as f64 * self.move_time
+    }
+}
+
+impl JointCommand for NodeCommand {
+    fn target(&self, t: f64) -> JointTarget {
+        let moves = self.nodes.len() - 1;
+        let k = ((t / self.move_time).floor().max(0.0) as usize).min(moves - 1);
+        let tau = ((t - k as f64 * self.move_time) / self.move_time).clamp(0.0, 1.0);
+        let (a, b) = (self.nodes[k], self.nodes[k + 1]);
+        let s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+        let sd = 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / self.move_time;
+        let sdd = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / (self.move_time * self.move_time);
+        JointTarget {
+            q: a + (b - a) * s,
+            qd: (b - a) * sd,
+            qdd: (b - a) * sdd,
+        }
+    }
+}
+
+fn run_split(
+    params: Parameters,
+    cmd: &NodeCommand,
+    outer: f64,
+    t_end: f64,
+) -> Vec<(f64, [f64; 3])> {
+    let g = Geometry::default();
+    let mut sim = Simulator::new(g, params, cmd.target(0.0).q).unwrap();
+    let mut samples = Vec::new();
+    let n = (t_end / outer).round() as usize;
+    for k in 1..=n {
+        let t = if k == n { t_end } else { k as f64 * outer };
+        sim.advance(t, cmd).unwrap();
+        // Sample every 10 ms of simulated time.
+        let ms = (t * 1e3).round();
+        if (t * 1e3 - ms).abs() < 1e-9 && (ms as i64) % 10 == 0 {
+            samples.push((t, sim.outputs().tool.into()));
+        }
+    }
+    samples
+}
+
+#[test]
+fn splitting_into_outer_steps_does_not_change_the_trajectory() {
+    let g = Geometry::default();
+    let cmd = NodeCommand::gate(&g, 0.25);
+    let t_end = 0.5;
+    for drive in [
+        DriveMode::Prescribed,
+        DriveMode::Servo(ServoParams::default()),
+    ] {
+        let p = Parameters {
+            drive,
+            ..Parameters::default()
+        };
+        let a = run_split(p, &cmd, 1e-3, t_end);
+        let b = run_split(p, &cmd, 1e-2, t_end);
+        let one = run_split(p, &cmd, t_end, t_end);
+        let last = |v: &Vec<(f64, [f64; 3])>| v.last().unwrap().1;
+        // The grid is the same however the run is split: bit-identical at 10 ms marks.
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!(x.1, y.1, "at t = {}", x.0);
+        }
+        assert_eq!(last(&a), last(&one));
+        assert_eq!(a.len(), 50);
+    }
+}
+
+#[test]
+fn outputs_between_grid_points_do_not_disturb_the_grid() {
+    // Odd outer steps (0.37 ms) end between grid points.
+    let g = Geometry::default();
+    let cmd = NodeCommand::gate(&g, 0.25);
+    let p = Parameters::default();
+    let q0 = cmd.target(0.0).q;
+    let mut odd = Simulator::new(g, p, q0).unwrap();
+    let mut t: f64 = 0.0;
+    while t < 0.2 {
+        t = (t + 0.37e-3).min(0.2);
+        odd.advance(t, &cmd).unwrap();
+    }
+    let mut once = Simulator::new(g, p, q0).unwrap();
+    once.advance(0.2, &cmd).unwrap();
+    let d = (odd.outputs().tool - once.outputs().tool).norm();
+    assert!(d < 1e-12, "{d:e}");
+}
+
+#[test]
+fn runs_are_deterministic_and_snapshots_resume_identically() {
+    let g = Geometry::default();
+    let cmd = NodeCommand::gate(&g, 0.25);
+    let p = Parameters {
+        drive: DriveMode::Servo(ServoParams::default()),
+        ..Parameters::default()
+    };
+    let q0 = cmd.target(0.0).q;
+    let mut a = Simulator::new(g, p, q0).unwrap();
+    let mut b = Simulator::new(g, p, q0).unwrap();
+    a.advance(0.3, &cmd).unwrap();
+    b.advance(0.3, &cmd).unwrap();
+    assert_eq!(a.outputs(), b.outputs());
+    // Serialise, restore, continue: same as continuing the original.
+    let json = serde_json::to_string(&a).unwrap();
+    let mut c: Simulator = serde_json::from_str(&json).unwrap();
+    assert_eq!(a.state(), c.state(), "JSON round trip of the state");
+    let mut d = a.clone();
+    a.advance(0.6, &cmd).unwrap();
+    c.advance(0.6, &cmd).unwrap();
+    d.advance(0.6, &cmd).unwrap();
+    assert_eq!(a.outputs(), c.outputs());
+    assert_eq!(a.outputs(), d.outputs());
+}
+
+#[test]
+fn rk4_converges_with_fourth_order() {
+    let g = Geometry::default();
+    let cmd = NodeCommand::gate(&g, 0.25);
+    let t_end = 0.25;
+    let end_state = |h: f64| {
+        let mut p = Parameters::default();
+        p.drive = DriveMode::Servo(ServoParams {
+            tau_max: 1e3,
+            omega_max: 1e3,
+            ..ServoParams::default()
+        });
+        p.integration.fixed_step = Some(h);
+        let mut sim = Simulator::new(g, p, cmd.target(0.0).q).unwrap();
+        sim.advance(t_end, &cmd).unwrap();
+        let o = sim.outputs();
+        (o.tool, o.q)
+    };
+    let reference = end_state(1e-3 / 64.0);
+    let steps = [1e-3 / 2.0, 1e-3 / 4.0, 1e-3 / 8.0];
+    let errors: Vec<f64> = steps
+        .iter()
+        .map(|&h| {
+            let (tool, q) = end_state(h);
+            (tool - reference.0).norm() + 0.1 * (q - reference.1).norm()
+        })
+        .collect();
+    let orders: Vec<f64> = errors.windows(2).map(|e| (e[0] / e[1]).log2()).collect();
+    println!("errors {errors:?} orders {orders:?}");
+    for o in &orders {
+        assert!(
+            (3.5..4.6).contains(o),
+            "observed order {o} (errors {errors:?})"
+        );
+    }
+}
+
+#[test]
+fn payload_switch_changes_the_mass_with_continuous_velocity() {
+    let g = Geometry::default();
+    let q0 = inverse(&g, &Point::new(0.0, 0.082, -0.3735)).unwrap();
+    let mut p = Parameters::default();
+    p.rod.damping = 20.0;
+    let hold = JointTarget::hold(q0);
+    let mut sim = Simulator::new(g, p, q0).unwrap();
+    assert!(!sim.payload_attached());
+    let sag0 = sim.outputs().deviation;
+    sim.advance(0.0105, &hold).unwrap();
+    let before = sim.outputs();
+    sim.set_payload_attached(true);
+    let after = sim.outputs();
+    assert!(sim.payload_attached());
+    assert!((after.tool_velocity - before.tool_velocity).norm() < 1e-12);
+    assert!((after.tool - before.tool).norm() < 1e-15);
+    // Settles to the heavier sag: the static sag with payload from a fresh start.
+    sim.advance(3.0, &hold).unwrap();
+    let mut with = p;
+    with.platform.payload_attached = true;
+    let fresh = Simulator::new(g, with, q0).unwrap();
+    let settled = sim.outputs().deviation;
+    assert!(
+        (settled - fresh.outputs().deviation).norm() < 1e-9,
+        "{settled:?} vs {:?}",
+        fresh.outputs().deviation
+    );
+    let m0 = p.platform.plate_mass + p.platform.tool_mass + 3.0 * p.rod.mass;
+    let ratio = settled.z / sag0.z;
+    let expected = (m0 + p.platform.payload_mass) / m0;
+    // Vertical sag scales with the weight to within the tilt coupling (a few %).
+    assert!(
+        (ratio - expected).abs() < 0.05 * expected,
+        "{ratio} vs {expected}"
+    );
+}
+
+#[test]
+fn rigid_limit_follows_fk_and_matches_inverse_dynamics() {
+    let g = Geometry::default();
+    let cmd = NodeCommand::gate(&g, 0.5);
+    let mut p = Parameters::default();
+    p.rod.stiffness = 1e7;
+    p.rod.damping = 1000.0;
+    let mut sim = Simulator::new(g, p, cmd.target(0.0).q).unwrap();
+    let mut worst_dev: f64 = 0.0;
+    let mut worst_tau = [0.0f64; 3];
+    let mut last_switch = f64::NEG_INFINITY;
+    let mut peak_tau = [0.0f64; 3];
+    let n = (cmd.duration() / 2e-3).round() as usize;
+    for k in 1..=n {
+        let t = k as f64 * 2e-3;
+        // Pick at R2 (end of move 2), release at R4 (end of move 5).
+        if (t - 1.0).abs() < 1e-9 || (t - 2.5).abs() < 1e-9 {
+            sim.set_payload_attached(!sim.payload_attached());
+            last_switch = sim.time();
+        }
+        sim.advance(t, &cmd).unwrap();
+        let o = sim.outputs();
+        let fk = forward(&g, &o.q).unwrap();
+        worst_dev = worst_dev.max((o.tool - fk).norm());
+        let tau_id =
+            rigid_inverse_dynamics(&g, &p, sim.payload_attached(), &cmd.target(t)).unwrap();
+        // The compliant rods take a few ms to pick up (or shed) the payload's
+        // weight after a switch, a transient the rigid model cannot have.
+        if t - last_switch < 0.02 {
+            continue;
+        }
+        for i in 0..3 {
+            worst_tau[i] = worst_tau[i].max((o.tau[i] - tau_id[i]).abs());
+            peak_tau[i] = peak_tau[i].max(tau_id[i].abs());
+        }
+    }
+    println!("worst deviation {worst_dev:e} m, torque errors {worst_tau:?} of peaks {peak_tau:?}");
+    assert!(worst_dev < 1e-5, "tool off FK by {worst_dev:e} m");
+    for i in 0..3 {
+        assert!(
+            worst_tau[i] < 0.01 * peak_tau[i],
+            "arm {}: {} vs peak {}",
+            i + 1,
+            worst_tau[i],
+            peak_tau[i]
+        );
+    }
+}
