@@ -156,12 +156,14 @@ fn rk4_converges_with_fourth_order() {
     let cmd = NodeCommand::gate(&g, 0.25);
     let t_end = 0.25;
     let end_state = |h: f64| {
-        let mut p = Parameters::default();
-        p.drive = DriveMode::Servo(ServoParams {
-            tau_max: 1e3,
-            omega_max: 1e3,
-            ..ServoParams::default()
-        });
+        let mut p = Parameters {
+            drive: DriveMode::Servo(ServoParams {
+                tau_max: 1e3,
+                omega_max: 1e3,
+                ..ServoParams::default()
+            }),
+            ..Parameters::default()
+        };
         p.integration.fixed_step = Some(h);
         let mut sim = Simulator::new(g, p, cmd.target(0.0).q).unwrap();
         sim.advance(t_end, &cmd).unwrap();
