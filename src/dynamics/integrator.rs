@@ -13,8 +13,14 @@
 //! The step is chosen from the spectral radius `rho` of the model's
 //! Jacobian `df/dx` (finite differences) at the initial equilibrium:
 //! `h_raw = min(max_step, step_factor / rho, 1 ms)`, default
-//! `step_factor = 0.5` (a factor 5 below the bound, which also covers the
-//! stiffening of other poses and the lighter platform without payload), and
+//! `step_factor = 1.0` (a factor 2.8 below the bound, which also covers the
+//! stiffening of other poses; the lighter platform without payload is used
+//! for `rho`). At `|lambda| h = 1` RK4 damps an undamped mode by
+//! `(|lambda| h)^6 / 144` of its energy per step (numerical damping ratio
+//! about `(|lambda| h)^5 / 144`, 0.7%) and shifts its frequency by about
+//! `(|lambda| h)^4 / 120` (0.8%); only the stiffest modes get near that, the
+//! others far less. With the 1 ms cap the default model runs at
+//! `|lambda| h` = 0.76 at R0. Then
 //! then `h = 1 ms / ceil(1 ms / h_raw)` so that every whole millisecond is a
 //! grid point. For the default parameters the stiffest mode is a platform
 //! mode of the rods (see `docs/dynamics.md`).

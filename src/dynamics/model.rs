@@ -102,6 +102,17 @@ impl Model {
 
     /// Evaluate the equations of motion at state `s` with command `target`.
     pub fn evaluate(&self, s: &State, target: &JointTarget) -> Evaluation {
+        self.evaluate_with(s, target, true)
+    }
+
+    /// Only the state derivative (skips the prescribed-mode torques).
+    #[inline]
+    pub fn derivative(&self, s: &State, target: &JointTarget) -> SVector<f64, STATE_LEN> {
+        self.evaluate_with(s, target, false).derivative
+    }
+
+    #[inline(always)]
+    fn evaluate_with(&self, s: &State, target: &JointTarget, full: bool) -> Evaluation {
         let (theta, theta_dot) = self.arm_motion(s, target);
         let rot = s.attitude().to_rotation_matrix().into_inner();
         let xc = s.com();
@@ -158,6 +169,7 @@ impl Model {
         // Arms.
         let mut tau = Joints::zeros();
         match &self.params.drive {
+            DriveMode::Prescribed if !full => {}
             DriveMode::Prescribed => {
                 for (i, arm) in self.arms.iter().enumerate() {
                     tau[i] = arm.inertia * target.qdd[i] + arm.friction(theta_dot[i])

@@ -197,7 +197,7 @@ impl Default for IntegrationParams {
     fn default() -> Self {
         IntegrationParams {
             max_step: 1e-3,
-            step_factor: 0.5,
+            step_factor: 1.0,
             fixed_step: None,
         }
     }

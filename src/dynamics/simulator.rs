@@ -11,7 +11,8 @@
 //! origin (it is an event of the run, not of the splitting).
 //!
 //! **Divergence guard.** After every grid step the state must be finite,
-//! every rod within 5% of L2 and the tilt below 0.35 rad; otherwise
+//! every rod within 5% of L2 and the tilt below 0.35 rad (checked every
+//! 8 grid steps); otherwise
 //! [`DynamicsError::Diverged`] names what broke and when.
 
 use nalgebra::Vector3;
@@ -32,6 +33,9 @@ use crate::kinematics::{forward, Joints};
 pub const MAX_ROD_STRAIN: f64 = 0.05;
 /// Largest platform tilt (rad) before the run is declared diverged.
 pub const MAX_TILT: f64 = 0.35;
+/// Rod strain and tilt are checked every this many grid steps (finiteness
+/// every step).
+const CHECK_EVERY: u64 = 8;
 
 /// The lumped rigid-flexible Delta model in time. `Clone` is a full
 /// snapshot; serde (de)serialises the complete state.
@@ -129,7 +133,7 @@ impl Simulator {
                 // The lightest platform (no payload) has the fastest modes.
                 let light = Model::new(&geometry, &params, false);
                 let light_state = equilibrium(&light, &q0)?;
-                let mut f = |x: &Vector| light.evaluate(&State { x: *x }, &target).derivative;
+                let mut f = |x: &Vector| light.derivative(&State { x: *x }, &target);
                 let rho = spectral_radius(&mut f, &light_state.x);
                 choose_step(
                     rho,
@@ -270,7 +274,16 @@ impl Simulator {
             };
             let q = next.quaternion().normalize();
             next.set_quaternion(&q);
-            self.check(&next, t_next, command)?;
+            if !next.is_finite() {
+                return Err(DynamicsError::NonFinite {
+                    what: "model state (try a smaller integration.step_factor or softer rods)"
+                        .into(),
+                    time: t_next,
+                });
+            }
+            if self.grid_index % CHECK_EVERY == 0 {
+                self.check(&next, t_next, command)?;
+            }
             self.grid_state = next;
             self.grid_index += 1;
         }
@@ -296,12 +309,6 @@ impl Simulator {
     }
 
     fn check(&self, s: &State, t: f64, command: &impl JointCommand) -> Result<(), DynamicsError> {
-        if !s.is_finite() {
-            return Err(DynamicsError::NonFinite {
-                what: "model state (try a smaller integration.step_factor or softer rods)".into(),
-                time: t,
-            });
-        }
         let target = command.target(t);
         let (theta, _) = self.model.arm_motion(s, &target);
         let rot = self.model.rotation(s);
