@@ -6,6 +6,7 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod args;
 pub mod build_fmu;
 pub mod calibrate;
 pub mod fk;
