@@ -2,11 +2,12 @@
 //! determinism, order of convergence, payload switching, rigid limit.
 
 use deltafmu::dynamics::{
-    rigid_inverse_dynamics, DriveMode, JointCommand, JointTarget, Parameters, ServoParams,
-    Simulator,
+    magnet_events, rigid_inverse_dynamics, DriveMode, JointCommand, JointTarget, Parameters,
+    ServoParams, Simulator,
 };
 use deltafmu::geometry::Geometry;
 use deltafmu::kinematics::{forward, inverse, Joints, Point};
+use deltafmu::planner::{Plan, PlannerSettings, Program};
 
 /// A smooth joint command through the gate nodes of Table 1 (R0 R1 R2 R1 R3
 /// R4 R3 R0), each move a quintic blend `10 s^3 - 15 s^4 + 6 s^5` (rest to rest,
@@ -33,10 +34,6 @@ impl NodeCommand {
             .map(|&(x, y, z)| inverse(g, &(Point::new(x, y, z) * 1e-3)).unwrap())
             .collect();
         NodeCommand { nodes, move_time }
-    }
-
-    fn duration(&self) -> f64 {
-        (self.nodes.len() - 1) as f64 * self.move_time
     }
 }
 
@@ -228,36 +225,43 @@ fn payload_switch_changes_the_mass_with_continuous_velocity() {
 }
 
 #[test]
-fn rigid_limit_follows_fk_and_matches_inverse_dynamics() {
+fn rigid_limit_follows_fk_and_matches_inverse_dynamics_over_the_gate_program() {
+    // The planner's gate program (sine profile, paper settings), payload
+    // attached while the magnet is on, switched at the arrival instants.
     let g = Geometry::default();
-    let cmd = NodeCommand::gate(&g, 0.5);
+    let plan = Plan::new(&g, &Program::gate(), &PlannerSettings::default()).unwrap();
+    let events = magnet_events(&plan);
+    assert_eq!(events.len(), 2, "pick and place");
     let mut p = Parameters::default();
     p.rod.stiffness = 1e7;
     p.rod.damping = 1000.0;
-    let mut sim = Simulator::new(g, p, cmd.target(0.0).q).unwrap();
+    let mut sim = Simulator::new(g, p, plan.target(0.0).q).unwrap();
     let mut worst_dev: f64 = 0.0;
     let mut worst_tau = [0.0f64; 3];
-    let mut last_switch = f64::NEG_INFINITY;
     let mut peak_tau = [0.0f64; 3];
-    let n = (cmd.duration() / 2e-3).round() as usize;
+    let mut last_switch = f64::NEG_INFINITY;
+    let mut next = 0;
+    let dt = 2e-3;
+    let n = (plan.duration() / dt).ceil() as usize;
     for k in 1..=n {
-        let t = k as f64 * 2e-3;
-        // Pick at R2 (end of move 2), release at R4 (end of move 5).
-        if (t - 1.0).abs() < 1e-9 || (t - 2.5).abs() < 1e-9 {
-            sim.set_payload_attached(!sim.payload_attached());
-            last_switch = sim.time();
+        let t = (k as f64 * dt).min(plan.duration());
+        while next < events.len() && events[next].0 <= t {
+            sim.advance(events[next].0, &plan).unwrap();
+            sim.set_payload_attached(events[next].1);
+            last_switch = events[next].0;
+            next += 1;
         }
-        sim.advance(t, &cmd).unwrap();
+        sim.advance(t, &plan).unwrap();
         let o = sim.outputs();
         let fk = forward(&g, &o.q).unwrap();
         worst_dev = worst_dev.max((o.tool - fk).norm());
-        let tau_id =
-            rigid_inverse_dynamics(&g, &p, sim.payload_attached(), &cmd.target(t)).unwrap();
         // The compliant rods take a few ms to pick up (or shed) the payload's
         // weight after a switch, a transient the rigid model cannot have.
         if t - last_switch < 0.02 {
             continue;
         }
+        let tau_id =
+            rigid_inverse_dynamics(&g, &p, sim.payload_attached(), &plan.target(t)).unwrap();
         for i in 0..3 {
             worst_tau[i] = worst_tau[i].max((o.tau[i] - tau_id[i]).abs());
             peak_tau[i] = peak_tau[i].max(tau_id[i].abs());
