@@ -5,7 +5,7 @@
 //! (O' = FK(q) + d e_z, no rotation). Residual: the platform's linear
 //! acceleration and angular acceleration at zero velocity (i.e. net rod
 //! force plus gravity, and net moment). Newton's method with a
-//! central-difference 6x6 Jacobian, until the update is below 1e-14 m/rad.
+//! central-difference 6x6 Jacobian, until the update is below 1e-12 m / rad (the sag itself is ~1e-4 m).
 
 use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
 
@@ -73,7 +73,7 @@ pub fn equilibrium(model: &Model, q: &Joints) -> Result<State, DynamicsError> {
         if !y.iter().all(|v| v.is_finite()) {
             break;
         }
-        if step.amax() < 1e-14 {
+        if step.amax() < 1e-12 {
             converged = true;
             break;
         }
