@@ -32,13 +32,22 @@ use super::state::STATE_LEN;
 /// A state vector.
 pub type Vector = SVector<f64, STATE_LEN>;
 
-/// One RK4 step of size `h` from `(t, x)` for `dx/dt = f(t, x)`.
+/// One RK4 step from `(t0, x)` to `t1` for `dx/dt = f(t, x)`. The last
+/// stage is evaluated at exactly `t1` (not `t0 + h` rounded), so it shares
+/// its time with the next step's first stage.
 #[inline]
-pub fn rk4_step(f: &mut impl FnMut(f64, &Vector) -> Vector, t: f64, x: &Vector, h: f64) -> Vector {
-    let k1 = f(t, x);
-    let k2 = f(t + 0.5 * h, &(x + k1 * (0.5 * h)));
-    let k3 = f(t + 0.5 * h, &(x + k2 * (0.5 * h)));
-    let k4 = f(t + h, &(x + k3 * h));
+pub fn rk4_step(
+    f: &mut impl FnMut(f64, &Vector) -> Vector,
+    t0: f64,
+    t1: f64,
+    x: &Vector,
+) -> Vector {
+    let h = t1 - t0;
+    let mid = t0 + 0.5 * h;
+    let k1 = f(t0, x);
+    let k2 = f(mid, &(x + k1 * (0.5 * h)));
+    let k3 = f(mid, &(x + k2 * (0.5 * h)));
+    let k4 = f(t1, &(x + k3 * h));
     x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)
 }
 

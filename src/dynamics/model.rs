@@ -180,7 +180,11 @@ impl Model {
             DriveMode::Servo(servo) => {
                 let z = s.servo_integral();
                 for (i, arm) in self.arms.iter().enumerate() {
-                    let ff = arm.inertia * target.qdd[i] + arm.friction(target.qd[i]);
+                    let ff = if servo.feedforward {
+                        arm.inertia * target.qdd[i] + arm.friction(target.qd[i])
+                    } else {
+                        0.0
+                    };
                     let (t, z_dot) = servo_torque(
                         servo,
                         target.q[i] - theta[i],

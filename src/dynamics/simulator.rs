@@ -270,7 +270,7 @@ impl Simulator {
             }
             let t_k = self.grid_time(self.grid_index);
             let mut next = State {
-                x: rk4_step(&mut f, t_k, &self.grid_state.x, t_next - t_k),
+                x: rk4_step(&mut f, t_k, t_next, &self.grid_state.x),
             };
             let q = next.quaternion().normalize();
             next.set_quaternion(&q);
@@ -293,7 +293,7 @@ impl Simulator {
             self.grid_state
         } else {
             let mut s = State {
-                x: rk4_step(&mut f, t_grid, &self.grid_state.x, dt),
+                x: rk4_step(&mut f, t_grid, t_end, &self.grid_state.x),
             };
             let q = s.quaternion().normalize();
             s.set_quaternion(&q);
