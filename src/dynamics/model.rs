@@ -42,6 +42,41 @@ pub struct Model {
     pub payload: bool,
 }
 
+/// Arm angles, rates and elbow kinematics at one instant.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct ArmPose {
+    /// Arm angles (rad).
+    pub theta: Joints,
+    /// Arm rates (rad/s).
+    pub theta_dot: Joints,
+    /// Elbow points `B_i` (m).
+    pub elbow: [Vector3<f64>; 3],
+    /// `dB_i/dtheta_i` (m/rad).
+    pub d_elbow: [Vector3<f64>; 3],
+}
+
+/// Rotation matrix of the (not necessarily unit) attitude quaternion,
+/// `R = 1 + 2/|q|^2 (w [v]x + [v]x^2)`, without a square root.
+#[inline(always)]
+fn rotation_matrix(s: &State) -> Matrix3<f64> {
+    let (w, x, y, z) = (s.x[6], s.x[7], s.x[8], s.x[9]);
+    let k = 2.0 / (w * w + x * x + y * y + z * z);
+    let (xx, yy, zz) = (x * x * k, y * y * k, z * z * k);
+    let (xy, xz, yz) = (x * y * k, x * z * k, y * z * k);
+    let (wx, wy, wz) = (w * x * k, w * y * k, w * z * k);
+    Matrix3::new(
+        1.0 - yy - zz,
+        xy - wz,
+        xz + wy,
+        xy + wz,
+        1.0 - xx - zz,
+        yz - wx,
+        xz - wy,
+        yz + wx,
+        1.0 - xx - yy,
+    )
+}
+
 /// The model evaluated at one state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Evaluation {
@@ -100,21 +135,59 @@ impl Model {
         }
     }
 
+    /// Elbow positions and their derivatives for arm angles and rates.
+    #[inline]
+    pub fn arm_pose(&self, theta: Joints, theta_dot: Joints) -> ArmPose {
+        let mut elbow = [Vector3::zeros(); 3];
+        let mut d_elbow = [Vector3::zeros(); 3];
+        for (i, arm) in self.arms.iter().enumerate() {
+            (elbow[i], d_elbow[i]) = arm.elbow(theta[i]);
+        }
+        ArmPose {
+            theta,
+            theta_dot,
+            elbow,
+            d_elbow,
+        }
+    }
+
     /// Evaluate the equations of motion at state `s` with command `target`.
     pub fn evaluate(&self, s: &State, target: &JointTarget) -> Evaluation {
-        self.evaluate_with(s, target, true)
+        let (theta, theta_dot) = self.arm_motion(s, target);
+        self.evaluate_with(s, target, &self.arm_pose(theta, theta_dot), true)
     }
 
     /// Only the state derivative (skips the prescribed-mode torques).
     #[inline]
     pub fn derivative(&self, s: &State, target: &JointTarget) -> SVector<f64, STATE_LEN> {
-        self.evaluate_with(s, target, false).derivative
+        let (theta, theta_dot) = self.arm_motion(s, target);
+        self.evaluate_with(s, target, &self.arm_pose(theta, theta_dot), false)
+            .derivative
+    }
+
+    /// The state derivative in prescribed mode with the arm pose of the
+    /// command precomputed ([`Model::arm_pose`] of `target.q`, `target.qd`).
+    #[inline]
+    pub fn derivative_prescribed(
+        &self,
+        s: &State,
+        target: &JointTarget,
+        pose: &ArmPose,
+    ) -> SVector<f64, STATE_LEN> {
+        self.evaluate_with(s, target, pose, false).derivative
     }
 
     #[inline(always)]
-    fn evaluate_with(&self, s: &State, target: &JointTarget, full: bool) -> Evaluation {
-        let (theta, theta_dot) = self.arm_motion(s, target);
-        let rot = s.attitude().to_rotation_matrix().into_inner();
+    fn evaluate_with(
+        &self,
+        s: &State,
+        target: &JointTarget,
+        pose: &ArmPose,
+        full: bool,
+    ) -> Evaluation {
+        let theta = pose.theta;
+        let theta_dot = pose.theta_dot;
+        let rot = rotation_matrix(s);
         let xc = s.com();
         let vc = s.com_velocity();
         let wb = s.omega_body();
@@ -127,7 +200,7 @@ impl Model {
         let mut tensions = [0.0; 6];
         let mut lengths = [0.0; 6];
         for (i, arm) in self.arms.iter().enumerate() {
-            let (b, db) = arm.elbow(theta[i]);
+            let (b, db) = (pose.elbow[i], pose.d_elbow[i]);
             let e_dot = db * theta_dot[i];
             for j in 0..2 {
                 let sign = if j == 0 { half_w } else { -half_w };
@@ -278,6 +351,6 @@ impl Model {
 
     /// Rotation matrix of the platform (body -> world).
     pub fn rotation(&self, s: &State) -> Matrix3<f64> {
-        s.attitude().to_rotation_matrix().into_inner()
+        rotation_matrix(s)
     }
 }

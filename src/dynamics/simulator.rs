@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 use super::command::{JointCommand, JointTarget};
 use super::equilibrium::equilibrium;
 use super::integrator::{choose_step, rk4_step, spectral_radius, Vector};
-use super::model::Model;
+use super::model::{ArmPose, Model};
 use super::outputs::Outputs;
 use super::parameters::Parameters;
 use super::state::State;
@@ -258,10 +258,34 @@ impl Simulator {
             });
         }
         let model = self.model;
+        // RK4 stages share times (the two middle ones; a step's last and the
+        // next step's first): keep the last two command evaluations, with
+        // the arm pose they imply in prescribed mode.
+        let prescribed = model.prescribed();
+        let mut cache: [(f64, JointTarget, ArmPose); 2] =
+            [(f64::NAN, JointTarget::default(), ArmPose::default()); 2];
         let mut f = |t: f64, x: &Vector| {
-            model
-                .evaluate(&State { x: *x }, &command.target(t))
-                .derivative
+            let slot = if cache[0].0 == t {
+                0
+            } else if cache[1].0 == t {
+                1
+            } else {
+                let target = command.target(t);
+                let pose = if prescribed {
+                    model.arm_pose(target.q, target.qd)
+                } else {
+                    ArmPose::default()
+                };
+                cache[0] = cache[1];
+                cache[1] = (t, target, pose);
+                1
+            };
+            let s = State { x: *x };
+            if prescribed {
+                model.derivative_prescribed(&s, &cache[slot].1, &cache[slot].2)
+            } else {
+                model.derivative(&s, &cache[slot].1)
+            }
         };
         loop {
             let t_next = self.grid_time(self.grid_index + 1);
