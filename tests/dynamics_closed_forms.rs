@@ -195,6 +195,7 @@ fn vertical_free_oscillation_has_the_analytic_frequency() {
     let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
     let measured = 2.0 * std::f64::consts::PI / period;
     let rel = (measured - omega).abs() / omega;
+    println!("omega {measured} vs analytic {omega} ({rel:.2e})");
     assert!(
         rel < 0.01,
         "omega {measured} vs analytic {omega} ({rel:.2e})"
@@ -227,6 +228,11 @@ fn energy_is_conserved_without_damping_with_the_arms_held() {
         sim.advance(0.1 * k as f64, &hold).unwrap();
         worst = worst.max((total_energy(&sim) - e0).abs());
     }
+    println!(
+        "energy drift {:.2e} of total, {:.2e} of the kick",
+        worst / e0.abs(),
+        worst / injected
+    );
     assert!(worst / e0.abs() < 1e-6, "drift {worst:e} J of {e0} J");
     assert!(
         worst / injected < 1e-3,
@@ -278,6 +284,11 @@ fn energy_is_conserved_with_free_arms_and_a_conservative_servo() {
     assert!(
         max_swing > 1e-3,
         "the arms must actually move ({max_swing})"
+    );
+    println!(
+        "energy drift {:.2e} of total, {:.2e} of the kick",
+        worst / e0.abs(),
+        worst / injected
     );
     assert!(worst / e0.abs() < 1e-6, "drift {worst:e} J of {e0} J");
     assert!(

@@ -16,7 +16,7 @@
 //! | `arm.coulomb_smoothing` | 0.1 rad/s | `tanh` smoothing rate of the Coulomb term |
 //! | `rod.mass` | 0.015 kg | one carbon tube of 291 mm with two ball cups |
 //! | `rod.stiffness` | 3.0e4 N/m | series axial stiffness of tube (EA/L ~ 4e6 N/m) and the pre-load-spring-held ball joints (dominant); chosen so deviations are sub-mm at the nodes, as the paper's Adams model showed |
-//! | `rod.damping` | 3.5 N s/m | 2.9% of critical for the vertical platform mode at the home pose (1.3% horizontal, 3.6-4.4% rotations; see docs/dynamics.md) |
+//! | `rod.damping` | 3.5 N s/m | a few percent of critical for the platform modes at the home pose: 3.6% vertical, 2.9% yaw, 1.3% / 4.4% horizontal-tilt pairs (see docs/dynamics.md) |
 //! | `rod.preload` | 20 N | tension of the pre-load springs holding the ball cups seated |
 //! | `rod.width` | 0.05 m | parallelogram width (distance between the two rods) |
 //! | `platform.plate_mass` | 0.10 kg | aluminium platform triangle with three ball-stud pairs |
