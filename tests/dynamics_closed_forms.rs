@@ -317,3 +317,40 @@ fn rod_forces_carry_the_weight() {
         "{vertical} vs {weight}"
     );
 }
+
+#[test]
+fn vertical_free_oscillation_decays_with_the_analytic_damping_ratio() {
+    // m z'' + 6 c n_z^2 z' + 6 k n_z^2 z = 0: zeta = 6 c n_z^2 / (2 m omega_n).
+    let g = Geometry::default();
+    let mut p = Parameters::default();
+    p.integration.step_factor = 0.2; // keep RK4's own damping negligible
+    let q = home(&g);
+    let jac = Jacobian::at_joints(&g, &q).unwrap();
+    let nz = jac.a[(0, 2)] / g.passive_arm();
+    let m = platform_mass(&p, false);
+    let omega = (6.0 * p.rod.stiffness * nz * nz / m).sqrt();
+    let zeta = 6.0 * p.rod.damping * nz * nz / (2.0 * m * omega);
+    let mut sim = Simulator::new(g, p, q).unwrap();
+    let z_eq = sim.outputs().tool.z;
+    sim.kick_platform(Vector3::new(0.0, 0.0, 1e-3), Vector3::zeros());
+    let hold = JointTarget::hold(q);
+    let dt = 1e-5;
+    let z: Vec<f64> = (1..=8_000)
+        .map(|k| {
+            sim.advance(k as f64 * dt, &hold).unwrap();
+            sim.outputs().tool.z - z_eq
+        })
+        .collect();
+    let peaks: Vec<f64> = z
+        .windows(3)
+        .filter(|w| w[1] > w[0] && w[1] >= w[2] && w[1] > 0.0)
+        .map(|w| w[1])
+        .collect();
+    assert!(peaks.len() >= 6, "{} peaks", peaks.len());
+    let n = peaks.len() - 1;
+    let delta = (peaks[0] / peaks[n]).ln() / n as f64;
+    let measured = delta / (4.0 * std::f64::consts::PI.powi(2) + delta * delta).sqrt();
+    let rel = (measured - zeta).abs() / zeta;
+    println!("zeta {measured} vs analytic {zeta} ({rel:.2e})");
+    assert!(rel < 0.01, "zeta {measured} vs analytic {zeta}");
+}
