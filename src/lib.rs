@@ -36,5 +36,4 @@ pub mod units;
 pub mod workspace;
 
 // The model exported as this library's FMI 2.0 Co-Simulation symbols.
-// (Switch to `crate::robot::DeltaRobot` once the robot model exists.)
-crate::fmi::export_fmi2!(crate::fmi::dev_model::DevModel);
+crate::fmi::export_fmi2!(crate::robot::DeltaRobot);

@@ -86,6 +86,9 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Force equal scales on both axes (for paths in a plane).
     pub equal_aspect: bool,
+    /// Smallest y span shown (data units), so near-constant data is not
+    /// blown up to round-off noise; 0 = no minimum.
+    pub min_y_span: f64,
 }
 
 /// A stack of panels written as one PNG.
@@ -156,6 +159,11 @@ fn bounds(panel: &Panel) -> Result<(Range, Range), PlotError> {
         let span = (b - a).abs().max(1e-9 * a.abs().max(1.0)).max(1e-12);
         (a - 0.05 * span, b + 0.05 * span)
     };
+    if y1 - y0 < panel.min_y_span {
+        let c = 0.5 * (y0 + y1);
+        y0 = c - 0.5 * panel.min_y_span;
+        y1 = c + 0.5 * panel.min_y_span;
+    }
     let (mut xr, mut yr) = (pad(x0, x1), pad(y0, y1));
     if panel.equal_aspect {
         let (wx, wy) = (xr.1 - xr.0, yr.1 - yr.0);
@@ -168,6 +176,14 @@ fn bounds(panel: &Panel) -> Result<(Range, Range), PlotError> {
         }
     }
     Ok((xr, yr))
+}
+
+/// Decimals for axis labels of a range of `span`: about 10 ticks.
+fn decimals(span: f64) -> usize {
+    if !(span.is_finite() && span > 0.0) {
+        return 1;
+    }
+    (-(span / 10.0).log10()).ceil().clamp(0.0, 8.0) as usize
 }
 
 impl Figure {
@@ -204,8 +220,11 @@ impl Figure {
                 .y_label_area_size(70)
                 .build_cartesian_2d(x0..x1, y0..y1)
                 .map_err(|e| backend_err(&e))?;
+            let (xd, yd) = (decimals(x1 - x0), decimals(y1 - y0));
             chart
                 .configure_mesh()
+                .x_label_formatter(&|v| format!("{v:.xd$}"))
+                .y_label_formatter(&|v| format!("{v:.yd$}"))
                 .x_desc(&panel.x_label)
                 .y_desc(&panel.y_label)
                 .label_style(("sans-serif", 14))
@@ -293,6 +312,7 @@ mod tests {
                         vec!["A".into(), "B".into()],
                     )],
                     equal_aspect: true,
+                    min_y_span: 0.0,
                 },
             ],
         };

@@ -83,6 +83,54 @@ fn magnet_events(plan: &Plan) -> Vec<(f64, bool)> {
 }
 
 impl DeltaRobot {
+    /// The geometry and the plan the current parameter values give (what
+    /// `mode = 1` runs): lets a master build the very joint table the model
+    /// would follow, e.g. to feed it back in `mode = 2`.
+    pub fn planned(&self) -> Result<(crate::geometry::Geometry, Plan), ModelError> {
+        let geometry = configuration::geometry(&self.store)?;
+        let program = configuration::program(&self.store, self.resource_dir.as_deref())?;
+        let settings = configuration::planner_settings(&self.store)?;
+        let plan = Plan::new(&geometry, &program, &settings)
+            .map_err(|e| ModelError::Init(e.to_string()))?;
+        Ok((geometry, plan))
+    }
+
+    /// Set a parameter by its variable name from text (as `--param NAME=VALUE`).
+    pub fn set_by_name(&mut self, name: &str, text: &str) -> Result<(), ModelError> {
+        use crate::cosim::VarType;
+        let v = variables::variables()
+            .iter()
+            .find(|v| v.name == name)
+            .ok_or_else(|| ModelError::BadValue {
+                name: "parameter",
+                value: name.to_string(),
+                reason: "no such variable".into(),
+            })?;
+        let bad = |why: &str| ModelError::BadValue {
+            name: v.name,
+            value: text.to_string(),
+            reason: why.to_string(),
+        };
+        match v.ty {
+            VarType::Real(_) => {
+                self.set_real(v.vr, text.trim().parse().map_err(|_| bad("not a number"))?)
+            }
+            VarType::Integer(_) => self.set_integer(
+                v.vr,
+                text.trim().parse().map_err(|_| bad("not an integer"))?,
+            ),
+            VarType::Boolean(_) => self.set_boolean(
+                v.vr,
+                match text.trim() {
+                    "true" | "1" => true,
+                    "false" | "0" => false,
+                    _ => return Err(bad("not a boolean (true/false/1/0)")),
+                },
+            ),
+            VarType::String(_) => self.set_string(v.vr, text),
+        }
+    }
+
     fn mode(&self) -> i32 {
         self.store.integers[integer::MODE as usize]
     }

@@ -1,0 +1,379 @@
+//! The gate pick-and-place co-simulation (method.md §6), end to end:
+//! DeltaRobot.fmu stepped by the Rust master at the paper's 0.01 s
+//! communication step in four runs,
+//!
+//! | run | how the joints are driven (the paper's set-up it mirrors) |
+//! |---|---|
+//! | co-sim 1 | sine profile, sampled table fed as From Workspace input (`mode = 2`) |
+//! | co-sim 1 (internal) | sine profile, the FMU's own program (`mode = 1`): must agree with co-sim 1 |
+//! | co-sim 2 | Adams STEP profile with interpolation points (`substeps`) |
+//! | co-sim 3 | Adams STEP profile, one STEP per move |
+//!
+//! and writes CSV tables, PNG figures and `report.md` (see [`GateOutputs`]).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use nalgebra::Vector3;
+
+use super::co_simulation::{self, Drive, JointTable, Recording, RunSpec};
+use super::deviation::{self, Deviations, Node, TrackPoint};
+use super::figures::{self, LabelledRun};
+use super::report::{self, Provenance, RunSummary};
+use crate::cosim::{CoSimModel, InstanceContext, VarType};
+use crate::master::{Fmu, Value};
+use crate::planner::Plan;
+use crate::robot::DeltaRobot;
+
+/// What to run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GateOptions {
+    /// Output directory.
+    pub out_dir: PathBuf,
+    /// Use this FMU instead of building `out_dir/DeltaRobot.fmu`.
+    pub fmu: Option<PathBuf>,
+    /// Run `cargo build --release --lib` before packaging.
+    pub build: bool,
+    /// Communication step (s).
+    pub step: f64,
+    /// Parameter overrides `NAME=VALUE` (FMU variable names, SI).
+    pub parameters: Vec<(String, String)>,
+    /// Interpolation points per move for co-sim 2.
+    pub cosim2_substeps: i32,
+}
+
+impl Default for GateOptions {
+    fn default() -> Self {
+        GateOptions {
+            out_dir: PathBuf::from("out"),
+            fmu: None,
+            build: true,
+            step: 0.01,
+            parameters: Vec::new(),
+            cosim2_substeps: 4,
+        }
+    }
+}
+
+/// A run's result.
+#[derive(Clone, Debug)]
+pub struct GateRun {
+    /// `co-sim 1`, ...
+    pub label: String,
+    /// Its CSV file name.
+    pub csv: String,
+    /// The plan it follows.
+    pub plan: Plan,
+    /// The recording.
+    pub recording: Recording,
+    /// The report's summary.
+    pub summary: RunSummary,
+}
+
+/// What the experiment wrote.
+#[derive(Clone, Debug)]
+pub struct GateOutputs {
+    /// The FMU that was run.
+    pub fmu: PathBuf,
+    /// Every file written (absolute).
+    pub files: Vec<PathBuf>,
+    /// The runs.
+    pub runs: Vec<GateRun>,
+    /// Largest |tool| difference between co-sim 1 and its internal-program twin (m).
+    pub internal_vs_table: f64,
+}
+
+/// A local model with the same parameters, to plan exactly what the FMU plans.
+fn local_model(overrides: &[(String, String)]) -> anyhow::Result<DeltaRobot> {
+    let mut m = DeltaRobot::new(&InstanceContext::default());
+    for (k, v) in overrides {
+        m.set_by_name(k, v)
+            .with_context(|| format!("parameter {k}={v}"))?;
+    }
+    Ok(m)
+}
+
+fn joint_table(plan: &Plan, g: &crate::geometry::Geometry) -> anyhow::Result<JointTable> {
+    let samples = plan.samples(g)?;
+    Ok(JointTable {
+        time: samples.iter().map(|s| s.time_s).collect(),
+        theta: samples
+            .iter()
+            .map(|s| [s.state.q[0], s.state.q[1], s.state.q[2]])
+            .collect(),
+        magnet: samples.iter().map(|s| s.state.magnet).collect(),
+    })
+}
+
+fn track(rec: &Recording) -> anyhow::Result<Vec<TrackPoint>> {
+    let col = |n: &str| {
+        rec.column(n)
+            .with_context(|| format!("the recording has no column {n}"))
+    };
+    let t = col("time")?;
+    let a = [col("tool.x")?, col("tool.y")?, col("tool.z")?];
+    let i = [
+        col("tool_ideal.x")?,
+        col("tool_ideal.y")?,
+        col("tool_ideal.z")?,
+    ];
+    Ok((0..t.len())
+        .map(|k| TrackPoint {
+            time: t[k],
+            actual: Vector3::new(a[0][k], a[1][k], a[2][k]),
+            ideal: Vector3::new(i[0][k], i[1][k], i[2][k]),
+        })
+        .collect())
+}
+
+fn nodes(plan: &Plan) -> Vec<Node> {
+    plan.nodes()
+        .into_iter()
+        .map(|n| Node {
+            name: n.name,
+            time: n.arrive_s,
+            position: n.position,
+        })
+        .collect()
+}
+
+fn peak_torque(rec: &Recording) -> [f64; 3] {
+    [1, 2, 3].map(|i| {
+        rec.column(&format!("tau[{i}]"))
+            .unwrap_or_default()
+            .iter()
+            .fold(0.0_f64, |m, v| m.max(v.abs()))
+    })
+}
+
+fn parse_overrides(
+    fmu: &Fmu,
+    overrides: &[(String, String)],
+) -> anyhow::Result<Vec<(String, Value)>> {
+    overrides
+        .iter()
+        .map(|(k, v)| {
+            let var = fmu
+                .description()
+                .variable(k)
+                .with_context(|| format!("the FMU has no variable named {k}"))?;
+            Ok((k.clone(), Value::parse_for(var, v)?))
+        })
+        .collect()
+}
+
+fn write(path: &Path, text: &str, files: &mut Vec<PathBuf>) -> anyhow::Result<()> {
+    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+    files.push(path.to_path_buf());
+    Ok(())
+}
+
+/// Run the experiment. `progress` receives one line per stage.
+pub fn run(opts: &GateOptions, progress: &mut dyn FnMut(&str)) -> anyhow::Result<GateOutputs> {
+    let out = &opts.out_dir;
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let fmu_path = match &opts.fmu {
+        Some(p) => p.clone(),
+        None => {
+            let p = out.join("DeltaRobot.fmu");
+            progress(&format!("building {}", p.display()));
+            crate::cli::build_fmu::run(crate::cli::build_fmu::Args {
+                output: Some(p.clone()),
+                no_build: !opts.build,
+                binary: None,
+                template: None,
+                write_model_description: false,
+            })?;
+            p
+        }
+    };
+    let fmu = Fmu::open(&fmu_path).with_context(|| format!("opening {}", fmu_path.display()))?;
+    let overrides = parse_overrides(&fmu, &opts.parameters)?;
+
+    let mut specs: Vec<(&str, &str, String, Vec<(String, String)>, bool)> = vec![
+        (
+            "co-sim 1",
+            "gate.csv",
+            "sine profile, joint table fed as From Workspace input (mode 2)".into(),
+            vec![("profile".into(), "1".into())],
+            true,
+        ),
+        (
+            "co-sim 1 (internal)",
+            "gate_cosim1_internal.csv",
+            "sine profile, the FMU's own program (mode 1)".into(),
+            vec![("profile".into(), "1".into())],
+            false,
+        ),
+        (
+            "co-sim 2",
+            "gate_cosim2.csv",
+            format!(
+                "Adams STEP profile, {} interpolation points per move (mode 1)",
+                opts.cosim2_substeps
+            ),
+            vec![
+                ("profile".into(), "4".into()),
+                ("substeps".into(), opts.cosim2_substeps.to_string()),
+            ],
+            false,
+        ),
+        (
+            "co-sim 3",
+            "gate_cosim3.csv",
+            "Adams STEP profile, one STEP per move (mode 1)".into(),
+            vec![
+                ("profile".into(), "4".into()),
+                ("substeps".into(), "1".into()),
+            ],
+            false,
+        ),
+    ];
+    let mut files = vec![fmu_path.clone()];
+    let mut runs = Vec::new();
+    for (label, csv, description, extra, from_workspace) in specs.drain(..) {
+        let mut all: Vec<(String, String)> = opts.parameters.clone();
+        all.extend(extra.iter().cloned());
+        let local = local_model(&all)?;
+        let (geometry, plan) = local
+            .planned()
+            .map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
+        let stop = (plan.duration() / opts.step).ceil() * opts.step;
+        let mut params = overrides.clone();
+        params.extend(parse_overrides(&fmu, &extra)?);
+        let drive = if from_workspace {
+            let table = joint_table(&plan, &geometry)?;
+            write(&out.join("gate_input.csv"), &table.to_csv(), &mut files)?;
+            Drive::FromWorkspace(table)
+        } else {
+            Drive::Program
+        };
+        let spec = RunSpec {
+            name: label.to_string(),
+            parameters: params,
+            drive,
+            stop,
+            step: opts.step,
+        };
+        progress(&format!(
+            "{label}: {description}, {stop:.2} s in {} steps",
+            (stop / opts.step).round()
+        ));
+        let mut last = 0;
+        let recording = co_simulation::run(&fmu, &spec, &mut |f| {
+            let pct = (f * 100.0) as i32;
+            if pct / 25 > last / 25 {
+                last = pct;
+                eprintln!("  {label}: {pct:3}%");
+            }
+        })?;
+        write(&out.join(csv), &recording.to_csv(), &mut files)?;
+        let deviations: Deviations = deviation::deviations(&track(&recording)?, &nodes(&plan))?;
+        let summary = RunSummary {
+            label: label.to_string(),
+            description,
+            deviations,
+            cycle_time: plan.duration(),
+            peak_torque: peak_torque(&recording),
+        };
+        runs.push(GateRun {
+            label: label.to_string(),
+            csv: csv.to_string(),
+            plan,
+            recording,
+            summary,
+        });
+    }
+
+    // Table-fed vs internal program: both follow the same plan.
+    let internal_vs_table = {
+        let a = track(&runs[0].recording)?;
+        let b = track(&runs[1].recording)?;
+        a.iter()
+            .zip(&b)
+            .map(|(p, q)| (p.actual - q.actual).amax())
+            .fold(0.0, f64::max)
+    };
+
+    progress("figures");
+    let g = local_model(&opts.parameters)?
+        .planned()
+        .map_err(|e| anyhow::anyhow!("{e}"))?
+        .0;
+    fn lr(r: &GateRun) -> LabelledRun<'_> {
+        LabelledRun {
+            label: &r.label,
+            recording: &r.recording,
+        }
+    }
+    let paper_runs = [lr(&runs[0]), lr(&runs[2]), lr(&runs[3])];
+    let png = |name: &str| out.join(name);
+    figures::joint_angles(&png("fig09_10_joint_angles.png"), &paper_runs)?;
+    figures::tool_position(&png("fig11_13_tool_xyz.png"), &paper_runs)?;
+    figures::deviation(&png("tool_deviation.png"), &paper_runs)?;
+    figures::path_yz(&png("fig08_path_yz.png"), &lr(&runs[0]), &runs[0].plan)?;
+    figures::sine_profile(&png("fig03_sine_profile.png"), &g)?;
+    figures::jerk_comparison(&png("fig04_jerk_comparison.png"), &g)?;
+    for f in [
+        "fig08_path_yz.png",
+        "fig09_10_joint_angles.png",
+        "fig11_13_tool_xyz.png",
+        "tool_deviation.png",
+        "fig03_sine_profile.png",
+        "fig04_jerk_comparison.png",
+    ] {
+        files.push(png(f));
+    }
+
+    // Provenance: every parameter's value as run (start value or override).
+    let mut parameters = Vec::new();
+    for v in DeltaRobot::variables()
+        .iter()
+        .filter(|v| v.causality == crate::cosim::Causality::Parameter)
+    {
+        let overridden = opts
+            .parameters
+            .iter()
+            .find(|(k, _)| k == v.name)
+            .map(|(_, x)| x.clone());
+        let value = match (overridden, v.ty) {
+            (Some(x), _) => format!("{x} (set)"),
+            (None, VarType::Real(Some(x))) => format!("{x}"),
+            (None, VarType::Integer(Some(x))) => format!("{x}"),
+            (None, VarType::Boolean(Some(x))) => format!("{x}"),
+            (None, VarType::String(Some(x))) => x.to_string(),
+            _ => String::new(),
+        };
+        let unit = v.unit.map(|u| format!(" {u}")).unwrap_or_default();
+        parameters.push((v.name.to_string(), format!("{value}{unit}")));
+    }
+    parameters.push((
+        "profile / substeps per run".into(),
+        "see the Runs table".into(),
+    ));
+    let rel: Vec<String> = files
+        .iter()
+        .filter_map(|f| f.strip_prefix(out).ok().map(|p| p.display().to_string()))
+        .collect();
+    let prov = Provenance {
+        commit: report::git_commit(),
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        parameters,
+        step: opts.step,
+        files: rel,
+    };
+    let summaries: Vec<RunSummary> = runs.iter().map(|r| r.summary.clone()).collect();
+    let mut md = report::markdown(&summaries, &prov);
+    md.push_str(&format!(
+        "\nTable-fed (co-sim 1) and internal-program runs of the same plan differ by at most {:.4} mm \
+         (linear interpolation of the 0.01 s table vs the exact profile).\n",
+        internal_vs_table * 1e3
+    ));
+    write(&out.join("report.md"), &md, &mut files)?;
+    Ok(GateOutputs {
+        fmu: fmu_path,
+        files,
+        runs,
+        internal_vs_table,
+    })
+}
