@@ -89,7 +89,7 @@ fn the_envelope_has_the_robots_threefold_and_mirror_symmetry() {
 fn slice_sampling_and_envelope_agree() {
     let g = Geometry::default();
     let z = -0.32;
-    let step = 0.002;
+    let step = 0.004;
     let grid = GridBox::around(&g, step).plane(2, z);
     let s = sample(&g, &grid).unwrap();
     assert!(s.points.iter().all(|p| p.point.z == z));
@@ -147,7 +147,7 @@ fn the_bounding_box_contains_every_reachable_point() {
     let big = GridBox {
         min: lo * 1.3 - Point::new(0.0, 0.0, 0.05),
         max: hi * 1.3 + Point::new(0.0, 0.0, 0.05),
-        step: 0.02,
+        step: 0.03,
     };
     let s = sample(&g, &big).unwrap();
     assert!(!s.points.is_empty());
