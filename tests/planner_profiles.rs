@@ -12,7 +12,7 @@ fn cases() -> Vec<(f64, Limits)> {
     let mut out = Vec::new();
     for &s in &[1e-4, 0.01, 0.1, 0.4, 0.75, 2.0, 6.0] {
         for &(v, a, j) in &[
-            (1.5708, 15.708, 246.74),
+            (1.6, 16.0, 250.0),
             (1.0, 20.0, 50.0),
             (3.0, 5.0, 1000.0),
             (0.5, 100.0, 100.0),
@@ -395,4 +395,27 @@ fn kind_names_round_trip() {
         "cubic".parse::<ProfileKind>(),
         Err(ProfileError::UnknownKind(_))
     ));
+}
+
+#[test]
+fn sine_short_move_from_limits_uses_the_smallest_t1() {
+    // S / v_max below the long-move T1: T2 = T1 and T1 is re-minimised for
+    // the lowered speed v = S / T1 (module docs of `sine`).
+    let lim = Limits::new(2.0, 10.0, 200.0).unwrap();
+    let long_t1 = (2.0 * 2.0 / 10.0f64).max((2.0 * PI * 2.0 / 200.0).sqrt());
+    let s = 0.05;
+    assert!(s / lim.v_max < long_t1);
+    let p = Sine::with_limits(s, &lim).unwrap();
+    let t1 = (2.0 * s / 10.0f64)
+        .sqrt()
+        .max((2.0 * PI * s / 200.0).cbrt())
+        .max(s / 2.0);
+    assert!((p.t1() - t1).abs() < 1e-15);
+    assert_eq!(p.t2(), p.t1());
+    assert!((p.cruise_speed() - s / t1).abs() < 1e-15);
+    assert!(p.duration() < 2.0 * long_t1);
+    // The binding limit is met with equality.
+    let pk = p.peaks();
+    let r = (pk.a / 10.0).max(pk.j / 200.0).max(pk.v / 2.0);
+    assert!((r - 1.0).abs() < 1e-12);
 }

@@ -66,12 +66,12 @@ pub struct Program {
 #[derive(Debug, thiserror::Error)]
 pub enum ProgramError {
     /// The file could not be read.
-    #[error("cannot read program file {path}: {source}")]
+    #[error("cannot read program file {path}: {cause}")]
     Io {
         /// The path.
         path: String,
         /// The cause.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// TOML syntax or schema error.
     #[error("program is not valid TOML: {0}")]
@@ -215,14 +215,21 @@ impl Program {
         }
     }
 
-    /// Read a program file (TOML or JSON).
+    /// Read a program file (TOML or JSON); an unnamed program takes the
+    /// file's stem as its name.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ProgramError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| ProgramError::Io {
+        let text = std::fs::read_to_string(path).map_err(|cause| ProgramError::Io {
             path: path.display().to_string(),
-            source,
+            cause,
         })?;
-        Self::parse(&text)
+        let mut program = Self::parse(&text)?;
+        if program.name.is_empty() {
+            if let Some(stem) = path.file_stem() {
+                program.name = stem.to_string_lossy().into_owned();
+            }
+        }
+        Ok(program)
     }
 
     /// Resolve a program specification as the CLI and the FMU's `program`
