@@ -93,8 +93,8 @@ fn local_model(overrides: &[(String, String)]) -> anyhow::Result<DeltaRobot> {
     Ok(m)
 }
 
-fn joint_table(plan: &Plan, g: &crate::geometry::Geometry) -> anyhow::Result<JointTable> {
-    let samples = plan.samples(g)?;
+fn joint_table(plan: &Plan) -> anyhow::Result<JointTable> {
+    let samples = plan.samples()?;
     Ok(JointTable {
         time: samples.iter().map(|s| s.time_s).collect(),
         theta: samples
@@ -235,14 +235,14 @@ pub fn run(opts: &GateOptions, progress: &mut dyn FnMut(&str)) -> anyhow::Result
         let mut all: Vec<(String, String)> = opts.parameters.clone();
         all.extend(extra.iter().cloned());
         let local = local_model(&all)?;
-        let (geometry, plan) = local
+        let (_, plan) = local
             .planned()
             .map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
         let stop = (plan.duration() / opts.step).ceil() * opts.step;
         let mut params = overrides.clone();
         params.extend(parse_overrides(&fmu, &extra)?);
         let drive = if from_workspace {
-            let table = joint_table(&plan, &geometry)?;
+            let table = joint_table(&plan)?;
             write(&out.join("gate_input.csv"), &table.to_csv(), &mut files)?;
             Drive::FromWorkspace(table)
         } else {
