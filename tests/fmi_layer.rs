@@ -97,9 +97,16 @@ fn instantiate_refuses_wrong_guid_type_and_missing_callbacks() {
         f::instantiate::<DevModel>(std::ptr::null(), 1, guid.as_ptr(), res.as_ptr(), &cb, 0, 0)
     };
     assert!(c.is_null());
-    // The right GUID works and the platform strings are the standard's.
+    // The right GUID works, the resource URI is decoded (%20 -> space) and
+    // the platform strings are the standard's.
     let ok = Fmu::<DevModel>::new("good");
     assert!(!ok.c.is_null());
+    let inst = unsafe { &*(ok.c as *const deltafmu::fmi::instance::Instance<DevModel>) };
+    assert_eq!(
+        inst.context.resource_dir.as_deref(),
+        Some(std::path::Path::new("/tmp/some where/resources"))
+    );
+    assert_eq!(inst.context.instance_name, "good");
     unsafe {
         assert_eq!(
             std::ffi::CStr::from_ptr(f::get_version()).to_str().unwrap(),
@@ -412,6 +419,16 @@ fn fmu_state_round_trips_reproduce_the_trajectory_bit_for_bit() {
             ERROR
         );
     }
+    // A state is freed by the instance that made it, not by another one.
+    assert_eq!(b.free_state(&mut st), ERROR);
+    assert!(!st.is_null());
+    assert!(any_message("state-b", &["not created by this instance"]));
+    // A state left unfreed is released by fmi2FreeInstance (a double free or a
+    // dangling list entry would crash here).
+    let d = Fmu::<DevModel>::new("state-d");
+    let (s, _leftover) = d.get_state();
+    assert_eq!(s, OK);
+    drop(d);
     // Free sets the pointer to NULL; freeing NULL is fine.
     assert_eq!(a.free_state(&mut st), OK);
     assert!(st.is_null());

@@ -10,6 +10,14 @@
 //! Communication points: `fmi2DoStep(t, h)` requires `h > 0`, `t` equal to
 //! the instance time within `1e-9 * max(1, |t|)` s and, when a stop time was
 //! defined, `t + h <= stop` within the same tolerance.
+//!
+//! # Safety
+//!
+//! All functions are `unsafe` with the pointer contract of FMI 2.0: a
+//! non-NULL component is one returned by [`instantiate`] for the same `M` and
+//! not yet freed, arrays hold the number of elements passed with them, an
+//! `fmi2FMUstate` comes from this FMU, and strings are NUL-terminated.
+//! NULL components, arrays and strings are detected and refused.
 
 #![allow(clippy::missing_safety_doc)]
 
@@ -224,7 +232,11 @@ pub unsafe extern "C" fn free_instance<M: CoSimModel>(c: fmi2Component) {
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: `c` came from `instantiate::<M>`; ownership returns here once.
-        drop(unsafe { Box::from_raw(c as *mut Instance<M>) });
+        let inst = unsafe { Box::from_raw(c as *mut Instance<M>) };
+        for p in &inst.fmu_states {
+            // SAFETY: listed states were boxed by this instance and not freed.
+            drop(unsafe { Box::from_raw(*p as *mut Snapshot<M>) });
+        }
     }));
 }
 
@@ -273,14 +285,14 @@ pub unsafe extern "C" fn setup_experiment<M: CoSimModel>(
             if !start_time.is_finite() {
                 return fail(inst, F, &format!("startTime = {start_time} is not finite"));
             }
-            if stop_time_defined != 0 && !(stop_time >= start_time) {
+            if stop_time_defined != 0 && (stop_time.is_nan() || stop_time < start_time) {
                 return fail(
                     inst,
                     F,
                     &format!("stopTime = {stop_time} is before startTime = {start_time}"),
                 );
             }
-            if tolerance_defined != 0 && !(tolerance > 0.0) {
+            if tolerance_defined != 0 && (tolerance.is_nan() || tolerance <= 0.0) {
                 return fail(inst, F, &format!("tolerance = {tolerance} must be > 0"));
             }
             inst.experiment.tolerance = (tolerance_defined != 0).then_some(tolerance);
@@ -606,7 +618,9 @@ pub unsafe extern "C" fn get_fmu_state<M: CoSimModel>(
             }
             let snap = Snapshot::of(inst);
             if (*state).is_null() {
-                *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
+                let p = Box::into_raw(Box::new(snap));
+                inst.fmu_states.push(p as usize);
+                *state = p as fmi2FMUstate;
             } else {
                 *(*state as *mut Snapshot<M>) = snap;
             }
@@ -633,18 +647,30 @@ pub unsafe extern "C" fn set_fmu_state<M: CoSimModel>(
     }
 }
 
-/// `fmi2FreeFMUstate`: frees `*state` and sets it to NULL.
+/// `fmi2FreeFMUstate`: frees `*state` (which this instance must have
+/// created) and sets it to NULL; a NULL state is a no-op.
 pub unsafe extern "C" fn free_fmu_state<M: CoSimModel>(
     c: fmi2Component,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
+    const F: &str = "fmi2FreeFMUstate";
     // SAFETY: pointer checks inside.
     unsafe {
-        with_instance::<M>(c, "fmi2FreeFMUstate", sm::FMU_STATE, |_| {
-            if !state.is_null() && !(*state).is_null() {
-                drop(Box::from_raw(*state as *mut Snapshot<M>));
-                *state = std::ptr::null_mut();
+        with_instance::<M>(c, F, sm::FMU_STATE, |inst| {
+            if state.is_null() || (*state).is_null() {
+                return OK;
             }
+            let addr = *state as usize;
+            let Some(i) = inst.fmu_states.iter().position(|&p| p == addr) else {
+                return fail(
+                    inst,
+                    F,
+                    "FMU state was not created by this instance (or is freed)",
+                );
+            };
+            inst.fmu_states.swap_remove(i);
+            drop(Box::from_raw(addr as *mut Snapshot<M>));
+            *state = std::ptr::null_mut();
             OK
         })
     }
@@ -721,7 +747,9 @@ pub unsafe extern "C" fn de_serialize_fmu_state<M: CoSimModel>(
                 Err(e) => return fail(inst, F, &e),
             };
             if (*state).is_null() {
-                *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
+                let p = Box::into_raw(Box::new(snap));
+                inst.fmu_states.push(p as usize);
+                *state = p as fmi2FMUstate;
             } else {
                 *(*state as *mut Snapshot<M>) = snap;
             }
@@ -862,7 +890,7 @@ pub unsafe extern "C" fn do_step<M: CoSimModel>(
             }
             let t = inst.model.time();
             let tol = TIME_TOLERANCE * t.abs().max(1.0);
-            if !((tc - t).abs() <= tol) {
+            if tc.is_nan() || (tc - t).abs() > tol {
                 return fail(
                     inst,
                     F,
