@@ -208,6 +208,9 @@ fn profile_series(
         .collect()
 }
 
+/// Picks one quantity of a joint state.
+type Pick = fn(&crate::planner::JointState) -> f64;
+
 /// Fig. 3: position, velocity, acceleration and jerk of axis 1 on the first
 /// gate move (R0 -> R1) with the sine profile.
 pub fn sine_profile(path: &Path, g: &Geometry) -> Result<(), PlotError> {
@@ -216,7 +219,7 @@ pub fn sine_profile(path: &Path, g: &Geometry) -> Result<(), PlotError> {
         title: "sine profile".into(),
         series: "R0 -> R1 could not be planned".into(),
     })?;
-    let quantity: [(&str, &str, fn(&crate::planner::JointState) -> f64); 4] = [
+    let quantity: [(&str, &str, Pick); 4] = [
         ("position", "theta1 [deg]", |s| s.q[0]),
         ("velocity", "omega1 [deg/s]", |s| s.qd[0]),
         ("acceleration", "alpha1 [deg/s^2]", |s| s.qdd[0]),

@@ -83,6 +83,10 @@ pub struct GateOutputs {
     pub internal_vs_table: f64,
 }
 
+/// One run of the experiment: label, CSV name, description, the parameters
+/// that make it what it is, and whether it is fed the joint table.
+type RunDef = (&'static str, &'static str, String, Vec<(String, String)>, bool);
+
 /// A local model with the same parameters, to plan exactly what the FMU plans.
 fn local_model(overrides: &[(String, String)]) -> anyhow::Result<DeltaRobot> {
     let mut m = DeltaRobot::new(&InstanceContext::default());
@@ -190,7 +194,7 @@ pub fn run(opts: &GateOptions, progress: &mut dyn FnMut(&str)) -> anyhow::Result
     let fmu = Fmu::open(&fmu_path).with_context(|| format!("opening {}", fmu_path.display()))?;
     let overrides = parse_overrides(&fmu, &opts.parameters)?;
 
-    let mut specs: Vec<(&str, &str, String, Vec<(String, String)>, bool)> = vec![
+    let mut specs: Vec<RunDef> = vec![
         (
             "co-sim 1",
             "gate.csv",

@@ -301,6 +301,7 @@ mod tests {
                         Series::dashed("cos", sine),
                     ],
                     equal_aspect: false,
+                    min_y_span: 0.0,
                 },
                 Panel {
                     title: "nodes".into(),
