@@ -5,7 +5,7 @@
 //! (O' = FK(q) + d e_z, no rotation). Residual: the platform's linear
 //! acceleration and angular acceleration at zero velocity (i.e. net rod
 //! force plus gravity, and net moment). Newton's method with a
-//! central-difference 6x6 Jacobian, until the update is below 1e-14 m/rad.
+//! central-difference 6x6 Jacobian, until the update is below 1e-12 m / rad (the sag itself is ~1e-4 m).
 
 use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
 
@@ -23,7 +23,12 @@ fn pose(base: &State, y: &SVector<f64, 6>) -> State {
     s
 }
 
-fn residual(model: &Model, base: &State, y: &SVector<f64, 6>, target: &JointTarget) -> SVector<f64, 6> {
+fn residual(
+    model: &Model,
+    base: &State,
+    y: &SVector<f64, 6>,
+    target: &JointTarget,
+) -> SVector<f64, 6> {
     let s = pose(base, y);
     let d = model.evaluate(&s, target).derivative;
     let mut r = SVector::<f64, 6>::zeros();
@@ -58,21 +63,25 @@ pub fn equilibrium(model: &Model, q: &Joints) -> Result<State, DynamicsError> {
                 / (2.0 * eps);
             jac.set_column(c, &col);
         }
-        let step = jac.lu().solve(&r).ok_or_else(|| DynamicsError::Equilibrium {
-            reason: "the platform stiffness matrix is singular".into(),
-        })?;
+        let step = jac
+            .lu()
+            .solve(&r)
+            .ok_or_else(|| DynamicsError::Equilibrium {
+                reason: "the platform stiffness matrix is singular".into(),
+            })?;
         y -= step;
         if !y.iter().all(|v| v.is_finite()) {
             break;
         }
-        if step.amax() < 1e-14 {
+        if step.amax() < 1e-12 {
             converged = true;
             break;
         }
     }
     if !converged {
         let r = residual(model, &base, &y, &target);
-        if !(r.amax() < 1e-9 * model.params.gravity.max(1.0)) {
+        let tol = 1e-9 * model.params.gravity.max(1.0);
+        if r.amax().is_nan() || r.amax() >= tol {
             return Err(DynamicsError::Equilibrium {
                 reason: format!("Newton did not converge (residual {:.3e})", r.amax()),
             });

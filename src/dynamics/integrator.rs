@@ -13,8 +13,14 @@
 //! The step is chosen from the spectral radius `rho` of the model's
 //! Jacobian `df/dx` (finite differences) at the initial equilibrium:
 //! `h_raw = min(max_step, step_factor / rho, 1 ms)`, default
-//! `step_factor = 0.5` (a factor 5 below the bound, which also covers the
-//! stiffening of other poses and the lighter platform without payload), and
+//! `step_factor = 1.0` (a factor 2.8 below the bound, which also covers the
+//! stiffening of other poses; the lighter platform without payload is used
+//! for `rho`). At `|lambda| h = 1` RK4 damps an undamped mode by
+//! `(|lambda| h)^6 / 144` of its energy per step (numerical damping ratio
+//! about `(|lambda| h)^5 / 144`, 0.7%) and shifts its frequency by about
+//! `(|lambda| h)^4 / 120` (0.8%); only the stiffest modes get near that, the
+//! others far less. With the 1 ms cap the default model runs at
+//! `|lambda| h` = 0.76 at R0. Then
 //! then `h = 1 ms / ceil(1 ms / h_raw)` so that every whole millisecond is a
 //! grid point. For the default parameters the stiffest mode is a platform
 //! mode of the rods (see `docs/dynamics.md`).
@@ -26,13 +32,22 @@ use super::state::STATE_LEN;
 /// A state vector.
 pub type Vector = SVector<f64, STATE_LEN>;
 
-/// One RK4 step of size `h` from `(t, x)` for `dx/dt = f(t, x)`.
+/// One RK4 step from `(t0, x)` to `t1` for `dx/dt = f(t, x)`. The last
+/// stage is evaluated at exactly `t1` (not `t0 + h` rounded), so it shares
+/// its time with the next step's first stage.
 #[inline]
-pub fn rk4_step(f: &mut impl FnMut(f64, &Vector) -> Vector, t: f64, x: &Vector, h: f64) -> Vector {
-    let k1 = f(t, x);
-    let k2 = f(t + 0.5 * h, &(x + k1 * (0.5 * h)));
-    let k3 = f(t + 0.5 * h, &(x + k2 * (0.5 * h)));
-    let k4 = f(t + h, &(x + k3 * h));
+pub fn rk4_step(
+    f: &mut impl FnMut(f64, &Vector) -> Vector,
+    t0: f64,
+    t1: f64,
+    x: &Vector,
+) -> Vector {
+    let h = t1 - t0;
+    let mid = t0 + 0.5 * h;
+    let k1 = f(t0, x);
+    let k2 = f(mid, &(x + k1 * (0.5 * h)));
+    let k3 = f(mid, &(x + k2 * (0.5 * h)));
+    let k4 = f(t1, &(x + k3 * h));
     x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)
 }
 

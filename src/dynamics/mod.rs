@@ -41,7 +41,7 @@ pub mod servo;
 pub mod simulator;
 pub mod state;
 
-pub use command::{JointCommand, JointTarget};
+pub use command::{magnet_events, JointCommand, JointTarget};
 pub use inverse_dynamics::rigid_inverse_dynamics;
 pub use outputs::Outputs;
 pub use parameters::{
@@ -90,7 +90,9 @@ pub enum DynamicsError {
         time: f64,
     },
     /// The state left the model's range of validity.
-    #[error("simulation diverged at t = {time} s: {what} = {value:.4e} exceeds the limit {limit:.4e}")]
+    #[error(
+        "simulation diverged at t = {time} s: {what} = {value:.4e} exceeds the limit {limit:.4e}"
+    )]
     Diverged {
         /// Which quantity.
         what: String,

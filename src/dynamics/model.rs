@@ -102,6 +102,17 @@ impl Model {
 
     /// Evaluate the equations of motion at state `s` with command `target`.
     pub fn evaluate(&self, s: &State, target: &JointTarget) -> Evaluation {
+        self.evaluate_with(s, target, true)
+    }
+
+    /// Only the state derivative (skips the prescribed-mode torques).
+    #[inline]
+    pub fn derivative(&self, s: &State, target: &JointTarget) -> SVector<f64, STATE_LEN> {
+        self.evaluate_with(s, target, false).derivative
+    }
+
+    #[inline(always)]
+    fn evaluate_with(&self, s: &State, target: &JointTarget, full: bool) -> Evaluation {
         let (theta, theta_dot) = self.arm_motion(s, target);
         let rot = s.attitude().to_rotation_matrix().into_inner();
         let xc = s.com();
@@ -158,6 +169,7 @@ impl Model {
         // Arms.
         let mut tau = Joints::zeros();
         match &self.params.drive {
+            DriveMode::Prescribed if !full => {}
             DriveMode::Prescribed => {
                 for (i, arm) in self.arms.iter().enumerate() {
                     tau[i] = arm.inertia * target.qdd[i] + arm.friction(theta_dot[i])
@@ -168,7 +180,11 @@ impl Model {
             DriveMode::Servo(servo) => {
                 let z = s.servo_integral();
                 for (i, arm) in self.arms.iter().enumerate() {
-                    let ff = arm.inertia * target.qdd[i] + arm.friction(target.qd[i]);
+                    let ff = if servo.feedforward {
+                        arm.inertia * target.qdd[i] + arm.friction(target.qd[i])
+                    } else {
+                        0.0
+                    };
                     let (t, z_dot) = servo_torque(
                         servo,
                         target.q[i] - theta[i],
@@ -221,7 +237,13 @@ impl Model {
     /// Kinetic and potential energy (J) at state `s` with arm motion
     /// `theta`, `theta_dot`. Potential: gravity (datum z = 0, the base
     /// plane) plus the rods' elastic energy.
-    pub fn energy(&self, s: &State, theta: &Joints, theta_dot: &Joints, lengths: &[f64; 6]) -> (f64, f64) {
+    pub fn energy(
+        &self,
+        s: &State,
+        theta: &Joints,
+        theta_dot: &Joints,
+        lengths: &[f64; 6],
+    ) -> (f64, f64) {
         let wb = s.omega_body();
         let mut ke = 0.5 * self.mass.mass * s.com_velocity().norm_squared()
             + 0.5 * wb.dot(&(self.mass.inertia * wb));

@@ -11,7 +11,8 @@
 //! origin (it is an event of the run, not of the splitting).
 //!
 //! **Divergence guard.** After every grid step the state must be finite,
-//! every rod within 5% of L2 and the tilt below 0.35 rad; otherwise
+//! every rod within 5% of L2 and the tilt below 0.35 rad (checked every
+//! 8 grid steps); otherwise
 //! [`DynamicsError::Diverged`] names what broke and when.
 
 use nalgebra::Vector3;
@@ -32,6 +33,9 @@ use crate::kinematics::{forward, Joints};
 pub const MAX_ROD_STRAIN: f64 = 0.05;
 /// Largest platform tilt (rad) before the run is declared diverged.
 pub const MAX_TILT: f64 = 0.35;
+/// Rod strain and tilt are checked every this many grid steps (finiteness
+/// every step).
+const CHECK_EVERY: u64 = 8;
 
 /// The lumped rigid-flexible Delta model in time. `Clone` is a full
 /// snapshot; serde (de)serialises the complete state.
@@ -129,9 +133,13 @@ impl Simulator {
                 // The lightest platform (no payload) has the fastest modes.
                 let light = Model::new(&geometry, &params, false);
                 let light_state = equilibrium(&light, &q0)?;
-                let mut f = |x: &Vector| light.evaluate(&State { x: *x }, &target).derivative;
+                let mut f = |x: &Vector| light.derivative(&State { x: *x }, &target);
                 let rho = spectral_radius(&mut f, &light_state.x);
-                choose_step(rho, params.integration.max_step, params.integration.step_factor)
+                choose_step(
+                    rho,
+                    params.integration.max_step,
+                    params.integration.step_factor,
+                )
             }
         };
         Ok(Simulator {
@@ -150,7 +158,11 @@ impl Simulator {
     /// from the parameters; the internal step is kept.
     pub fn reset(&mut self, q0: Joints) -> Result<(), DynamicsError> {
         let params = self.model.params;
-        let model = Model::new(&self.model.geometry, &params, params.platform.payload_attached);
+        let model = Model::new(
+            &self.model.geometry,
+            &params,
+            params.platform.payload_attached,
+        );
         let state = equilibrium(&model, &q0)?;
         *self = Simulator {
             model,
@@ -227,7 +239,11 @@ impl Simulator {
 
     /// Integrate to `t_end` (s) under `command`. Errors if `t_end` is before
     /// the current time or not finite, or if the state diverges.
-    pub fn advance(&mut self, t_end: f64, command: &impl JointCommand) -> Result<(), DynamicsError> {
+    pub fn advance(
+        &mut self,
+        t_end: f64,
+        command: &impl JointCommand,
+    ) -> Result<(), DynamicsError> {
         if !t_end.is_finite() {
             return Err(DynamicsError::NonFinite {
                 what: "advance target time".into(),
@@ -242,7 +258,11 @@ impl Simulator {
             });
         }
         let model = self.model;
-        let mut f = |t: f64, x: &Vector| model.evaluate(&State { x: *x }, &command.target(t)).derivative;
+        let mut f = |t: f64, x: &Vector| {
+            model
+                .evaluate(&State { x: *x }, &command.target(t))
+                .derivative
+        };
         loop {
             let t_next = self.grid_time(self.grid_index + 1);
             if t_next > t_end + tol {
@@ -250,11 +270,20 @@ impl Simulator {
             }
             let t_k = self.grid_time(self.grid_index);
             let mut next = State {
-                x: rk4_step(&mut f, t_k, &self.grid_state.x, t_next - t_k),
+                x: rk4_step(&mut f, t_k, t_next, &self.grid_state.x),
             };
             let q = next.quaternion().normalize();
             next.set_quaternion(&q);
-            self.check(&next, t_next, command)?;
+            if !next.is_finite() {
+                return Err(DynamicsError::NonFinite {
+                    what: "model state (try a smaller integration.step_factor or softer rods)"
+                        .into(),
+                    time: t_next,
+                });
+            }
+            if self.grid_index % CHECK_EVERY == 0 {
+                self.check(&next, t_next, command)?;
+            }
             self.grid_state = next;
             self.grid_index += 1;
         }
@@ -264,7 +293,7 @@ impl Simulator {
             self.grid_state
         } else {
             let mut s = State {
-                x: rk4_step(&mut f, t_grid, &self.grid_state.x, dt),
+                x: rk4_step(&mut f, t_grid, t_end, &self.grid_state.x),
             };
             let q = s.quaternion().normalize();
             s.set_quaternion(&q);
@@ -280,12 +309,6 @@ impl Simulator {
     }
 
     fn check(&self, s: &State, t: f64, command: &impl JointCommand) -> Result<(), DynamicsError> {
-        if !s.is_finite() {
-            return Err(DynamicsError::NonFinite {
-                what: "model state (try a smaller integration.step_factor or softer rods)".into(),
-                time: t,
-            });
-        }
         let target = command.target(t);
         let (theta, _) = self.model.arm_motion(s, &target);
         let rot = self.model.rotation(s);
@@ -329,7 +352,11 @@ impl Simulator {
         let tool_ideal = forward(&m.geometry, &ev.theta).unwrap_or(Vector3::from_element(f64::NAN));
         let (kinetic_energy, potential_energy) = m.energy(s, &ev.theta, &ev.theta_dot, &ev.lengths);
         let rot = m.rotation(s);
-        let max_t = ev.tensions.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let max_t = ev
+            .tensions
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
         Outputs {
             time: self.time,
             q: ev.theta,
