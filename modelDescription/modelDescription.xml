@@ -1,10 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DevOscillator" guid="{85b92c06-c2a8-0eea-5f86-bf1f72e4629d}" description="Development model of the deltafmu FMI layer: a damped spring-mass system driven through its spring anchor u." author="deltafmu" version="1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
-  <CoSimulation modelIdentifier="DevOscillator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" />
+<fmiModelDescription fmiVersion="2.0" modelName="DeltaRobot" guid="{5b7fdeef-24f8-dd0b-00ea-81a6e5b87ed2}" description="Delta parallel robot: joint trajectory planner (sine-modified, trapezoid, quintic, Adams STEP profiles) and lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction), SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="DeltaRobot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" />
   <UnitDefinitions>
-    <Unit name="kg">
-      <BaseUnit kg="1" />
-    </Unit>
     <Unit name="m">
       <BaseUnit m="1" />
       <DisplayUnit name="mm" factor="1000" offset="0" />
@@ -16,85 +13,394 @@
     <Unit name="m/s2">
       <BaseUnit m="1" s="-2" />
     </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1" />
+      <DisplayUnit name="deg" factor="57.29577951308232" offset="0" />
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1" />
+      <DisplayUnit name="deg/s" factor="57.29577951308232" offset="0" />
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1" />
+      <DisplayUnit name="deg/s2" factor="57.29577951308232" offset="0" />
+    </Unit>
+    <Unit name="rad/s3">
+      <BaseUnit s="-3" rad="1" />
+      <DisplayUnit name="deg/s3" factor="57.29577951308232" offset="0" />
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1" />
+      <DisplayUnit name="ms" factor="1000" offset="0" />
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1" />
+      <DisplayUnit name="g" factor="1000" offset="0" />
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2" />
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2" />
+    </Unit>
     <Unit name="N/m">
       <BaseUnit kg="1" s="-2" />
     </Unit>
     <Unit name="N.s/m">
       <BaseUnit kg="1" s="-1" />
     </Unit>
-    <Unit name="s">
-      <BaseUnit s="1" />
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2" />
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1" />
+    </Unit>
+    <Unit name="N.m/rad">
+      <BaseUnit kg="1" m="2" s="-2" rad="-1" />
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2" />
+    </Unit>
+    <Unit name="N.m/(rad.s)">
+      <BaseUnit kg="1" m="2" s="-3" rad="-1" />
     </Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logStatusError" description="Errors: illegal call sequences, refused values, failed steps (always on)" />
     <Category name="logStatusWarning" description="Warnings" />
     <Category name="logCalls" description="Every FMI function call, by name" />
-    <Category name="logModel" description="Model messages" />
+    <Category name="logEvents" description="Program segments, magnet switching, initialization" />
   </LogCategories>
-  <DefaultExperiment startTime="0" stopTime="10" tolerance="0.000001" stepSize="0.01" />
+  <DefaultExperiment startTime="0" stopTime="4.11" tolerance="0.000001" stepSize="0.01" />
   <ModelVariables>
-    <ScalarVariable name="m" valueReference="0" description="Mass" causality="parameter" variability="fixed">
-      <Real unit="kg" min="0.000001" max="1000000" start="1" />
+    <ScalarVariable name="R" valueReference="0" description="Base (static platform) circumradius R" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="0.0001" max="9.99" start="0.1" />
     </ScalarVariable>
-    <ScalarVariable name="k" valueReference="1" description="Spring stiffness" causality="parameter" variability="fixed">
-      <Real unit="N/m" min="0" max="1000000000" start="100" />
+    <ScalarVariable name="r" valueReference="1" description="Moving-platform circumradius r" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="0.0001" max="9.99" start="0.0378" />
     </ScalarVariable>
-    <ScalarVariable name="c" valueReference="2" description="Viscous damping (tunable)" causality="parameter" variability="tunable">
-      <Real unit="N.s/m" min="0" max="1000000000" start="2" />
+    <ScalarVariable name="L1" valueReference="2" description="Active arm length L1" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="0.0001" max="9.99" start="0.1172" />
     </ScalarVariable>
-    <ScalarVariable name="x0" valueReference="3" description="Initial position" causality="parameter" variability="fixed">
-      <Real unit="m" displayUnit="mm" min="-10" max="10" start="0" />
+    <ScalarVariable name="L2" valueReference="3" description="Passive arm (parallelogram) length L2" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="0.0001" max="9.99" start="0.2912" />
     </ScalarVariable>
-    <ScalarVariable name="x_limit" valueReference="4" description="Steps ending with |x| beyond this are discarded" causality="parameter" variability="fixed">
-      <Real unit="m" displayUnit="mm" min="0" start="100" />
+    <ScalarVariable name="D" valueReference="4" description="Motor axis below the base plane D" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="0" max="9.99" start="0.0262" />
     </ScalarVariable>
-    <ScalarVariable name="u" valueReference="5" description="Spring anchor position (ramps with its input derivative)" causality="input" variability="continuous">
-      <Real unit="m" displayUnit="mm" min="-10" max="10" start="0" />
+    <ScalarVariable name="d" valueReference="5" description="Tool point below the platform centre d" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="0" max="9.99" start="0.05" />
     </ScalarVariable>
-    <ScalarVariable name="x" valueReference="6" description="Position" causality="output" variability="continuous">
+    <ScalarVariable name="m_platform" valueReference="6" description="Platform plate mass" causality="parameter" variability="fixed">
+      <Real unit="kg" displayUnit="g" min="0" max="1000" start="0.1" />
+    </ScalarVariable>
+    <ScalarVariable name="m_tool" valueReference="7" description="Tool (electromagnet) mass" causality="parameter" variability="fixed">
+      <Real unit="kg" displayUnit="g" min="0" max="1000" start="0.15" />
+    </ScalarVariable>
+    <ScalarVariable name="tool_com_depth" valueReference="8" description="Tool centre of mass below the platform centre" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="0" max="9.99" start="0.03" />
+    </ScalarVariable>
+    <ScalarVariable name="m_payload" valueReference="9" description="Payload mass, attached while the magnet is on" causality="parameter" variability="fixed">
+      <Real unit="kg" displayUnit="g" min="0" max="1000" start="0.15" />
+    </ScalarVariable>
+    <ScalarVariable name="m_rod" valueReference="10" description="Mass of one parallelogram rod (lumped half at each end)" causality="parameter" variability="fixed">
+      <Real unit="kg" displayUnit="g" min="0" max="1000" start="0.015" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_width" valueReference="11" description="Parallelogram width (distance between its two rods)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="0.0001" max="9.99" start="0.05" />
+    </ScalarVariable>
+    <ScalarVariable name="m_arm" valueReference="12" description="Active arm mass" causality="parameter" variability="fixed">
+      <Real unit="kg" displayUnit="g" min="0" max="1000" start="0.06" />
+    </ScalarVariable>
+    <ScalarVariable name="arm_com" valueReference="13" description="Active arm centre of mass from the motor axis" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="0.000001" max="9.99" start="0.0586" />
+    </ScalarVariable>
+    <ScalarVariable name="I_arm" valueReference="14" description="Active arm inertia about the motor axis" causality="parameter" variability="fixed">
+      <Real unit="kg.m2" min="0" max="1000000000" start="0.000275" />
+    </ScalarVariable>
+    <ScalarVariable name="I_rotor" valueReference="15" description="Motor rotor inertia (motor side)" causality="parameter" variability="fixed">
+      <Real unit="kg.m2" min="0" max="1000000000" start="0.000003" />
+    </ScalarVariable>
+    <ScalarVariable name="gear_ratio" valueReference="16" description="Gear ratio (motor turns per arm turn)" causality="parameter" variability="fixed">
+      <Real min="1" max="10000" start="10" />
+    </ScalarVariable>
+    <ScalarVariable name="I_gear" valueReference="17" description="Gearbox inertia referred to the arm" causality="parameter" variability="fixed">
+      <Real unit="kg.m2" min="0" max="1000000000" start="0.00002" />
+    </ScalarVariable>
+    <ScalarVariable name="k_rod" valueReference="18" description="Axial stiffness of one rod (incl. pre-load-spring ball joints)" causality="parameter" variability="fixed">
+      <Real unit="N/m" min="1" max="1000000000000" start="30000" />
+    </ScalarVariable>
+    <ScalarVariable name="c_rod" valueReference="19" description="Axial damping of one rod" causality="parameter" variability="fixed">
+      <Real unit="N.s/m" min="0" max="1000000000" start="3.5" />
+    </ScalarVariable>
+    <ScalarVariable name="preload" valueReference="20" description="Pre-load of the springs holding each parallelogram&apos;s ball cups" causality="parameter" variability="fixed">
+      <Real unit="N" min="0" max="1000000" start="20" />
+    </ScalarVariable>
+    <ScalarVariable name="friction_viscous" valueReference="21" description="Viscous joint friction" causality="parameter" variability="fixed">
+      <Real unit="N.m.s/rad" min="0" max="1000000" start="0.01" />
+    </ScalarVariable>
+    <ScalarVariable name="friction_coulomb" valueReference="22" description="Coulomb joint friction (smoothed)" causality="parameter" variability="fixed">
+      <Real unit="N.m" min="0" max="1000000" start="0.05" />
+    </ScalarVariable>
+    <ScalarVariable name="coulomb_smoothing" valueReference="23" description="Rate at which the smoothed Coulomb term reaches tanh(1)" causality="parameter" variability="fixed">
+      <Real unit="rad/s" displayUnit="deg/s" min="0.000000001" max="1000000" start="0.1" />
+    </ScalarVariable>
+    <ScalarVariable name="g" valueReference="24" description="Gravity along -Z" causality="parameter" variability="fixed">
+      <Real unit="m/s2" min="0" max="100" start="9.81" />
+    </ScalarVariable>
+    <ScalarVariable name="kp" valueReference="25" description="Servo position gain (drive = 2)" causality="parameter" variability="fixed">
+      <Real unit="N.m/rad" min="0" max="1000000000" start="60" />
+    </ScalarVariable>
+    <ScalarVariable name="kv" valueReference="26" description="Servo velocity gain (drive = 2)" causality="parameter" variability="fixed">
+      <Real unit="N.m.s/rad" min="0" max="1000000000" start="1.2" />
+    </ScalarVariable>
+    <ScalarVariable name="ki" valueReference="27" description="Servo integral gain (drive = 2)" causality="parameter" variability="fixed">
+      <Real unit="N.m/(rad.s)" min="0" max="1000000000" start="600" />
+    </ScalarVariable>
+    <ScalarVariable name="tau_max" valueReference="28" description="Servo peak torque (drive = 2)" causality="parameter" variability="fixed">
+      <Real unit="N.m" min="0.000000001" max="1000000" start="6" />
+    </ScalarVariable>
+    <ScalarVariable name="omega_max" valueReference="29" description="Servo no-load speed (drive = 2)" causality="parameter" variability="fixed">
+      <Real unit="rad/s" displayUnit="deg/s" min="0.000000001" max="1000000" start="30" />
+    </ScalarVariable>
+    <ScalarVariable name="v_max" valueReference="30" description="Planner joint speed limit of the leading axis" causality="parameter" variability="fixed">
+      <Real unit="rad/s" displayUnit="deg/s" min="0.000001" max="1000" start="1.5707963267948966" />
+    </ScalarVariable>
+    <ScalarVariable name="T1" valueReference="31" description="Sine profile acceleration time T1; 0 = the smallest within a_max and j_max" causality="parameter" variability="fixed">
+      <Real unit="s" displayUnit="ms" min="0" max="100" start="0.2" />
+    </ScalarVariable>
+    <ScalarVariable name="a_max" valueReference="32" description="Planner joint acceleration limit" causality="parameter" variability="fixed">
+      <Real unit="rad/s2" displayUnit="deg/s2" min="0.000001" max="10000000" start="15.707963267948966" />
+    </ScalarVariable>
+    <ScalarVariable name="j_max" valueReference="33" description="Planner joint jerk limit" causality="parameter" variability="fixed">
+      <Real unit="rad/s3" displayUnit="deg/s3" min="0.000001" max="1000000000" start="246.7401100272339" />
+    </ScalarVariable>
+    <ScalarVariable name="sample_interval" valueReference="34" description="Planner sampling interval (the paper&apos;s 0.01 s)" causality="parameter" variability="fixed">
+      <Real unit="s" displayUnit="ms" min="0.000001" max="10" start="0.01" />
+    </ScalarVariable>
+    <ScalarVariable name="h_max" valueReference="35" description="Largest internal integration step" causality="parameter" variability="fixed">
+      <Real unit="s" displayUnit="ms" min="0.0000001" max="0.001" start="0.001" />
+    </ScalarVariable>
+    <ScalarVariable name="theta_cmd[1]" valueReference="36" description="Commanded joint angle (mode = 2), positive downward" causality="input" variability="continuous">
+      <Real unit="rad" displayUnit="deg" min="-3.141592653589793" max="3.141592653589793" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="theta_cmd[2]" valueReference="37" description="Commanded joint angle (mode = 2), positive downward" causality="input" variability="continuous">
+      <Real unit="rad" displayUnit="deg" min="-3.141592653589793" max="3.141592653589793" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="theta_cmd[3]" valueReference="38" description="Commanded joint angle (mode = 2), positive downward" causality="input" variability="continuous">
+      <Real unit="rad" displayUnit="deg" min="-3.141592653589793" max="3.141592653589793" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="theta[1]" valueReference="39" description="Joint angle (positive downward)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg" />
+    </ScalarVariable>
+    <ScalarVariable name="theta[2]" valueReference="40" description="Joint angle (positive downward)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg" />
+    </ScalarVariable>
+    <ScalarVariable name="theta[3]" valueReference="41" description="Joint angle (positive downward)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg" />
+    </ScalarVariable>
+    <ScalarVariable name="omega[1]" valueReference="42" description="Joint rate" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s" displayUnit="deg/s" />
+    </ScalarVariable>
+    <ScalarVariable name="omega[2]" valueReference="43" description="Joint rate" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s" displayUnit="deg/s" />
+    </ScalarVariable>
+    <ScalarVariable name="omega[3]" valueReference="44" description="Joint rate" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s" displayUnit="deg/s" />
+    </ScalarVariable>
+    <ScalarVariable name="tau[1]" valueReference="45" description="Drive torque on the arm side" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m" />
+    </ScalarVariable>
+    <ScalarVariable name="tau[2]" valueReference="46" description="Drive torque on the arm side" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m" />
+    </ScalarVariable>
+    <ScalarVariable name="tau[3]" valueReference="47" description="Drive torque on the arm side" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m" />
+    </ScalarVariable>
+    <ScalarVariable name="theta_ref[1]" valueReference="48" description="Commanded (planned) joint angle" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg" />
+    </ScalarVariable>
+    <ScalarVariable name="theta_ref[2]" valueReference="49" description="Commanded (planned) joint angle" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg" />
+    </ScalarVariable>
+    <ScalarVariable name="theta_ref[3]" valueReference="50" description="Commanded (planned) joint angle" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg" />
+    </ScalarVariable>
+    <ScalarVariable name="tool.x" valueReference="51" description="Actual tool point from the platform state" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" />
     </ScalarVariable>
-    <ScalarVariable name="v" valueReference="7" description="Velocity" causality="output" variability="continuous">
+    <ScalarVariable name="tool.y" valueReference="52" description="Actual tool point from the platform state" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm" />
+    </ScalarVariable>
+    <ScalarVariable name="tool.z" valueReference="53" description="Actual tool point from the platform state" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm" />
+    </ScalarVariable>
+    <ScalarVariable name="tool_ideal.x" valueReference="54" description="Ideal tool point: forward kinematics of the joint angles" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm" />
+    </ScalarVariable>
+    <ScalarVariable name="tool_ideal.y" valueReference="55" description="Ideal tool point: forward kinematics of the joint angles" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm" />
+    </ScalarVariable>
+    <ScalarVariable name="tool_ideal.z" valueReference="56" description="Ideal tool point: forward kinematics of the joint angles" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm" />
+    </ScalarVariable>
+    <ScalarVariable name="deviation.x" valueReference="57" description="Actual minus ideal tool point" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm" />
+    </ScalarVariable>
+    <ScalarVariable name="deviation.y" valueReference="58" description="Actual minus ideal tool point" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm" />
+    </ScalarVariable>
+    <ScalarVariable name="deviation.z" valueReference="59" description="Actual minus ideal tool point" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm" />
+    </ScalarVariable>
+    <ScalarVariable name="tool_velocity.x" valueReference="70" description="Actual tool velocity" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" displayUnit="mm/s" />
     </ScalarVariable>
-    <ScalarVariable name="a" valueReference="8" description="Acceleration" causality="output" variability="continuous">
-      <Real unit="m/s2" />
+    <ScalarVariable name="tool_velocity.y" valueReference="71" description="Actual tool velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s" displayUnit="mm/s" />
     </ScalarVariable>
-    <ScalarVariable name="substeps" valueReference="0" description="RK4 sub-steps per communication step" causality="parameter" variability="fixed">
-      <Integer min="1" max="100000" start="10" />
+    <ScalarVariable name="tool_velocity.z" valueReference="72" description="Actual tool velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s" displayUnit="mm/s" />
     </ScalarVariable>
-    <ScalarVariable name="steps" valueReference="1" description="Completed communication steps" causality="output" variability="discrete">
+    <ScalarVariable name="deviation" valueReference="60" description="Euclidean norm of the deviation" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_force[1]" valueReference="61" description="Rod tension: arm 1 rod +, arm 1 rod -, arm 2 rod +, ..." causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_force[2]" valueReference="62" description="Rod tension: arm 1 rod +, arm 1 rod -, arm 2 rod +, ..." causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_force[3]" valueReference="63" description="Rod tension: arm 1 rod +, arm 1 rod -, arm 2 rod +, ..." causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_force[4]" valueReference="64" description="Rod tension: arm 1 rod +, arm 1 rod -, arm 2 rod +, ..." causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_force[5]" valueReference="65" description="Rod tension: arm 1 rod +, arm 1 rod -, arm 2 rod +, ..." causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_force[6]" valueReference="66" description="Rod tension: arm 1 rod +, arm 1 rod -, arm 2 rod +, ..." causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" />
+    </ScalarVariable>
+    <ScalarVariable name="tilt" valueReference="67" description="Platform tilt from horizontal" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg" />
+    </ScalarVariable>
+    <ScalarVariable name="energy_kinetic" valueReference="68" description="Kinetic energy of arms and platform" causality="output" variability="continuous" initial="calculated">
+      <Real unit="J" />
+    </ScalarVariable>
+    <ScalarVariable name="energy_potential" valueReference="69" description="Gravity plus elastic potential energy" causality="output" variability="continuous" initial="calculated">
+      <Real unit="J" />
+    </ScalarVariable>
+    <ScalarVariable name="mode" valueReference="0" description="1 = run the internal program, 2 = follow the theta_cmd inputs" causality="parameter" variability="fixed">
+      <Integer min="1" max="2" start="1" />
+    </ScalarVariable>
+    <ScalarVariable name="drive" valueReference="1" description="1 = prescribed motion (Adams motion drive), 2 = servo motor" causality="parameter" variability="fixed">
+      <Integer min="1" max="2" start="1" />
+    </ScalarVariable>
+    <ScalarVariable name="profile" valueReference="2" description="1 = sine, 2 = trapezoid, 3 = quintic, 4 = adams-step" causality="parameter" variability="fixed">
+      <Integer min="1" max="4" start="1" />
+    </ScalarVariable>
+    <ScalarVariable name="substeps" valueReference="3" description="Sub-moves per move (Cartesian interpolation points; the paper&apos;s co-sim 2)" causality="parameter" variability="fixed">
+      <Integer min="1" max="1000" start="1" />
+    </ScalarVariable>
+    <ScalarVariable name="segment" valueReference="4" description="Current program segment (1-based; 0 before the first move)" causality="output" variability="discrete" initial="calculated">
       <Integer />
     </ScalarVariable>
-    <ScalarVariable name="frozen" valueReference="0" description="Hold the state still (tunable)" causality="parameter" variability="tunable">
+    <ScalarVariable name="feedforward" valueReference="0" description="Servo inertia/friction feed-forward (drive = 2)" causality="parameter" variability="fixed">
+      <Boolean start="true" />
+    </ScalarVariable>
+    <ScalarVariable name="magnet" valueReference="1" description="Electromagnet command (mode = 2)" causality="input" variability="discrete">
       <Boolean start="false" />
     </ScalarVariable>
-    <ScalarVariable name="moving" valueReference="1" description="|v| &gt; 1e-9 m/s" causality="output" variability="discrete">
+    <ScalarVariable name="magnet_on" valueReference="2" description="Payload attached" causality="output" variability="discrete" initial="calculated">
       <Boolean />
     </ScalarVariable>
-    <ScalarVariable name="label" valueReference="0" description="Free text, echoed back" causality="parameter" variability="fixed">
-      <String start="dev" />
+    <ScalarVariable name="done" valueReference="3" description="The internal program has finished" causality="output" variability="discrete" initial="calculated">
+      <Boolean />
     </ScalarVariable>
-    <ScalarVariable name="time_constant" valueReference="9" description="Decay time 2m/c of the free oscillation (inf if c = 0)" causality="calculatedParameter" variability="fixed">
-      <Real unit="s" />
+    <ScalarVariable name="program" valueReference="0" description="Program (mode = 1): &apos;gate&apos;, a TOML/JSON file path (relative paths: resources/ first), or inline TOML/JSON text" causality="parameter" variability="fixed">
+      <String start="gate" />
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="7" dependencies="" />
-      <Unknown index="8" dependencies="" />
-      <Unknown index="9" dependencies="6" />
-      <Unknown index="11" dependencies="" />
-      <Unknown index="13" dependencies="" />
+      <Unknown index="40" dependencies="" />
+      <Unknown index="41" dependencies="" />
+      <Unknown index="42" dependencies="" />
+      <Unknown index="43" dependencies="" />
+      <Unknown index="44" dependencies="" />
+      <Unknown index="45" dependencies="" />
+      <Unknown index="46" dependencies="" />
+      <Unknown index="47" dependencies="" />
+      <Unknown index="48" dependencies="" />
+      <Unknown index="49" dependencies="" />
+      <Unknown index="50" dependencies="" />
+      <Unknown index="51" dependencies="" />
+      <Unknown index="52" dependencies="" />
+      <Unknown index="53" dependencies="" />
+      <Unknown index="54" dependencies="" />
+      <Unknown index="55" dependencies="" />
+      <Unknown index="56" dependencies="" />
+      <Unknown index="57" dependencies="" />
+      <Unknown index="58" dependencies="" />
+      <Unknown index="59" dependencies="" />
+      <Unknown index="60" dependencies="" />
+      <Unknown index="61" dependencies="" />
+      <Unknown index="62" dependencies="" />
+      <Unknown index="63" dependencies="" />
+      <Unknown index="64" dependencies="" />
+      <Unknown index="65" dependencies="" />
+      <Unknown index="66" dependencies="" />
+      <Unknown index="67" dependencies="" />
+      <Unknown index="68" dependencies="" />
+      <Unknown index="69" dependencies="" />
+      <Unknown index="70" dependencies="" />
+      <Unknown index="71" dependencies="" />
+      <Unknown index="72" dependencies="" />
+      <Unknown index="73" dependencies="" />
+      <Unknown index="78" dependencies="" />
+      <Unknown index="81" dependencies="" />
+      <Unknown index="82" dependencies="" />
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="7" />
-      <Unknown index="8" />
-      <Unknown index="9" />
-      <Unknown index="11" />
-      <Unknown index="13" />
-      <Unknown index="15" />
+      <Unknown index="40" />
+      <Unknown index="41" />
+      <Unknown index="42" />
+      <Unknown index="43" />
+      <Unknown index="44" />
+      <Unknown index="45" />
+      <Unknown index="46" />
+      <Unknown index="47" />
+      <Unknown index="48" />
+      <Unknown index="49" />
+      <Unknown index="50" />
+      <Unknown index="51" />
+      <Unknown index="52" />
+      <Unknown index="53" />
+      <Unknown index="54" />
+      <Unknown index="55" />
+      <Unknown index="56" />
+      <Unknown index="57" />
+      <Unknown index="58" />
+      <Unknown index="59" />
+      <Unknown index="60" />
+      <Unknown index="61" />
+      <Unknown index="62" />
+      <Unknown index="63" />
+      <Unknown index="64" />
+      <Unknown index="65" />
+      <Unknown index="66" />
+      <Unknown index="67" />
+      <Unknown index="68" />
+      <Unknown index="69" />
+      <Unknown index="70" />
+      <Unknown index="71" />
+      <Unknown index="72" />
+      <Unknown index="73" />
+      <Unknown index="78" />
+      <Unknown index="81" />
+      <Unknown index="82" />
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

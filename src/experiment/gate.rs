@@ -85,7 +85,13 @@ pub struct GateOutputs {
 
 /// One run of the experiment: label, CSV name, description, the parameters
 /// that make it what it is, and whether it is fed the joint table.
-type RunDef = (&'static str, &'static str, String, Vec<(String, String)>, bool);
+type RunDef = (
+    &'static str,
+    &'static str,
+    String,
+    Vec<(String, String)>,
+    bool,
+);
 
 /// A local model with the same parameters, to plan exactly what the FMU plans.
 fn local_model(overrides: &[(String, String)]) -> anyhow::Result<DeltaRobot> {
@@ -109,25 +115,34 @@ fn joint_table(plan: &Plan) -> anyhow::Result<JointTable> {
     })
 }
 
-fn track(rec: &Recording) -> anyhow::Result<Vec<TrackPoint>> {
+/// The recorded tool against the ideal path: forward kinematics of the
+/// commanded joint angles (`theta_ref`), which equals the `tool_ideal`
+/// output (FK of the actual angles) under prescribed motion but not with a
+/// servo drive that lags its command.
+fn track(rec: &Recording, plan: &Plan) -> anyhow::Result<Vec<TrackPoint>> {
     let col = |n: &str| {
         rec.column(n)
             .with_context(|| format!("the recording has no column {n}"))
     };
     let t = col("time")?;
     let a = [col("tool.x")?, col("tool.y")?, col("tool.z")?];
-    let i = [
-        col("tool_ideal.x")?,
-        col("tool_ideal.y")?,
-        col("tool_ideal.z")?,
+    let q = [
+        col("theta_ref[1]")?,
+        col("theta_ref[2]")?,
+        col("theta_ref[3]")?,
     ];
-    Ok((0..t.len())
-        .map(|k| TrackPoint {
-            time: t[k],
-            actual: Vector3::new(a[0][k], a[1][k], a[2][k]),
-            ideal: Vector3::new(i[0][k], i[1][k], i[2][k]),
+    (0..t.len())
+        .map(|k| {
+            let q_ref = crate::kinematics::Joints::new(q[0][k], q[1][k], q[2][k]);
+            let ideal = crate::kinematics::forward(plan.geometry(), &q_ref)
+                .with_context(|| format!("forward kinematics of theta_ref at t = {} s", t[k]))?;
+            Ok(TrackPoint {
+                time: t[k],
+                actual: Vector3::new(a[0][k], a[1][k], a[2][k]),
+                ideal,
+            })
         })
-        .collect())
+        .collect()
 }
 
 fn nodes(plan: &Plan) -> Vec<Node> {
@@ -272,7 +287,8 @@ pub fn run(opts: &GateOptions, progress: &mut dyn FnMut(&str)) -> anyhow::Result
             }
         })?;
         write(&out.join(csv), &recording.to_csv(), &mut files)?;
-        let deviations: Deviations = deviation::deviations(&track(&recording)?, &nodes(&plan))?;
+        let deviations: Deviations =
+            deviation::deviations(&track(&recording, &plan)?, &nodes(&plan))?;
         let summary = RunSummary {
             label: label.to_string(),
             description,
@@ -291,8 +307,8 @@ pub fn run(opts: &GateOptions, progress: &mut dyn FnMut(&str)) -> anyhow::Result
 
     // Table-fed vs internal program: both follow the same plan.
     let internal_vs_table = {
-        let a = track(&runs[0].recording)?;
-        let b = track(&runs[1].recording)?;
+        let a = track(&runs[0].recording, &runs[0].plan)?;
+        let b = track(&runs[1].recording, &runs[1].plan)?;
         a.iter()
             .zip(&b)
             .map(|(p, q)| (p.actual - q.actual).amax())

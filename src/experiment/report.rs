@@ -130,6 +130,8 @@ pub fn markdown(runs: &[RunSummary], prov: &Provenance) -> String {
             paper(|p| p.z_between),
         );
     }
+    let _ = writeln!(s, "\n## Reading the comparison\n");
+    s.push_str(&discussion(runs));
     let _ = writeln!(s, "\n## Runs\n");
     let _ = writeln!(
         s,
@@ -164,6 +166,61 @@ pub fn markdown(runs: &[RunSummary], prov: &Provenance) -> String {
     let _ = writeln!(s, "| parameter | value |\n|---|---|");
     for (k, v) in &prov.parameters {
         let _ = writeln!(s, "| `{k}` | {v} |");
+    }
+    s
+}
+
+/// What the numbers say against the paper's, from the runs themselves.
+pub fn discussion(runs: &[RunSummary]) -> String {
+    let mut s = String::new();
+    let mut ratios = Vec::new();
+    for r in runs {
+        if let Some(p) = PAPER_DEVIATIONS.iter().find(|p| p.label == r.label) {
+            let d = &r.deviations;
+            let ours = [
+                d.at_nodes.y,
+                d.between_nodes.y,
+                d.at_nodes.z,
+                d.between_nodes.z,
+            ]
+            .map(|v| v * 1e3);
+            let theirs = [p.y_nodes, p.y_between, p.z_nodes, p.z_between];
+            for (o, t) in ours.iter().zip(theirs) {
+                ratios.push(o / t);
+            }
+        }
+    }
+    let (lo, hi) = ratios.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), r| {
+        (lo.min(*r), hi.max(*r))
+    });
+    if !ratios.is_empty() {
+        let _ = writeln!(
+            s,
+            "- Our deviations are {:.0}% to {:.0}% of the paper's. The lumped model has ideal joints, \
+             symmetric assembly and no sensor noise; the paper's Adams model started its motors 6.24 deg \
+             off the real robot's start (fixed by an extra move in co-sim 1, which made its curves lag), \
+             had an assembly asymmetry (X up to 2.3 mm) and read deviations off plotted sensor curves. \
+             The compliance that remains here is the rods' (`k_rod`): softer rods or a servo drive \
+             (`drive = 2`) raise the deviations (`--param k_rod=...`).",
+            lo * 100.0,
+            hi * 100.0
+        );
+    }
+    let _ = writeln!(
+        s,
+        "- X stays at round-off: the gate path lies in the YZ plane and the model is mirror-symmetric \
+         about it, so nothing drives the tool sideways."
+    );
+    let find = |l: &str| runs.iter().find(|r| r.label == l);
+    if let (Some(a), Some(b)) = (find("co-sim 1"), find("co-sim 1 (internal)")) {
+        let _ = writeln!(
+            s,
+            "- Feeding the sampled table (co-sim 1, From Workspace: linear between 0.01 s samples, \
+             so piecewise-constant joint rates) instead of the exact profile (internal program) \
+             moves the largest between-node deviation from {:.3} to {:.3} mm.",
+            b.deviations.between_nodes.amax() * 1e3,
+            a.deviations.between_nodes.amax() * 1e3
+        );
     }
     s
 }
