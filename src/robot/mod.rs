@@ -70,18 +70,6 @@ fn start_store() -> VariableStore {
     VariableStore::new(variables::variables()).expect("the DeltaRobot table is dense (tested)")
 }
 
-fn magnet_events(plan: &Plan) -> Vec<(f64, bool)> {
-    let mut on = plan.state_at(0.0).magnet;
-    let mut events = Vec::new();
-    for seg in plan.segments() {
-        if seg.magnet_after != on {
-            on = seg.magnet_after;
-            events.push((seg.arrive_s, on));
-        }
-    }
-    events
-}
-
 impl DeltaRobot {
     /// The geometry and the plan the current parameter values give (what
     /// `mode = 1` runs): lets a master build the very joint table the model
@@ -167,7 +155,10 @@ impl DeltaRobot {
         };
         let sim =
             Simulator::new(geometry, params, q0).map_err(|e| ModelError::Init(e.to_string()))?;
-        let magnet_events = plan.as_ref().map(magnet_events).unwrap_or_default();
+        let magnet_events = plan
+            .as_ref()
+            .map(crate::dynamics::magnet_events)
+            .unwrap_or_default();
         Ok(Run {
             plan,
             program,
