@@ -119,6 +119,100 @@ pub struct UnitDef {
     pub display: &'static [DisplayUnit],
 }
 
+/// SI units with their base-unit exponents (kg, m, s, A, K, mol, cd, rad)
+/// and the display units the paper uses (mm, deg), for models' unit tables.
+pub mod si {
+    use super::{DisplayUnit, UnitDef};
+
+    const fn unit(name: &'static str, base: [i32; 8], display: &'static [DisplayUnit]) -> UnitDef {
+        UnitDef {
+            name,
+            base,
+            display,
+        }
+    }
+    const fn scaled(name: &'static str, factor: f64) -> DisplayUnit {
+        DisplayUnit {
+            name,
+            factor,
+            offset: 0.0,
+        }
+    }
+    const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+    /// Metre, shown in mm.
+    pub const M: UnitDef = unit("m", [0, 1, 0, 0, 0, 0, 0, 0], &[scaled("mm", 1000.0)]);
+    /// Metre per second, shown in mm/s.
+    pub const M_PER_S: UnitDef = unit("m/s", [0, 1, -1, 0, 0, 0, 0, 0], &[scaled("mm/s", 1000.0)]);
+    /// Metre per second squared.
+    pub const M_PER_S2: UnitDef = unit("m/s2", [0, 1, -2, 0, 0, 0, 0, 0], &[]);
+    /// Radian, shown in deg.
+    pub const RAD: UnitDef = unit("rad", [0, 0, 0, 0, 0, 0, 0, 1], &[scaled("deg", DEG)]);
+    /// Radian per second, shown in deg/s.
+    pub const RAD_PER_S: UnitDef =
+        unit("rad/s", [0, 0, -1, 0, 0, 0, 0, 1], &[scaled("deg/s", DEG)]);
+    /// Radian per second squared, shown in deg/s2.
+    pub const RAD_PER_S2: UnitDef = unit(
+        "rad/s2",
+        [0, 0, -2, 0, 0, 0, 0, 1],
+        &[scaled("deg/s2", DEG)],
+    );
+    /// Radian per second cubed, shown in deg/s3.
+    pub const RAD_PER_S3: UnitDef = unit(
+        "rad/s3",
+        [0, 0, -3, 0, 0, 0, 0, 1],
+        &[scaled("deg/s3", DEG)],
+    );
+    /// Second, shown in ms.
+    pub const S: UnitDef = unit("s", [0, 0, 1, 0, 0, 0, 0, 0], &[scaled("ms", 1000.0)]);
+    /// Kilogram, shown in g.
+    pub const KG: UnitDef = unit("kg", [1, 0, 0, 0, 0, 0, 0, 0], &[scaled("g", 1000.0)]);
+    /// Kilogram square metre.
+    pub const KG_M2: UnitDef = unit("kg.m2", [1, 2, 0, 0, 0, 0, 0, 0], &[]);
+    /// Newton.
+    pub const N: UnitDef = unit("N", [1, 1, -2, 0, 0, 0, 0, 0], &[]);
+    /// Newton per metre.
+    pub const N_PER_M: UnitDef = unit("N/m", [1, 0, -2, 0, 0, 0, 0, 0], &[]);
+    /// Newton second per metre.
+    pub const N_S_PER_M: UnitDef = unit("N.s/m", [1, 0, -1, 0, 0, 0, 0, 0], &[]);
+    /// Newton metre.
+    pub const N_M: UnitDef = unit("N.m", [1, 2, -2, 0, 0, 0, 0, 0], &[]);
+    /// Newton metre second per radian.
+    pub const N_M_S_PER_RAD: UnitDef = unit("N.m.s/rad", [1, 2, -1, 0, 0, 0, 0, -1], &[]);
+    /// Newton metre per radian.
+    pub const N_M_PER_RAD: UnitDef = unit("N.m/rad", [1, 2, -2, 0, 0, 0, 0, -1], &[]);
+    /// Newton metre per radian second.
+    pub const N_M_PER_RAD_S: UnitDef = unit("N.m/(rad.s)", [1, 2, -3, 0, 0, 0, 0, -1], &[]);
+    /// Joule.
+    pub const J: UnitDef = unit("J", [1, 2, -2, 0, 0, 0, 0, 0], &[]);
+}
+
+impl Causality {
+    /// The standard (FMI) spelling: `parameter`, `calculatedParameter`, ...
+    pub fn name(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+        }
+    }
+}
+
+impl Variability {
+    /// The standard (FMI) spelling: `constant`, `fixed`, ...
+    pub fn name(self) -> &'static str {
+        match self {
+            Variability::Constant => "constant",
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
 /// A log category the model uses, declared in the model description.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct LogCategory {

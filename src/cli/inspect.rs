@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use crate::master::description::{Causality, ModelDescription, Variability, VariableKind};
+use crate::master::description::{Causality, ModelDescription, VariableKind};
 use crate::master::Fmu;
 
 /// Arguments of `deltafmu inspect`.
@@ -31,26 +31,6 @@ fn yes_no(b: bool) -> &'static str {
         "yes"
     } else {
         "no"
-    }
-}
-
-fn causality_name(c: Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-    }
-}
-
-fn variability_name(v: Variability) -> &'static str {
-    match v {
-        Variability::Constant => "constant",
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
     }
 }
 
@@ -181,8 +161,8 @@ pub fn render(md: &ModelDescription, platforms: &[String], all: bool) -> String 
         };
         table.push([
             v.name.clone(),
-            causality_name(v.causality).into(),
-            variability_name(v.variability).into(),
+            v.causality.name().into(),
+            v.variability.name().into(),
             v.kind.type_name().into(),
             v.value_reference.to_string(),
             unit,

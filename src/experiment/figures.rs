@@ -42,47 +42,70 @@ pub struct LabelledRun<'a> {
     pub recording: &'a Recording,
 }
 
+/// One line per run of column `column` (scaled), then the first run's
+/// `reference` column dashed on top.
+fn simulated_and_reference(
+    runs: &[LabelledRun<'_>],
+    column: &str,
+    scale: f64,
+    reference: (&str, &str),
+) -> Vec<Series> {
+    let mut series: Vec<Series> = runs
+        .iter()
+        .map(|r| {
+            Series::line(
+                format!("simulated, {}", r.label),
+                xy(r.recording, "time", column, scale),
+            )
+        })
+        .collect();
+    series.push(Series::dashed(
+        format!("{} ({})", reference.0, runs[0].label),
+        xy(runs[0].recording, "time", reference.1, scale),
+    ));
+    series
+}
+
+/// A time-history panel.
+fn time_panel(title: String, y_label: String, series: Vec<Series>, min_y_span: f64) -> Panel {
+    Panel {
+        title,
+        x_label: "time [s]".into(),
+        y_label,
+        series,
+        equal_aspect: false,
+        min_y_span,
+    }
+}
+
+fn stacked(panels: Vec<Panel>) -> Figure {
+    Figure {
+        width: WIDTH,
+        panel_height: PANEL_HEIGHT,
+        panels,
+    }
+}
+
 /// Figs. 9/10: joint angles of axes 1 and 2, planned vs simulated (axis 3
 /// equals axis 1 on the gate path, which lies in the YZ plane).
 pub fn joint_angles(path: &Path, runs: &[LabelledRun<'_>]) -> Result<(), PlotError> {
     let deg = 180.0 / std::f64::consts::PI;
     let panels = (1..=2)
         .map(|axis| {
-            let mut series: Vec<Series> = runs
-                .iter()
-                .map(|r| {
-                    Series::line(
-                        format!("simulated, {}", r.label),
-                        xy(r.recording, "time", &format!("theta[{axis}]"), deg),
-                    )
-                })
-                .collect();
-            // Drawn last, on top.
-            series.push(Series::dashed(
-                format!("planned ({}, theta_ref)", runs[0].label),
-                xy(
-                    runs[0].recording,
-                    "time",
-                    &format!("theta_ref[{axis}]"),
+            time_panel(
+                format!("Fig. 9/10 - joint angle of axis {axis}, planned vs simulated"),
+                format!("theta{axis} [deg]"),
+                simulated_and_reference(
+                    runs,
+                    &format!("theta[{axis}]"),
                     deg,
+                    ("planned, theta_ref", &format!("theta_ref[{axis}]")),
                 ),
-            ));
-            Panel {
-                title: format!("Fig. 9/10 - joint angle of axis {axis}, planned vs simulated"),
-                x_label: "time [s]".into(),
-                y_label: format!("theta{axis} [deg]"),
-                series,
-                equal_aspect: false,
-                min_y_span: 1.0,
-            }
+                1.0,
+            )
         })
         .collect();
-    Figure {
-        width: WIDTH,
-        panel_height: PANEL_HEIGHT,
-        panels,
-    }
-    .save_png(path)
+    stacked(panels).save_png(path)
 }
 
 /// Figs. 11-13: tool x, y, z over time, ideal vs simulated.
@@ -91,46 +114,28 @@ pub fn tool_position(path: &Path, runs: &[LabelledRun<'_>]) -> Result<(), PlotEr
         .iter()
         .enumerate()
         .map(|(k, c)| {
-            let mut series: Vec<Series> = runs
-                .iter()
-                .map(|r| {
-                    Series::line(
-                        format!("simulated, {}", r.label),
-                        xy(r.recording, "time", &format!("tool.{c}"), 1e3),
-                    )
-                })
-                .collect();
-            series.push(Series::dashed(
-                format!("ideal (FK of planned joints, {})", runs[0].label),
-                xy(runs[0].recording, "time", &format!("tool_ideal.{c}"), 1e3),
-            ));
-            Panel {
-                title: format!("Fig. {} - tool {c} over time, ideal vs simulated", 11 + k),
-                x_label: "time [s]".into(),
-                y_label: format!("{c} [mm]"),
-                series,
-                equal_aspect: false,
-                min_y_span: 1.0,
-            }
+            time_panel(
+                format!("Fig. {} - tool {c} over time, ideal vs simulated", 11 + k),
+                format!("{c} [mm]"),
+                simulated_and_reference(
+                    runs,
+                    &format!("tool.{c}"),
+                    1e3,
+                    ("ideal, FK of the joints", &format!("tool_ideal.{c}")),
+                ),
+                1.0,
+            )
         })
         .collect();
-    Figure {
-        width: WIDTH,
-        panel_height: PANEL_HEIGHT,
-        panels,
-    }
-    .save_png(path)
+    stacked(panels).save_png(path)
 }
 
 /// Deviation `tool - tool_ideal` per axis over time, for every run.
 pub fn deviation(path: &Path, runs: &[LabelledRun<'_>]) -> Result<(), PlotError> {
     let panels = ["x", "y", "z"]
         .iter()
-        .map(|c| Panel {
-            title: format!("Tool deviation in {c}: simulated minus ideal"),
-            x_label: "time [s]".into(),
-            y_label: format!("deviation {c} [mm]"),
-            series: runs
+        .map(|c| {
+            let series = runs
                 .iter()
                 .map(|r| {
                     Series::line(
@@ -138,17 +143,16 @@ pub fn deviation(path: &Path, runs: &[LabelledRun<'_>]) -> Result<(), PlotError>
                         xy(r.recording, "time", &format!("deviation.{c}"), 1e3),
                     )
                 })
-                .collect(),
-            equal_aspect: false,
-            min_y_span: 0.01,
+                .collect();
+            time_panel(
+                format!("Tool deviation in {c}: simulated minus FK of the joint angles"),
+                format!("deviation {c} [mm]"),
+                series,
+                0.01,
+            )
         })
         .collect();
-    Figure {
-        width: WIDTH,
-        panel_height: PANEL_HEIGHT,
-        panels,
-    }
-    .save_png(path)
+    stacked(panels).save_png(path)
 }
 
 /// Fig. 8: the tool path in the YZ plane with the nodes marked.

@@ -266,49 +266,13 @@ static VARIABLES: [Variable; 15] = [
 ];
 
 static UNITS: [UnitDef; 7] = [
-    UnitDef {
-        name: "kg",
-        base: [1, 0, 0, 0, 0, 0, 0, 0],
-        display: &[],
-    },
-    UnitDef {
-        name: "m",
-        base: [0, 1, 0, 0, 0, 0, 0, 0],
-        display: &[DisplayUnit {
-            name: "mm",
-            factor: 1000.0,
-            offset: 0.0,
-        }],
-    },
-    UnitDef {
-        name: "m/s",
-        base: [0, 1, -1, 0, 0, 0, 0, 0],
-        display: &[DisplayUnit {
-            name: "mm/s",
-            factor: 1000.0,
-            offset: 0.0,
-        }],
-    },
-    UnitDef {
-        name: "m/s2",
-        base: [0, 1, -2, 0, 0, 0, 0, 0],
-        display: &[],
-    },
-    UnitDef {
-        name: "N/m",
-        base: [1, 0, -2, 0, 0, 0, 0, 0],
-        display: &[],
-    },
-    UnitDef {
-        name: "N.s/m",
-        base: [1, 0, -1, 0, 0, 0, 0, 0],
-        display: &[],
-    },
-    UnitDef {
-        name: "s",
-        base: [0, 0, 1, 0, 0, 0, 0, 0],
-        display: &[],
-    },
+    si::KG,
+    si::M,
+    si::M_PER_S,
+    si::M_PER_S2,
+    si::N_PER_M,
+    si::N_S_PER_M,
+    si::S,
 ];
 
 static INFO: ModelInfo = ModelInfo {

@@ -34,26 +34,6 @@ use schema::*;
 /// The FMI version written.
 pub const FMI_VERSION: &str = "2.0";
 
-fn causality_name(c: Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-    }
-}
-
-fn variability_name(v: Variability) -> &'static str {
-    match v {
-        Variability::Constant => "constant",
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
-}
-
 fn initial_name(i: Initial) -> &'static str {
     match i {
         Initial::Exact => "exact",
@@ -97,8 +77,8 @@ pub fn guid<M: CoSimModel>() -> String {
             v.name,
             v.vr,
             Kind::of(&v.ty).name(),
-            causality_name(v.causality),
-            variability_name(v.variability),
+            v.causality.name(),
+            v.variability.name(),
             effective_initial(v),
             v.unit,
             v.min,
@@ -226,8 +206,8 @@ fn scalar_variable(v: &Variable) -> ScalarVariable {
         name: v.name.to_string(),
         value_reference: v.vr,
         description: (!v.description.is_empty()).then(|| v.description.to_string()),
-        causality: causality_name(v.causality).to_string(),
-        variability: variability_name(v.variability).to_string(),
+        causality: v.causality.name().to_string(),
+        variability: v.variability.name().to_string(),
         initial: v.initial.map(|i| initial_name(i).to_string()),
         real: None,
         integer: None,

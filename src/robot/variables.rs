@@ -11,8 +11,7 @@
 use std::sync::OnceLock;
 
 use crate::cosim::{
-    Causality, DisplayUnit, Initial, LogCategory, ModelInfo, UnitDef, VarType, Variability,
-    Variable,
+    si, Causality, Initial, LogCategory, ModelInfo, UnitDef, VarType, Variability, Variable,
 };
 use crate::dynamics::{Parameters, ServoParams};
 use crate::geometry::Geometry;
@@ -118,131 +117,25 @@ pub const DRIVE_PRESCRIBED: i32 = 1;
 /// `drive`: servo motor.
 pub const DRIVE_SERVO: i32 = 2;
 
-const DEG: f64 = 180.0 / std::f64::consts::PI;
-
 static UNITS: [UnitDef; 18] = [
-    UnitDef {
-        name: "m",
-        base: [0, 1, 0, 0, 0, 0, 0, 0],
-        display: &[DisplayUnit {
-            name: "mm",
-            factor: 1000.0,
-            offset: 0.0,
-        }],
-    },
-    UnitDef {
-        name: "m/s",
-        base: [0, 1, -1, 0, 0, 0, 0, 0],
-        display: &[DisplayUnit {
-            name: "mm/s",
-            factor: 1000.0,
-            offset: 0.0,
-        }],
-    },
-    UnitDef {
-        name: "m/s2",
-        base: [0, 1, -2, 0, 0, 0, 0, 0],
-        display: &[],
-    },
-    UnitDef {
-        name: "rad",
-        base: [0, 0, 0, 0, 0, 0, 0, 1],
-        display: &[DisplayUnit {
-            name: "deg",
-            factor: DEG,
-            offset: 0.0,
-        }],
-    },
-    UnitDef {
-        name: "rad/s",
-        base: [0, 0, -1, 0, 0, 0, 0, 1],
-        display: &[DisplayUnit {
-            name: "deg/s",
-            factor: DEG,
-            offset: 0.0,
-        }],
-    },
-    UnitDef {
-        name: "rad/s2",
-        base: [0, 0, -2, 0, 0, 0, 0, 1],
-        display: &[DisplayUnit {
-            name: "deg/s2",
-            factor: DEG,
-            offset: 0.0,
-        }],
-    },
-    UnitDef {
-        name: "rad/s3",
-        base: [0, 0, -3, 0, 0, 0, 0, 1],
-        display: &[DisplayUnit {
-            name: "deg/s3",
-            factor: DEG,
-            offset: 0.0,
-        }],
-    },
-    UnitDef {
-        name: "s",
-        base: [0, 0, 1, 0, 0, 0, 0, 0],
-        display: &[DisplayUnit {
-            name: "ms",
-            factor: 1000.0,
-            offset: 0.0,
-        }],
-    },
-    UnitDef {
-        name: "kg",
-        base: [1, 0, 0, 0, 0, 0, 0, 0],
-        display: &[DisplayUnit {
-            name: "g",
-            factor: 1000.0,
-            offset: 0.0,
-        }],
-    },
-    UnitDef {
-        name: "kg.m2",
-        base: [1, 2, 0, 0, 0, 0, 0, 0],
-        display: &[],
-    },
-    UnitDef {
-        name: "N",
-        base: [1, 1, -2, 0, 0, 0, 0, 0],
-        display: &[],
-    },
-    UnitDef {
-        name: "N/m",
-        base: [1, 0, -2, 0, 0, 0, 0, 0],
-        display: &[],
-    },
-    UnitDef {
-        name: "N.s/m",
-        base: [1, 0, -1, 0, 0, 0, 0, 0],
-        display: &[],
-    },
-    UnitDef {
-        name: "N.m",
-        base: [1, 2, -2, 0, 0, 0, 0, 0],
-        display: &[],
-    },
-    UnitDef {
-        name: "N.m.s/rad",
-        base: [1, 2, -1, 0, 0, 0, 0, -1],
-        display: &[],
-    },
-    UnitDef {
-        name: "N.m/rad",
-        base: [1, 2, -2, 0, 0, 0, 0, -1],
-        display: &[],
-    },
-    UnitDef {
-        name: "J",
-        base: [1, 2, -2, 0, 0, 0, 0, 0],
-        display: &[],
-    },
-    UnitDef {
-        name: "N.m/(rad.s)",
-        base: [1, 2, -3, 0, 0, 0, 0, -1],
-        display: &[],
-    },
+    si::M,
+    si::M_PER_S,
+    si::M_PER_S2,
+    si::RAD,
+    si::RAD_PER_S,
+    si::RAD_PER_S2,
+    si::RAD_PER_S3,
+    si::S,
+    si::KG,
+    si::KG_M2,
+    si::N,
+    si::N_PER_M,
+    si::N_S_PER_M,
+    si::N_M,
+    si::N_M_S_PER_RAD,
+    si::N_M_PER_RAD,
+    si::J,
+    si::N_M_PER_RAD_S,
 ];
 
 /// Every unit used in the table.
