@@ -1,0 +1,183 @@
+//! Cost of running `DeltaRobot.fmu` (the packaged cdylib) through this
+//! crate's FMI master on the default internal gate program (default
+//! parameters, default experiment):
+//!
+//! - `fmu_gate/do_step_10ms_mid_gate`: one `fmi2DoStep` of 10 ms from the
+//!   middle of the gate program. The state there is taken once with
+//!   `fmi2GetFMUstate`; each iteration restores it with `fmi2SetFMUstate`
+//!   outside the timed part and times only the step.
+//! - `fmu_gate/whole_gate_run_10ms`: a whole gate run at 0.01 s steps, from
+//!   `fmi2Instantiate` to `fmi2Terminate` (and `fmi2FreeInstance`), with an
+//!   `fmi2GetReal` of the tool point after every step.
+//!
+//! Also printed: simulated seconds per wall second of the whole run (median
+//! of a few untimed-by-criterion runs).
+//!
+//! The FMU is packaged at start with `target/release/deltafmu build-fmu
+//! --no-build -o <tmp>` if that binary exists, else with `cargo run --release
+//! -- build-fmu -o <tmp>`.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use deltafmu::master::{Fmu, Instance, StepStatus};
+
+/// Communication step (s).
+const STEP: f64 = 0.01;
+
+/// The cargo target directory.
+fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target"))
+}
+
+/// Package `DeltaRobot.fmu` into `dir`.
+fn build_fmu(dir: &Path) -> PathBuf {
+    let fmu = dir.join("DeltaRobot.fmu");
+    let release_cli = target_dir().join("release").join("deltafmu");
+    let status = if release_cli.is_file() {
+        Command::new(&release_cli)
+            .args(["build-fmu", "--no-build", "-o"])
+            .arg(&fmu)
+            .status()
+    } else {
+        Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+            .args(["run", "--release", "--", "build-fmu", "-o"])
+            .arg(&fmu)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .status()
+    }
+    .expect("cannot run deltafmu build-fmu");
+    assert!(status.success() && fmu.is_file(), "build-fmu failed");
+    fmu
+}
+
+/// The default experiment: (start, stop, tolerance).
+fn experiment(fmu: &Fmu) -> (f64, f64, Option<f64>) {
+    let e = &fmu.description().default_experiment;
+    (
+        e.start_time.unwrap_or(0.0),
+        e.stop_time.expect("DeltaRobot.fmu has a default stopTime"),
+        e.tolerance,
+    )
+}
+
+/// Value references of `tool.x`, `tool.y`, `tool.z`.
+fn tool_vrs(fmu: &Fmu) -> Vec<u32> {
+    ["tool.x", "tool.y", "tool.z"]
+        .iter()
+        .map(|n| {
+            fmu.description()
+                .variable(n)
+                .unwrap_or_else(|| panic!("no variable {n}"))
+                .value_reference
+        })
+        .collect()
+}
+
+/// Instantiate and initialise an instance at the default experiment's start.
+fn initialised(fmu: &Fmu) -> Instance<'_> {
+    let (start, stop, tolerance) = experiment(fmu);
+    let mut inst = fmu.instantiate("bench", false, false).unwrap();
+    inst.setup_experiment(tolerance, start, Some(stop)).unwrap();
+    inst.enter_initialization().unwrap();
+    inst.exit_initialization().unwrap();
+    inst
+}
+
+/// Number of 0.01 s steps of the default experiment.
+fn steps(fmu: &Fmu) -> u32 {
+    let (start, stop, _) = experiment(fmu);
+    let n = ((stop - start) / STEP).round();
+    assert!(n >= 2.0, "experiment too short");
+    n as u32
+}
+
+/// Step `inst` from the start over steps `from..to` (communication points
+/// `start + k STEP`), reading the tool point after each step; returns the
+/// sum of the tool coordinates (so the work cannot be optimised away).
+fn run_steps(inst: &mut Instance<'_>, start: f64, from: u32, to: u32, vrs: &[u32]) -> f64 {
+    let mut acc = 0.0;
+    for k in from..to {
+        let t = start + f64::from(k) * STEP;
+        let next = start + f64::from(k + 1) * STEP;
+        let s = inst.do_step(t, next - t, true).unwrap();
+        assert_eq!(s, StepStatus::Ok, "fmi2DoStep at t = {t}");
+        acc += inst.get_real(vrs).unwrap().iter().sum::<f64>();
+    }
+    acc
+}
+
+/// A whole gate run: instantiate to terminate.
+fn whole_run(fmu: &Fmu, vrs: &[u32]) -> f64 {
+    let (start, _, _) = experiment(fmu);
+    let mut inst = initialised(fmu);
+    let acc = run_steps(&mut inst, start, 0, steps(fmu), vrs);
+    inst.terminate().unwrap();
+    acc
+}
+
+fn bench(c: &mut Criterion) {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = Fmu::open(build_fmu(dir.path())).unwrap();
+    let vrs = tool_vrs(&fmu);
+    let (start, stop, _) = experiment(&fmu);
+    let n = steps(&fmu);
+
+    // Simulated seconds per wall second, median of 5 whole runs.
+    let mut walls: Vec<f64> = (0..5)
+        .map(|_| {
+            let t0 = Instant::now();
+            std::hint::black_box(whole_run(&fmu, &vrs));
+            t0.elapsed().as_secs_f64()
+        })
+        .collect();
+    walls.sort_by(f64::total_cmp);
+    let wall = walls[walls.len() / 2];
+    println!(
+        "fmu_gate: whole gate run {:.3} s simulated ({n} steps of {STEP} s) in {:.3} ms wall \
+         (median of 5): {:.1} simulated s per wall s, {:.1} us per step incl. fmi2GetReal",
+        stop - start,
+        wall * 1e3,
+        (stop - start) / wall,
+        wall / f64::from(n) * 1e6
+    );
+
+    let mut group = c.benchmark_group("fmu_gate");
+
+    // (a) One 10 ms step from the middle of the gate program.
+    let mid = n / 2;
+    let mut inst = initialised(&fmu);
+    run_steps(&mut inst, start, 0, mid, &vrs);
+    let snapshot = inst.get_state().unwrap();
+    let t_mid = start + f64::from(mid) * STEP;
+    let h = start + f64::from(mid + 1) * STEP - t_mid;
+    group.bench_function("do_step_10ms_mid_gate", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                inst.set_state(&snapshot).unwrap();
+                let t0 = Instant::now();
+                let s = inst.do_step(t_mid, h, false).unwrap();
+                total += t0.elapsed();
+                assert_eq!(s, StepStatus::Ok);
+            }
+            total
+        })
+    });
+    inst.free_state(&snapshot).unwrap();
+    drop(inst);
+
+    // (b) A whole gate run.
+    group.sample_size(10);
+    group.bench_function("whole_gate_run_10ms", |b| {
+        b.iter(|| std::hint::black_box(whole_run(&fmu, &vrs)))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
