@@ -2,6 +2,8 @@
 # The whole test suite: formatting, lints, Rust tests, then the Python-master
 # tests (pytest in the project's virtualenv). Installs what it needs first.
 set -euo pipefail
+# rustup installs cargo under ~/.cargo/bin, which a bare environment may not have on PATH.
+command -v cargo >/dev/null 2>&1 || export PATH="$HOME/.cargo/bin:$PATH"
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 bash scripts/setup.sh
