@@ -34,14 +34,20 @@ use variables::{boolean, integer, real, MODE_EXTERNAL};
 /// Version of the serialised state layout ([`CoSimModel::serialize`]).
 pub const STATE_FORMAT: u32 = 1;
 
+/// What program mode follows; empty in external mode.
+#[derive(Clone, Debug, Default)]
+struct Schedule {
+    plan: Option<Plan>,
+    program: Option<Program>,
+    /// Magnet switching instants of the plan (s, simulator time) and the new state.
+    magnet_events: Vec<(f64, bool)>,
+}
+
 /// The running part of an initialised model.
 #[derive(Clone, Debug)]
 struct Run {
-    plan: Option<Plan>,
-    program: Option<Program>,
+    schedule: Schedule,
     sim: Simulator,
-    /// Magnet switching instants of the plan (s, simulator time) and the new state.
-    magnet_events: Vec<(f64, bool)>,
 }
 
 /// The Delta robot as a co-simulation model.
@@ -71,16 +77,25 @@ fn start_store() -> VariableStore {
 }
 
 impl DeltaRobot {
-    /// The geometry and the plan the current parameter values give (what
-    /// `mode = 1` runs): lets a master build the very joint table the model
-    /// would follow, e.g. to feed it back in `mode = 2`.
-    pub fn planned(&self) -> Result<(crate::geometry::Geometry, Plan), ModelError> {
+    /// The plan the current parameter values give (what `mode = 1` runs,
+    /// with its geometry in [`Plan::geometry`]): lets a master build the very
+    /// joint table the model would follow, e.g. to feed it back in `mode = 2`.
+    pub fn planned(&self) -> Result<Plan, ModelError> {
+        Ok(self.plan_program(None)?.1)
+    }
+
+    /// The program (`program`, unless one is given) planned with the current
+    /// geometry and planner parameters.
+    fn plan_program(&self, program: Option<Program>) -> Result<(Program, Plan), ModelError> {
         let geometry = configuration::geometry(&self.store)?;
-        let program = configuration::program(&self.store, self.resource_dir.as_deref())?;
+        let program = match program {
+            Some(p) => p,
+            None => configuration::program(&self.store, self.resource_dir.as_deref())?,
+        };
         let settings = configuration::planner_settings(&self.store)?;
         let plan = Plan::new(&geometry, &program, &settings)
             .map_err(|e| ModelError::Init(e.to_string()))?;
-        Ok((geometry, plan))
+        Ok((program, plan))
     }
 
     /// Set a parameter by its variable name from text (as `--param NAME=VALUE`).
@@ -132,38 +147,38 @@ impl DeltaRobot {
         )
     }
 
-    /// Build the plan and the simulator from the parameters.
-    fn build_run(&self, program: Option<Program>) -> Result<Run, ModelError> {
+    /// Build the plan (program mode) and a simulator at rest at the start.
+    fn build_run(&self) -> Result<Run, ModelError> {
         let geometry = configuration::geometry(&self.store)?;
         let mut params = configuration::parameters(&self.store)?;
-        let (plan, program, q0) = if self.mode() == MODE_EXTERNAL {
-            (None, None, self.external_start())
-        } else {
-            let program = match program {
-                Some(p) => p,
-                None => configuration::program(&self.store, self.resource_dir.as_deref())?,
-            };
-            let settings = configuration::planner_settings(&self.store)?;
-            let plan = Plan::new(&geometry, &program, &settings)
-                .map_err(|e| ModelError::Init(e.to_string()))?;
-            let q0 = plan.state_at(0.0).q;
-            (Some(plan), Some(program), q0)
+        let schedule = self.schedule(None)?;
+        let (q0, payload) = match &schedule.plan {
+            Some(plan) => {
+                let s = plan.state_at(0.0);
+                (s.q, s.magnet)
+            }
+            None => (
+                self.external_start(),
+                self.store.booleans[boolean::MAGNET as usize],
+            ),
         };
-        params.platform.payload_attached = match &plan {
-            Some(p) => p.state_at(0.0).magnet,
-            None => self.store.booleans[boolean::MAGNET as usize],
-        };
+        params.platform.payload_attached = payload;
         let sim =
             Simulator::new(geometry, params, q0).map_err(|e| ModelError::Init(e.to_string()))?;
-        let magnet_events = plan
-            .as_ref()
-            .map(crate::dynamics::magnet_events)
-            .unwrap_or_default();
-        Ok(Run {
-            plan,
-            program,
-            sim,
-            magnet_events,
+        Ok(Run { schedule, sim })
+    }
+
+    /// The plan, program and magnet events of the current mode (none in
+    /// external mode); a given program is planned instead of `program`.
+    fn schedule(&self, program: Option<Program>) -> Result<Schedule, ModelError> {
+        if self.mode() == MODE_EXTERNAL {
+            return Ok(Schedule::default());
+        }
+        let (program, plan) = self.plan_program(program)?;
+        Ok(Schedule {
+            magnet_events: crate::dynamics::magnet_events(&plan),
+            plan: Some(plan),
+            program: Some(program),
         })
     }
 
@@ -187,7 +202,7 @@ impl DeltaRobot {
         let Some(run) = &self.run else { return };
         let o = run.sim.outputs();
         let t = run.sim.time();
-        let (q_ref, segment, done) = match &run.plan {
+        let (q_ref, segment, done) = match &run.schedule.plan {
             Some(plan) => {
                 let s = plan.state_at(t);
                 (s.q, s.segment as i32, s.done)
@@ -222,7 +237,7 @@ impl DeltaRobot {
 
     fn step_program(&mut self, t_end: f64, log: &mut dyn Logger) -> Result<(), ModelError> {
         let run = self.run.as_mut().expect("checked by the caller");
-        let plan = run.plan.as_ref().expect("program mode has a plan");
+        let plan = run.schedule.plan.as_ref().expect("program mode has a plan");
         let command = |t: f64| {
             let s = plan.state_at(t);
             JointTarget {
@@ -233,7 +248,7 @@ impl DeltaRobot {
         };
         let t0 = run.sim.time();
         let tol = 1e-12 * t_end.abs().max(1.0);
-        for &(te, on) in &run.magnet_events {
+        for &(te, on) in &run.schedule.magnet_events {
             if te > t0 + tol && te <= t_end + tol {
                 run.sim
                     .advance(te.min(t_end), &command)
@@ -381,8 +396,8 @@ impl CoSimModel for DeltaRobot {
     }
 
     fn exit_initialization(&mut self, log: &mut dyn Logger) -> Result<(), ModelError> {
-        let run = self.build_run(None)?;
-        if let Some(plan) = &run.plan {
+        let run = self.build_run()?;
+        if let Some(plan) = &run.schedule.plan {
             log.log(
                 Severity::Info,
                 "logEvents",
@@ -452,7 +467,7 @@ impl CoSimModel for DeltaRobot {
             store: self.store.clone(),
             resource_dir: self.resource_dir.clone(),
             start_time: self.start_time,
-            program: self.run.as_ref().and_then(|r| r.program.clone()),
+            program: self.run.as_ref().and_then(|r| r.schedule.program.clone()),
             sim: self.run.as_ref().map(|r| r.sim.clone()),
             input_derivatives: self.input_derivatives,
         };
@@ -487,9 +502,8 @@ impl CoSimModel for DeltaRobot {
         };
         if let Some(sim) = snap.sim {
             // The plan is a deterministic function of the parameters and the program.
-            let mut run = model.build_run(snap.program)?;
-            run.sim = sim;
-            model.run = Some(run);
+            let schedule = model.schedule(snap.program)?;
+            model.run = Some(Run { schedule, sim });
         }
         Ok(model)
     }
