@@ -14,7 +14,7 @@
 
 use anyhow::{bail, Context};
 
-use crate::master::{Fmu, StepStatus, Value};
+use crate::master::{Fmu, SimulationResult, StepStatus, Value};
 
 /// A joint table: time (s), three joint angles (rad), magnet on.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -93,39 +93,13 @@ pub struct RunSpec {
     pub step: f64,
 }
 
-/// The recorded outputs: `names[0] == "time"`, one row per communication
-/// point (including the initial one).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Recording {
-    /// Column names.
-    pub names: Vec<String>,
-    /// Rows of values (Integer and Boolean as numbers).
-    pub rows: Vec<Vec<f64>>,
-}
-
-impl Recording {
-    /// The column `name`.
-    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        let i = self.names.iter().position(|n| n == name)?;
-        Some(self.rows.iter().map(|r| r[i]).collect())
-    }
-
-    /// CSV with a header row; numbers in shortest round-trip format.
-    pub fn to_csv(&self) -> String {
-        let mut s = self.names.join(",");
-        s.push('\n');
-        for r in &self.rows {
-            let line: Vec<String> = r.iter().map(|v| v.to_string()).collect();
-            s.push_str(&line.join(","));
-            s.push('\n');
-        }
-        s
-    }
-}
-
 /// Step `fmu` through `spec`, recording every output at every communication
-/// point. `progress` gets the fraction done (0..=1) now and then.
-pub fn run(fmu: &Fmu, spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> anyhow::Result<Recording> {
+/// point (including the initial one; Integer and Boolean as numbers). `progress` gets the fraction done (0..=1) now and then.
+pub fn run(
+    fmu: &Fmu,
+    spec: &RunSpec,
+    progress: &mut dyn FnMut(f64),
+) -> anyhow::Result<SimulationResult> {
     if !(spec.step > 0.0 && spec.step.is_finite() && spec.stop > 0.0 && spec.stop.is_finite()) {
         bail!(
             "invalid run {}: step {} s and stop {} s must be finite and > 0",
@@ -216,7 +190,11 @@ pub fn run(fmu: &Fmu, spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> anyhow::
         }
     }
     inst.terminate()?;
-    Ok(Recording { names, rows })
+    Ok(SimulationResult {
+        names,
+        rows,
+        terminated_at: None,
+    })
 }
 
 #[cfg(test)]

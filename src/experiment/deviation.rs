@@ -40,8 +40,6 @@ pub struct Deviations {
     pub at_nodes: Vector3<f64>,
     /// Max |actual - ideal| per axis over the run (m).
     pub between_nodes: Vector3<f64>,
-    /// Max Euclidean |actual - node| over the nodes (m).
-    pub at_nodes_norm: f64,
 }
 
 /// Why deviations could not be computed.
@@ -117,7 +115,6 @@ pub fn deviations(track: &[TrackPoint], nodes: &[Node]) -> Result<Deviations, De
         })?;
         let e = a - n.position;
         d.at_nodes = d.at_nodes.sup(&e.abs());
-        d.at_nodes_norm = d.at_nodes_norm.max(e.norm());
     }
     Ok(d)
 }

@@ -3,9 +3,9 @@
 
 use std::path::Path;
 
-use super::co_simulation::Recording;
 use super::plot::{Figure, Panel, PlotError, Series};
 use crate::geometry::Geometry;
+use crate::master::SimulationResult;
 use crate::planner::{Plan, PlannerSettings, ProfileKind, Program};
 
 /// Width of every figure (px).
@@ -13,14 +13,14 @@ pub const WIDTH: u32 = 1000;
 /// Height of one panel (px).
 pub const PANEL_HEIGHT: u32 = 340;
 
-fn xy(rec: &Recording, x: &str, y: &str, scale: f64) -> Vec<(f64, f64)> {
+fn xy(rec: &SimulationResult, x: &str, y: &str, scale: f64) -> Vec<(f64, f64)> {
     match (rec.column(x), rec.column(y)) {
         (Some(a), Some(b)) => a.into_iter().zip(b).map(|(a, b)| (a, b * scale)).collect(),
         _ => Vec::new(),
     }
 }
 
-fn yz(rec: &Recording, prefix: &str) -> Vec<(f64, f64)> {
+fn yz(rec: &SimulationResult, prefix: &str) -> Vec<(f64, f64)> {
     match (
         rec.column(&format!("{prefix}.y")),
         rec.column(&format!("{prefix}.z")),
@@ -39,7 +39,7 @@ pub struct LabelledRun<'a> {
     /// Legend label.
     pub label: &'a str,
     /// Its recording.
-    pub recording: &'a Recording,
+    pub recording: &'a SimulationResult,
 }
 
 /// One line per run of column `column` (scaled), then the first run's

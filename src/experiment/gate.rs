@@ -16,12 +16,12 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use nalgebra::Vector3;
 
-use super::co_simulation::{self, Drive, JointTable, Recording, RunSpec};
+use super::co_simulation::{self, Drive, JointTable, RunSpec};
 use super::deviation::{self, Deviations, Node, TrackPoint};
 use super::figures::{self, LabelledRun};
 use super::report::{self, Provenance, RunSummary};
 use crate::cosim::{CoSimModel, InstanceContext, VarType};
-use crate::master::{Fmu, Value};
+use crate::master::{Fmu, SimulationResult, Value};
 use crate::planner::Plan;
 use crate::robot::DeltaRobot;
 
@@ -65,7 +65,7 @@ pub struct GateRun {
     /// The plan it follows.
     pub plan: Plan,
     /// The recording.
-    pub recording: Recording,
+    pub recording: SimulationResult,
     /// The report's summary.
     pub summary: RunSummary,
 }
@@ -119,7 +119,7 @@ fn joint_table(plan: &Plan) -> anyhow::Result<JointTable> {
 /// commanded joint angles (`theta_ref`), which equals the `tool_ideal`
 /// output (FK of the actual angles) under prescribed motion but not with a
 /// servo drive that lags its command.
-fn track(rec: &Recording, plan: &Plan) -> anyhow::Result<Vec<TrackPoint>> {
+fn track(rec: &SimulationResult, plan: &Plan) -> anyhow::Result<Vec<TrackPoint>> {
     let col = |n: &str| {
         rec.column(n)
             .with_context(|| format!("the recording has no column {n}"))
@@ -156,7 +156,7 @@ fn nodes(plan: &Plan) -> Vec<Node> {
         .collect()
 }
 
-fn peak_torque(rec: &Recording) -> [f64; 3] {
+fn peak_torque(rec: &SimulationResult) -> [f64; 3] {
     [1, 2, 3].map(|i| {
         rec.column(&format!("tau[{i}]"))
             .unwrap_or_default()
@@ -254,7 +254,7 @@ pub fn run(opts: &GateOptions, progress: &mut dyn FnMut(&str)) -> anyhow::Result
         let mut all: Vec<(String, String)> = opts.parameters.clone();
         all.extend(extra.iter().cloned());
         let local = local_model(&all)?;
-        let (_, plan) = local
+        let plan = local
             .planned()
             .map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
         let stop = (plan.duration() / opts.step).ceil() * opts.step;
@@ -286,7 +286,9 @@ pub fn run(opts: &GateOptions, progress: &mut dyn FnMut(&str)) -> anyhow::Result
                 eprintln!("  {label}: {pct:3}%");
             }
         })?;
-        write(&out.join(csv), &recording.to_csv(), &mut files)?;
+        let mut table = Vec::new();
+        recording.write_csv(&mut table)?;
+        write(&out.join(csv), &String::from_utf8(table)?, &mut files)?;
         let deviations: Deviations =
             deviation::deviations(&track(&recording, &plan)?, &nodes(&plan))?;
         let summary = RunSummary {
@@ -316,10 +318,8 @@ pub fn run(opts: &GateOptions, progress: &mut dyn FnMut(&str)) -> anyhow::Result
     };
 
     progress("figures");
-    let g = local_model(&opts.parameters)?
-        .planned()
-        .map_err(|e| anyhow::anyhow!("{e}"))?
-        .0;
+    // Every run shares the geometry; the profile figures use it.
+    let g = *runs[0].plan.geometry();
     fn lr(r: &GateRun) -> LabelledRun<'_> {
         LabelledRun {
             label: &r.label,

@@ -263,7 +263,6 @@ mod tests {
             deviations: Deviations {
                 at_nodes: Vector3::new(1e-5, 2e-4, 3e-4),
                 between_nodes: Vector3::new(1e-5, 1.5e-3, 2.5e-3),
-                at_nodes_norm: 4e-4,
             },
             cycle_time: 4.25,
             peak_torque: [1.0, 2.0, 3.0],
