@@ -8,6 +8,9 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 bash scripts/setup.sh
 export DELTAFMU_VENV="${DELTAFMU_VENV:-$root/.venv}"
+# A test whose prerequisite (venv, shared libpython, C compiler, release library) is missing
+# fails here instead of passing as a skip.
+export DELTAFMU_REQUIRE_ALL=1
 
 echo "== cargo fmt --check"
 cargo fmt --all -- --check

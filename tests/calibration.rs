@@ -1,5 +1,6 @@
 //! Calibration recovers known geometries from synthetic pairs, reproduces
-//! the paper's fit (method.md §6) and reports identifiability problems.
+//! the method digest's fit of the paper's tables (method.md §6), is a least-squares
+//! minimum, and reports identifiability problems.
 
 use deltafmu::calibration::{
     calibrate, format_pairs, parse_pairs, read_pairs, CalibrationOptions, Parameter, Sample,
@@ -141,7 +142,7 @@ fn pairs_with_0_01_deg_noise_recover_the_geometry_within_its_standard_errors() {
 }
 
 #[test]
-fn the_papers_table_gives_the_published_fit() {
+fn the_papers_table_gives_the_digests_fit() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/paper_table.csv");
     let samples = read_pairs(path).unwrap();
     assert_eq!(samples.len(), 5);
@@ -151,10 +152,11 @@ fn the_papers_table_gives_the_published_fit() {
         &CalibrationOptions::default(),
     )
     .unwrap();
-    // method.md §6: R-r ~ 62.2, D+d ~ 76.2, L1 ~ 117.2, L2 ~ 291.2 mm, worst
-    // residual ~ 0.39 deg. Tolerances: a tenth of a millimetre on the
-    // combinations (the printed values have one decimal), 0.03 deg on the
-    // worst residual.
+    // The paper prints no dimensions. The reference here is the fit stated in the method
+    // digest (method.md §6, made independently of this code): R-r ~ 62.2, D+d ~ 76.2,
+    // L1 ~ 117.2, L2 ~ 291.2 mm, worst residual ~ 0.39 deg. Tolerances: a tenth of a
+    // millimetre on the combinations (the digest prints one decimal), 0.03 deg on the worst
+    // residual. `the_fit_is_a_least_squares_minimum` checks optimality without the digest.
     for (p, mm) in [
         (Parameter::RadialOffset, 62.2),
         (Parameter::VerticalOffset, 76.2),
@@ -296,4 +298,56 @@ fn standard_errors_match_an_independent_finite_difference_covariance() {
     let c = cal.correlations.as_ref().unwrap();
     let want = cov[(1, 3)] / (cov[(1, 1)] * cov[(3, 3)]).sqrt();
     assert!((c[(1, 3)] - want).abs() < 1e-4, "{} vs {want}", c[(1, 3)]);
+}
+
+/// Independent of the optimiser and of any printed number: the fitted geometry minimises the
+/// sum of squared angle residuals (IK of each Table 1 point against its Table 2 angles).
+/// Moving any one identifiable combination by 0.02 mm either way must not lower it.
+#[test]
+fn the_fit_is_a_least_squares_minimum() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/paper_table.csv");
+    let samples = read_pairs(path).unwrap();
+    let cal = calibrate(
+        &Geometry::default(),
+        &samples,
+        &CalibrationOptions::default(),
+    )
+    .unwrap();
+    let rss = |g: &Geometry| -> f64 {
+        samples
+            .iter()
+            .map(|s| {
+                let q = inverse(g, &s.point).unwrap();
+                (q - s.joints).norm_squared()
+            })
+            .sum()
+    };
+    let f = cal.geometry;
+    let best = rss(&f);
+    let delta = 0.02e-3;
+    for (name, dr, dl1, dl2, dd) in [
+        ("R-r", 1.0, 0.0, 0.0, 0.0),
+        ("L1", 0.0, 1.0, 0.0, 0.0),
+        ("L2", 0.0, 0.0, 1.0, 0.0),
+        ("D+d", 0.0, 0.0, 0.0, 1.0),
+    ] {
+        for sign in [-1.0, 1.0] {
+            let e = sign * delta;
+            let g = Geometry::new(
+                f.base_radius() + dr * e,
+                f.platform_radius(),
+                f.active_arm() + dl1 * e,
+                f.passive_arm() + dl2 * e,
+                f.motor_drop() + dd * e,
+                f.tool_offset(),
+            )
+            .unwrap();
+            let moved = rss(&g);
+            assert!(
+                moved >= best,
+                "{name} {:+} mm lowers the residual sum: {moved:e} < {best:e}",
+                e * 1e3
+            );
+        }
+    }
 }

@@ -120,8 +120,10 @@ fn simulated_tool_passes_every_table1_node() {
     let y = column(&names, &rows, "tool.y");
     let z = column(&names, &rows, "tool.z");
     // Every node is visited, and the sequence R0 R1 R2 R1 R3 R4 R3 R0 is the
-    // order of the closest approaches.
-    let tolerance_mm = 0.5;
+    // order of the closest approaches. The tool misses a node only by the rods' static sag
+    // (0.07-0.10 mm at R2, docs/dynamics.md) plus the ringing left at the end of a move.
+    // Regression guard: 0.2 mm against 0.13 mm measured; 6x softer rods give ~0.6 mm.
+    let tolerance_mm = 0.2;
     for (name, p) in NODES_MM {
         let closest = (0..x.len())
             .map(|k| {
@@ -134,6 +136,9 @@ fn simulated_tool_passes_every_table1_node() {
             "{name}: closest approach {closest:.3} mm"
         );
     }
+    // The path lies in the YZ plane and the model is mirror-symmetric about it: X is round-off.
+    let worst_x = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(worst_x < 1e-9, "tool.x reaches {worst_x:e} m");
     // It ends back at R0 and the program reports done.
     let last = x.len() - 1;
     let end = [x[last] * 1e3, y[last] * 1e3, z[last] * 1e3];
@@ -158,10 +163,18 @@ fn report_numbers(line: &str) -> Vec<f64> {
 #[test]
 fn report_deviations_are_finite_and_bounded() {
     let report = std::fs::read_to_string(gate_dir().join("report.md")).unwrap();
-    for (label, bound_nodes_mm, bound_between_mm) in [
-        ("| co-sim 1 |", 1.0, 2.0),
-        ("| co-sim 2 |", 1.0, 2.0),
-        ("| co-sim 3 |", 1.0, 2.0),
+    // Columns: X at nodes, X between, Y at nodes, Y between, Z at nodes, Z between (mm).
+    // X: the path lies in the YZ plane and the model is mirror-symmetric about it, so X is
+    // round-off (physics bound). Y and Z: regression guards at about 1.5x the values measured
+    // when they were set (co-sim 1: 0.047 / 0.073 / 0.117 / 0.135; co-sim 2: 0.045 / 0.113 /
+    // 0.104 / 0.175; co-sim 3: 0.030 / 0.057 / 0.128 / 0.125); rods 6x softer multiply them by
+    // about 6 and fail every row.
+    const BOUNDS_MM: [f64; 6] = [1e-6, 1e-6, 0.07, 0.17, 0.2, 0.27];
+    for label in [
+        "| co-sim 1 |",
+        "| co-sim 1 (internal) |",
+        "| co-sim 2 |",
+        "| co-sim 3 |",
     ] {
         let line = report
             .lines()
@@ -169,14 +182,9 @@ fn report_deviations_are_finite_and_bounded() {
             .unwrap_or_else(|| panic!("{label} row missing:\n{report}"));
         let v = report_numbers(line);
         assert_eq!(v.len(), 6, "{line}");
-        for (k, d) in v.iter().enumerate() {
+        for (k, (d, bound)) in v.iter().zip(BOUNDS_MM).enumerate() {
             assert!(d.is_finite() && *d >= 0.0, "{line}");
-            let bound = if k % 2 == 0 {
-                bound_nodes_mm
-            } else {
-                bound_between_mm
-            };
-            assert!(*d < bound, "{label} column {k}: {d} mm exceeds {bound} mm");
+            assert!(*d <= bound, "{label} column {k}: {d} mm exceeds {bound} mm");
         }
         // The tool sags under gravity: Z at nodes is never exactly zero.
         assert!(v[4] > 1e-3, "{line}");
@@ -186,6 +194,36 @@ fn report_deviations_are_finite_and_bounded() {
         "paper numbers missing"
     );
     assert!(report.contains("commit"), "provenance missing");
+}
+
+/// Co-sim 1 (the sampled joint table fed as value + slope, i.e. linear between 10 ms samples)
+/// and the FMU's own program follow the same plan; they differ only by the interpolation of
+/// the table (|q''| h^2 / 8, about 1e-5 rad here) and the platform ringing that the
+/// piecewise-constant joint rates excite. Regression guard: 0.1 mm against 0.072 mm measured;
+/// and they must differ at all (a table that were ignored would give zero).
+#[test]
+fn table_fed_and_internal_program_runs_agree() {
+    let dir = gate_dir();
+    let (na, ra) = read_csv(&dir.join("gate.csv"));
+    let (nb, rb) = read_csv(&dir.join("gate_cosim1_internal.csv"));
+    assert_eq!(ra.len(), rb.len());
+    let mut worst: f64 = 0.0;
+    for axis in ["tool.x", "tool.y", "tool.z"] {
+        let a = column(&na, &ra, axis);
+        let b = column(&nb, &rb, axis);
+        for (x, y) in a.iter().zip(&b) {
+            worst = worst.max((x - y).abs());
+        }
+    }
+    assert!(
+        worst < 0.1e-3,
+        "table-fed vs internal program: {:.4} mm",
+        worst * 1e3
+    );
+    assert!(
+        worst > 1e-7,
+        "the runs are identical: is the table used at all?"
+    );
 }
 
 #[test]

@@ -278,7 +278,7 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
     // Missing symbol: a real shared library exporting all but fmi2DoStep.
     let build = tempfile::tempdir_in(&archives).unwrap();
     match compile_stub(build.path(), &["fmi2DoStep"]) {
-        None => eprintln!("skipping the missing-symbol case: no C compiler (cc) available"),
+        None => master_support::skip("the missing-symbol case", "no C compiler (cc) available"),
         Some(so) => {
             make_zip(
                 &a("nosym.fmu"),

@@ -51,7 +51,10 @@ fn stderr(o: &Output) -> String {
 fn simulate_and_inspect_a_c_fmu() {
     let work = tempfile::tempdir().unwrap();
     let Some(fmu) = build_integrator(work.path()) else {
-        eprintln!("skipping simulate_and_inspect_a_c_fmu: no C compiler (cc) available");
+        master_support::skip(
+            "simulate_and_inspect_a_c_fmu",
+            "no C compiler (cc) available",
+        );
         return;
     };
     let fmu_s = fmu.to_str().unwrap();

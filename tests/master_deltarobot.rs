@@ -48,8 +48,19 @@ fn release_lib() -> PathBuf {
         .join("libdeltafmu.so")
 }
 
-/// Build the FMU, or None (with the reason printed) to skip.
+/// Build the FMU from the release library, or None (skipped, or failed under
+/// `DELTAFMU_REQUIRE_ALL=1`) when the release library is not built.
 fn build_fmu(dir: &Path) -> Option<PathBuf> {
+    if !release_lib().is_file() {
+        master_support::skip(
+            "deltarobot_fmu_matches_fmpy",
+            &format!(
+                "{} is not built (run `cargo build --release --lib`; scripts/test.sh does)",
+                release_lib().display()
+            ),
+        );
+        return None;
+    }
     let fmu = dir.join("DeltaRobot.fmu");
     let built = deltafmu()
         .arg("build-fmu")
@@ -58,29 +69,12 @@ fn build_fmu(dir: &Path) -> Option<PathBuf> {
         .arg(&fmu)
         .output()
         .unwrap();
-    if built.status.success() {
-        return Some(fmu);
-    }
-    let err = String::from_utf8_lossy(&built.stderr);
-    // The placeholder subcommand takes no arguments, so its options are
-    // rejected by the argument parser before its "not implemented" message.
-    let help = deltafmu().args(["build-fmu", "--help"]).output().unwrap();
-    let placeholder = !String::from_utf8_lossy(&help.stdout).contains("--no-build");
-    if err.contains("not implemented") || placeholder {
-        eprintln!(
-            "skipping deltarobot_fmu_matches_fmpy: `deltafmu build-fmu` reports it is not implemented yet ({})",
-            err.lines().next().unwrap_or("").trim()
-        );
-        return None;
-    }
-    if !release_lib().is_file() {
-        eprintln!(
-            "skipping deltarobot_fmu_matches_fmpy: {} is not built (run `cargo build --release --lib`; scripts/test.sh does)",
-            release_lib().display()
-        );
-        return None;
-    }
-    panic!("deltafmu build-fmu failed: {err}");
+    assert!(
+        built.status.success(),
+        "deltafmu build-fmu failed: {}",
+        String::from_utf8_lossy(&built.stderr)
+    );
+    Some(fmu)
 }
 
 fn simulate_cli(fmu: &Path, out: &Path, args: &[&str]) -> Table {
@@ -135,13 +129,10 @@ fn deltarobot_fmu_matches_fmpy() {
     );
 
     // (2) DeltaRobot with external joint commands.
-    if md.variable("theta_cmd[1]").is_none() {
-        eprintln!(
-            "skipping the joint-command comparison: build-fmu packaged {:?}, which has no input theta_cmd[1] (not the DeltaRobot model yet)",
-            md.model_name
-        );
-        return;
-    }
+    assert_eq!(
+        md.model_name, "DeltaRobot",
+        "build-fmu packaged another model"
+    );
     let input = w.join("commands.csv");
     std::fs::write(&input, COMMANDS).unwrap();
     let reference = fmpy_simulate(

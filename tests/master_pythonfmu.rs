@@ -49,8 +49,9 @@ fn pythonfmu_oscillator_matches_fmpy() {
         &["--handle-state", "--serialize-state"],
     );
     let Some(libpy) = libpython(&venv) else {
-        eprintln!(
-            "skipping pythonfmu_oscillator_matches_fmpy: the virtualenv's Python has no shared libpython to preload"
+        master_support::skip(
+            "pythonfmu_oscillator_matches_fmpy",
+            "the virtualenv's Python has no shared libpython to preload (scripts/setup.sh installs one)",
         );
         return;
     };

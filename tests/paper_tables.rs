@@ -1,5 +1,6 @@
 //! The default geometry reproduces the paper's Table 2 from its Table 1.
 
+use deltafmu::calibration::{calibrate, read_pairs, CalibrationOptions};
 use deltafmu::geometry::Geometry;
 use deltafmu::kinematics::{forward, inverse, Joints, Point};
 
@@ -32,8 +33,21 @@ fn ik_of_table1_reproduces_table2_within_half_a_degree() {
         let back = forward(&g, &q).unwrap();
         assert!((back - p).norm() < 1e-9);
     }
-    // Table 2 is not exactly consistent with any single geometry (method.md §6).
-    assert!(worst > 0.1 && worst < 0.5, "worst {worst}");
+    // Table 2 is not exactly consistent with any single geometry (method.md §6): no geometry
+    // does better than the least-squares fit of the 15 angles. The shipped default is that fit
+    // rounded to 0.1 mm, which may cost a little more (bound below).
+    let samples = read_pairs(concat!(env!("CARGO_MANIFEST_DIR"), "/data/paper_table.csv")).unwrap();
+    let fit = calibrate(&g, &samples, &CalibrationOptions::default()).unwrap();
+    let optimum = fit.worst_rad.to_degrees();
+    println!("worst residual: default geometry {worst:.4} deg, least-squares fit {optimum:.4} deg");
+    assert!(worst > 0.1, "worst {worst}");
+    // Rounding each of R-r, D+d, L1, L2 by at most 0.05 mm moves an angle by at most
+    // 0.05 mm / (L1 sin(angle between arm and rod)) ~ 0.04 deg each near these poses; their
+    // combined effect on the worst residual is bounded here by 0.06 deg.
+    assert!(
+        worst <= optimum + 0.06,
+        "default geometry worst {worst:.4} deg vs fit {optimum:.4} deg"
+    );
 }
 
 #[test]

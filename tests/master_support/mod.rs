@@ -22,10 +22,23 @@ pub fn venv() -> Option<PathBuf> {
     local.join("bin/python").exists().then_some(local)
 }
 
-/// Skip message for tests that need the virtualenv.
+/// A test cannot run on this machine: with `DELTAFMU_REQUIRE_ALL=1` (scripts/test.sh sets it)
+/// that is a failure naming the missing prerequisite; elsewhere a skip with the reason on stderr
+/// (libtest reports such a test as `ok`, so only the variable makes a skip visible).
+pub fn skip(test: &str, reason: &str) {
+    if std::env::var_os("DELTAFMU_REQUIRE_ALL").is_some_and(|v| v == "1") {
+        panic!(
+            "{test} cannot run: {reason} (DELTAFMU_REQUIRE_ALL=1 makes a missing prerequisite a failure)"
+        );
+    }
+    eprintln!("skipping {test}: {reason}");
+}
+
+/// Skip (or fail, see [`skip`]) a test that needs the virtualenv.
 pub fn skip_without_venv(test: &str) {
-    eprintln!(
-        "skipping {test}: no Python virtualenv (set DELTAFMU_VENV or run scripts/setup.sh to create .venv)"
+    skip(
+        test,
+        "no Python virtualenv (set DELTAFMU_VENV or run scripts/setup.sh to create .venv)",
     );
 }
 

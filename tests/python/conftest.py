@@ -27,6 +27,19 @@ from fmpy.logging import addLoggerProxy
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMI2_ERROR = 3
+# scripts/test.sh sets DELTAFMU_REQUIRE_ALL=1: there a skipped test is a failure, so a missing
+# prerequisite (or a model that is not the one expected) cannot pass as green.
+REQUIRE_ALL = os.environ.get("DELTAFMU_REQUIRE_ALL") == "1"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    report = outcome.get_result()
+    if REQUIRE_ALL and report.skipped and not hasattr(report, "wasxfail"):
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else report.longrepr
+        report.outcome = "failed"
+        report.longrepr = f"skipped under DELTAFMU_REQUIRE_ALL=1, which makes a skip a failure: {reason}"
 
 
 @pytest.fixture(scope="session")

@@ -1,6 +1,7 @@
 """Independence of instances, threads, reset, FMU state round trips and
 out-of-range parameters, driven by fmpy."""
 
+import pytest
 import threading
 
 from conftest import FMI2_ERROR, initialize, status_of, step_size, trajectory, variables
@@ -120,12 +121,30 @@ def test_out_of_range_parameters_are_refused_naming_the_bounds(md, slave, log):
         assert got == (float(v.start) if v.type == "Real" else int(v.start))
 
 
-def test_input_derivatives_are_accepted_when_declared(md, slave):
+def test_input_derivatives_are_accepted_when_declared(md, slave, log):
     ins = variables(md, "input", "Real")
-    if not (md.coSimulation.canInterpolateInputs and ins):
-        return
+    if not ins:
+        pytest.skip(f"{md.modelName} has no Real input")
+    vrs = [v.valueReference for v in ins]
     s = slave("ramp")
     initialize(s, md)
-    vrs = [v.valueReference for v in ins]
-    s.setRealInputDerivatives(vrs, [1] * len(vrs), [0.0] * len(vrs))
-    s.doStep(0.0, 0.01)
+    if not md.coSimulation.canInterpolateInputs:
+        # Not declared: the call must be refused, with a reason.
+        assert status_of(s.setRealInputDerivatives, vrs, [1] * len(vrs), [0.0] * len(vrs)) == FMI2_ERROR
+        assert "interpolate" in log.text("ramp")
+        return
+    assert status_of(s.setRealInputDerivatives, vrs, [1] * len(vrs), [0.0] * len(vrs)) == 0
+    assert status_of(s.doStep, 0.0, step_size(md)) == 0
+    # Order 0 is a value, not a derivative: refused with a message naming the variable.
+    s2 = slave("ramp-order0")
+    initialize(s2, md)
+    assert status_of(s2.setRealInputDerivatives, vrs[:1], [0], [0.0]) == FMI2_ERROR
+    text = log.text("ramp-order0")
+    assert "order 0" in text and ins[0].name in text, text
+    # A derivative of a variable that is not an input is refused too.
+    outs = variables(md, "output", "Real")
+    if outs:
+        s3 = slave("ramp-output")
+        initialize(s3, md)
+        assert status_of(s3.setRealInputDerivatives, [outs[0].valueReference], [1], [0.0]) == FMI2_ERROR
+        assert "not an input" in log.text("ramp-output")

@@ -59,9 +59,18 @@ def test_default_experiment_runs_to_the_end(robot, fmu_path, md):
 
 
 def test_external_commands_mode_accepts_ramped_inputs(robot, slave, md):
+    """Mode 2 with the prescribed drive: the arms follow value + slope * t exactly, so after
+    one 10 ms step with slope 0.1 rad/s each angle moved by 1 mrad and its rate is 0.1 rad/s."""
     s = slave("robot-ext")
     s.setInteger([robot["mode"].valueReference], [2])
     initialize(s, md)
     vrs = [robot[f"theta_cmd[{i}]"].valueReference for i in (1, 2, 3)]
+    start = s.getReal(vrs)
+    theta = [robot[f"theta[{i}]"].valueReference for i in (1, 2, 3)]
+    omega = [robot[f"omega[{i}]"].valueReference for i in (1, 2, 3)]
+    assert s.getReal(theta) == pytest.approx(start, abs=1e-15)
     s.setRealInputDerivatives(vrs, [1, 1, 1], [0.1, 0.1, 0.1])
     s.doStep(0.0, 0.01)
+    # round-off only: the prescribed drive evaluates the command polynomial directly
+    assert s.getReal(theta) == pytest.approx([q + 0.1 * 0.01 for q in start], abs=1e-12)
+    assert s.getReal(omega) == pytest.approx([0.1] * 3, abs=1e-12)
