@@ -6,7 +6,7 @@ use std::ffi::CString;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use deltafmu::cosim::CoSimModel;
-use deltafmu::fmi::dev_model::DevModel;
+use deltafmu::dev_model::DevModel;
 use deltafmu::fmi::ffi::*;
 use deltafmu::fmi::functions as f;
 
@@ -27,6 +27,7 @@ fn instance(substeps: i32, frozen: bool) -> fmi2Component {
         componentEnvironment: std::ptr::null_mut(),
     };
     let guid = CString::new(deltafmu::model_description::guid::<DevModel>()).unwrap();
+    // SAFETY: the component is live for the whole benchmark; pointers are to locals alive for the call.
     unsafe {
         let c = f::instantiate::<DevModel>(
             c"bench".as_ptr(),
@@ -61,19 +62,23 @@ fn bench(c: &mut Criterion) {
         let mut t = 0.0;
         c.bench_function(label, |b| {
             b.iter(|| {
+                // SAFETY: the component is live for the whole benchmark; pointers are to locals alive for the call.
                 let s = unsafe { f::do_step::<DevModel>(comp, t, 1e-3, 1) };
                 debug_assert_eq!(s, 0);
                 t += 1e-3;
             })
         });
+        // SAFETY: the component is live for the whole benchmark; pointers are to locals alive for the call.
         unsafe { f::free_instance::<DevModel>(comp) };
     }
     let comp = instance(10, false);
     let vrs = [vr("x"), vr("v"), vr("a")];
     let mut out = [0.0; 3];
     c.bench_function("fmi2GetReal/3_outputs", |b| {
+        // SAFETY: the component is live for the whole benchmark; pointers are to locals alive for the call.
         b.iter(|| unsafe { f::get_real::<DevModel>(comp, vrs.as_ptr(), 3, out.as_mut_ptr()) })
     });
+    // SAFETY: the component is live for the whole benchmark; pointers are to locals alive for the call.
     unsafe { f::free_instance::<DevModel>(comp) };
 }
 

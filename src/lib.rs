@@ -19,21 +19,19 @@
 //! - [`master`]: an FMI 2.0 CS importer/master built on libloading.
 //! - [`experiment`]: the paper's gate pick-and-place co-simulation, plots, report.
 
-pub mod calibration;
-pub mod cli;
-pub mod cosim;
-pub mod dynamics;
-pub mod experiment;
-pub mod fmi;
-pub mod geometry;
-pub mod kinematics;
-pub mod master;
-pub mod model_description;
-pub mod packaging;
-pub mod planner;
-pub mod robot;
-pub mod units;
-pub mod workspace;
+// The workspace's crates, under the names the CLI, the experiment, the tests and the benches
+// use (see docs/architecture.md for the crate graph).
+pub use delta_robot::{
+    calibration, dynamics, geometry, kinematics, planner, robot, workspace, DeltaRobot,
+};
+pub use dev_model_fmu as dev_model;
+pub use fmi2_export as fmi;
+pub use fmi2_export::model_description;
+pub use fmi2_master as master;
+pub use fmu_model as cosim;
+pub use fmu_packaging as packaging;
 
-// The model exported as this library's FMI 2.0 Co-Simulation symbols.
-crate::fmi::export_fmi2!(crate::robot::DeltaRobot);
+pub mod cli;
+pub mod experiment;
+pub mod fmus;
+pub mod units;

@@ -1,3 +1,5 @@
+//! The `deltafmu` command line (lengths in mm, angles in degrees; `deltafmu --help`).
+
 use clap::Parser;
 
 fn main() -> std::process::ExitCode {

@@ -1,5 +1,5 @@
 //! Calibration recovers known geometries from synthetic pairs, reproduces
-//! the method digest's fit of the paper's tables (method.md §6), is a least-squares
+//! the method digest's fit of the paper's tables (docs/method.md §11), is a least-squares
 //! minimum, and reports identifiability problems.
 
 use deltafmu::calibration::{
@@ -153,7 +153,7 @@ fn the_papers_table_gives_the_digests_fit() {
     )
     .unwrap();
     // The paper prints no dimensions. The reference here is the fit stated in the method
-    // digest (method.md §6, made independently of this code): R-r ~ 62.2, D+d ~ 76.2,
+    // digest (docs/method.md §11, made independently of this code): R-r ~ 62.2, D+d ~ 76.2,
     // L1 ~ 117.2, L2 ~ 291.2 mm, worst residual ~ 0.39 deg. Tolerances: a tenth of a
     // millimetre on the combinations (the digest prints one decimal), 0.03 deg on the worst
     // residual. `the_fit_is_a_least_squares_minimum` checks optimality without the digest.

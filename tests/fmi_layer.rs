@@ -8,7 +8,7 @@ use std::ffi::CString;
 
 use common::*;
 use deltafmu::cosim::*;
-use deltafmu::fmi::dev_model::DevModel;
+use deltafmu::dev_model::DevModel;
 use deltafmu::fmi::ffi::*;
 use deltafmu::fmi::functions as f;
 
@@ -69,6 +69,7 @@ fn instantiate_refuses_wrong_guid_type_and_missing_callbacks() {
     let mut no_logger = cb;
     no_logger.logger = None;
     let res = c"file:///tmp";
+    // SAFETY: pointers are to locals or CStrings alive for the call; the component was returned by instantiate and not yet freed.
     let c = unsafe {
         f::instantiate::<DevModel>(
             name.as_ptr(),
@@ -81,6 +82,7 @@ fn instantiate_refuses_wrong_guid_type_and_missing_callbacks() {
         )
     };
     assert!(c.is_null());
+    // SAFETY: pointers are to locals or CStrings alive for the call; the component was returned by instantiate and not yet freed.
     let c = unsafe {
         f::instantiate::<DevModel>(
             name.as_ptr(),
@@ -93,6 +95,7 @@ fn instantiate_refuses_wrong_guid_type_and_missing_callbacks() {
         )
     };
     assert!(c.is_null());
+    // SAFETY: pointers are to locals or CStrings alive for the call; the component was returned by instantiate and not yet freed.
     let c = unsafe {
         f::instantiate::<DevModel>(std::ptr::null(), 1, guid.as_ptr(), res.as_ptr(), &cb, 0, 0)
     };
@@ -101,12 +104,14 @@ fn instantiate_refuses_wrong_guid_type_and_missing_callbacks() {
     // the platform strings are the standard's.
     let ok = Fmu::<DevModel>::new("good");
     assert!(!ok.c.is_null());
+    // SAFETY: pointers are to locals or CStrings alive for the call; the component was returned by instantiate and not yet freed.
     let inst = unsafe { &*(ok.c as *const deltafmu::fmi::instance::Instance<DevModel>) };
     assert_eq!(
         inst.context.resource_dir.as_deref(),
         Some(std::path::Path::new("/tmp/some where/resources"))
     );
     assert_eq!(inst.context.instance_name, "good");
+    // SAFETY: pointers are to locals or CStrings alive for the call; the component was returned by instantiate and not yet freed.
     unsafe {
         assert_eq!(
             std::ffi::CStr::from_ptr(f::get_version()).to_str().unwrap(),
@@ -222,6 +227,7 @@ fn every_function_in_a_wrong_state_returns_error_and_is_logged() {
     assert_eq!(fmu.set_real(u, 0.2), OK);
     assert_eq!(fmu.enter(), ERROR);
     assert_eq!(fmu.exit(), ERROR);
+    // SAFETY: pointers are to locals or CStrings alive for the call; the component was returned by instantiate and not yet freed.
     unsafe {
         let mut st = 0;
         assert_eq!(f::cancel_step::<DevModel>(fmu.c), ERROR);
@@ -251,6 +257,7 @@ fn every_function_in_a_wrong_state_returns_error_and_is_logged() {
     assert_eq!(fmu.terminate(), ERROR);
     assert_eq!(fmu.real(x).0, OK);
     // A NULL instance is refused, not dereferenced.
+    // SAFETY: pointers are to locals or CStrings alive for the call; the component was returned by instantiate and not yet freed.
     unsafe {
         assert_eq!(
             f::do_step::<DevModel>(std::ptr::null_mut(), 0.0, 0.1, 0),
@@ -380,6 +387,7 @@ fn fmu_state_round_trips_reproduce_the_trajectory_bit_for_bit() {
     // Overwrite the same state object in place, then restore it again.
     assert_eq!(a.set_state(st), OK);
     let mut again = st;
+    // SAFETY: pointers are to locals or CStrings alive for the call; the component was returned by instantiate and not yet freed.
     unsafe { assert_eq!(f::get_fmu_state::<DevModel>(a.c, &mut again), OK) };
     assert_eq!(again, st);
     // Serialise, restore in another, fresh instance.
@@ -412,6 +420,7 @@ fn fmu_state_round_trips_reproduce_the_trajectory_bit_for_bit() {
     assert!(any_message("state-b", &["trailing"]));
     assert!(any_message("state-b", &["format version 99"]));
     // Too small a buffer is refused.
+    // SAFETY: pointers are to locals or CStrings alive for the call; the component was returned by instantiate and not yet freed.
     unsafe {
         let mut small = [0 as fmi2Byte; 4];
         assert_eq!(
@@ -494,6 +503,7 @@ fn discarded_step_reports_status_and_blocks_further_steps() {
     assert_eq!(status, DISCARD);
     let mut last = 0.0;
     let mut terminated = 0;
+    // SAFETY: pointers are to locals or CStrings alive for the call; the component was returned by instantiate and not yet freed.
     unsafe {
         assert_eq!(
             f::get_real_status::<DevModel>(fmu.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut last),

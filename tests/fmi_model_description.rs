@@ -5,18 +5,22 @@
 use std::sync::OnceLock;
 
 use deltafmu::cosim::*;
-use deltafmu::fmi::dev_model::DevModel;
+use deltafmu::dev_model::DevModel;
 use deltafmu::model_description::{self, schema::FmiModelDescription};
 
+/// Every FMU's committed model description (modelDescription/) is the one its variable table
+/// generates now.
 #[test]
-fn committed_model_description_is_current() {
-    let path = deltafmu::cli::build_fmu::committed_model_description();
-    let committed = std::fs::read_to_string(&path).unwrap_or_default();
-    assert!(
-        committed == model_description::generate::<deltafmu::FmuModel>(),
-        "{} is stale or missing: refresh it with `cargo run -- build-fmu --write-model-description`",
-        path.display()
-    );
+fn committed_model_descriptions_are_current() {
+    for kind in deltafmu::fmus::FmuKind::ALL {
+        let path = kind.committed_model_description();
+        let committed = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(
+            committed == kind.model_description(),
+            "{} is stale or missing: refresh it with `cargo run -- build-fmu --write-model-description`",
+            path.display()
+        );
+    }
 }
 
 #[test]
@@ -26,7 +30,7 @@ fn tables_are_valid() {
         Vec::<String>::new()
     );
     assert_eq!(
-        model_description::check_table::<deltafmu::FmuModel>(),
+        model_description::check_table::<deltafmu::DeltaRobot>(),
         Vec::<String>::new()
     );
 }

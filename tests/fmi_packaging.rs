@@ -3,7 +3,7 @@
 
 use std::io::Read;
 
-use deltafmu::fmi::dev_model::DevModel;
+use deltafmu::dev_model::DevModel;
 use deltafmu::packaging::{self, PackagingError};
 
 #[test]

@@ -2,7 +2,6 @@
 //! functions (`nm -D --defined-only` on the release cdylib, which
 //! `scripts/test.sh` builds before running the tests).
 
-use std::path::PathBuf;
 use std::process::Command;
 
 const FMI2_CS: [&str; 34] = [
@@ -43,19 +42,21 @@ const FMI2_CS: [&str; 34] = [
 ];
 
 #[test]
-fn the_cdylib_exports_exactly_the_fmi2_cs_functions() {
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target"));
-    let lib = target.join("release").join("libdeltafmu.so");
+fn every_fmu_cdylib_exports_exactly_the_fmi2_cs_functions() {
+    for kind in deltafmu::fmus::FmuKind::ALL {
+        exports_exactly_the_fmi2_cs_functions(&kind.release_library());
+    }
+}
+
+fn exports_exactly_the_fmi2_cs_functions(lib: &std::path::Path) {
     assert!(
         lib.is_file(),
-        "{} missing: run `cargo build --release --lib` first (scripts/test.sh does)",
+        "{} missing: run `cargo build --release` first (scripts/test.sh does)",
         lib.display()
     );
     let out = Command::new("nm")
         .args(["-D", "--defined-only"])
-        .arg(&lib)
+        .arg(lib)
         .output()
         .expect("nm (binutils) is needed for this test");
     assert!(

@@ -41,11 +41,7 @@ fn deltafmu() -> Command {
 }
 
 fn release_lib() -> PathBuf {
-    std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target"))
-        .join("release")
-        .join("libdeltafmu.so")
+    deltafmu::fmus::FmuKind::DeltaRobot.release_library()
 }
 
 /// Build the FMU from the release library, or None (skipped, or failed under
@@ -55,7 +51,7 @@ fn build_fmu(dir: &Path) -> Option<PathBuf> {
         master_support::skip(
             "deltarobot_fmu_matches_fmpy",
             &format!(
-                "{} is not built (run `cargo build --release --lib`; scripts/test.sh does)",
+                "{} is not built (run `cargo build --release`; scripts/test.sh does)",
                 release_lib().display()
             ),
         );

@@ -33,7 +33,7 @@ fn ik_of_table1_reproduces_table2_within_half_a_degree() {
         let back = forward(&g, &q).unwrap();
         assert!((back - p).norm() < 1e-9);
     }
-    // Table 2 is not exactly consistent with any single geometry (method.md §6): no geometry
+    // Table 2 is not exactly consistent with any single geometry (docs/method.md §11): no geometry
     // does better than the least-squares fit of the 15 angles. The shipped default is that fit
     // rounded to 0.1 mm, which may cost a little more (bound below).
     let samples = read_pairs(concat!(env!("CARGO_MANIFEST_DIR"), "/data/paper_table.csv")).unwrap();

@@ -139,7 +139,7 @@ fn sine_duration_is_s_over_vmax_plus_t1() {
     assert_eq!(p.cruise_speed(), 1.5);
     assert!((p.peaks().a - 2.0 * 1.5 / 0.2).abs() < 1e-12);
     assert!((p.peaks().j - 2.0 * PI * 1.5 / 0.04).abs() < 1e-9);
-    // Cruise speed reached at T1, s(T1) = v T1 / 2 (method.md §4).
+    // Cruise speed reached at T1, s(T1) = v T1 / 2 (docs/method.md §6).
     let at = p.state(0.2);
     assert!((at.v - 1.5).abs() < 1e-12 && (at.s - 0.15).abs() < 1e-12);
     // Short move: S / v_max < T1 lowers the speed to S / T1, T2 = T1.
@@ -157,7 +157,7 @@ fn sine_duration_is_s_over_vmax_plus_t1() {
 
 #[test]
 fn sine_matches_the_integrated_paper_equations() {
-    // method.md §4, deceleration written with u = t - T2 (not the mirror).
+    // docs/method.md §6, deceleration written with u = t - T2 (not the mirror).
     let (s, v, t1) = (1.3, 1.1, 0.35);
     let p = Sine::new(s, v, t1).unwrap();
     let k = v / t1;

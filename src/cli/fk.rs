@@ -28,6 +28,7 @@ pub struct Args {
     /// Joint angle of arm 3 (deg, positive downward).
     #[arg(allow_negative_numbers = true, value_parser = finite_number)]
     pub t3: f64,
+    #[allow(missing_docs)] // a doc comment here would become clap help text
     #[command(flatten)]
     pub geometry: GeometryArg,
     /// Print `{"p_mm": [x, y, z]}` instead of text.

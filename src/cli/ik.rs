@@ -31,6 +31,7 @@ pub struct Args {
     /// Tool point Z (mm, negative below the base).
     #[arg(allow_negative_numbers = true, value_parser = finite_number)]
     pub z: f64,
+    #[allow(missing_docs)] // a doc comment here would become clap help text
     #[command(flatten)]
     pub geometry: GeometryArg,
     /// Print `{"theta_deg": [t1, t2, t3]}` instead of text.

@@ -27,10 +27,12 @@ pub mod workspace;
 #[derive(Debug, Parser)]
 #[command(name = "deltafmu", version, about, long_about = None)]
 pub struct Cli {
+    #[allow(missing_docs)] // a doc comment here would become clap help text
     #[command(subcommand)]
     pub command: Command,
 }
 
+/// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Inverse kinematics: tool point X Y Z (mm) -> joint angles (deg).

@@ -79,6 +79,7 @@ impl FromStr for LimitsDeg {
     after_help = "Units: mm and degrees at the command line and in the CSV; the geometry file is SI.\nModes: --slice z=-320 (or x=V, y=V) samples one plane; --envelope gives per height the reach in --azimuths directions (CSV z_mm,azimuth_deg,radius_mm,x_mm,y_mm); neither samples the whole volume.\nPoint CSV columns: x_mm,y_mm,z_mm,theta1_deg,theta2_deg,theta3_deg,rcond_parallel,rcond_serial,condition_number,near_singular (1 when a Jacobian rcond < 1e-3).\nReachable = inverse kinematics solvable within the joint limits, in the working assembly mode (platform below the elbows)."
 )]
 pub struct Args {
+    #[allow(missing_docs)] // a doc comment here would become clap help text
     #[command(flatten)]
     pub geometry: GeometryArg,
     /// Sample one plane, e.g. z=-320, x=0 (mm).

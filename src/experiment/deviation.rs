@@ -1,5 +1,5 @@
 //! Tool-point deviations of a co-simulation run, measured the way the paper's
-//! Figs. 11-13 are read (method.md §6):
+//! Figs. 11-13 are read (docs/method.md §12):
 //!
 //! - **at nodes**: for every node of the program (the end of every move, when
 //!   the tool should stand on a Table 1 point), `|actual(t_node) - node|` per

@@ -1,4 +1,4 @@
-//! The gate pick-and-place co-simulation (method.md §6), end to end:
+//! The gate pick-and-place co-simulation (docs/method.md §9, §10, §12), end to end:
 //! DeltaRobot.fmu stepped by the Rust master at the paper's 0.01 s
 //! communication step in four runs,
 //!
@@ -196,14 +196,14 @@ pub fn run(opts: &GateOptions, progress: &mut dyn FnMut(&str)) -> anyhow::Result
         None => {
             let p = out.join("DeltaRobot.fmu");
             progress(&format!("building {}", p.display()));
-            crate::cli::build_fmu::run(crate::cli::build_fmu::Args {
-                output: Some(p.clone()),
-                no_build: !opts.build,
-                binary: None,
-                template: None,
-                write_model_description: false,
-            })?;
-            p
+            crate::fmus::build(
+                crate::fmus::FmuKind::DeltaRobot,
+                &crate::fmus::BuildOptions {
+                    output: Some(p.clone()),
+                    no_build: !opts.build,
+                    ..Default::default()
+                },
+            )?
         }
     };
     let fmu = Fmu::open(&fmu_path).with_context(|| format!("opening {}", fmu_path.display()))?;

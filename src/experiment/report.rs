@@ -1,5 +1,5 @@
 //! `report.md`: the gate experiment's deviations laid out like the paper's
-//! figures, beside the paper's published numbers (method.md §6).
+//! figures, beside the paper's published numbers (docs/method.md §12).
 
 use std::fmt::Write as _;
 
@@ -100,7 +100,7 @@ pub fn markdown(runs: &[RunSummary], prov: &Provenance) -> String {
         s,
         "*At nodes*: max |actual - node| over the move ends. *Between nodes*: max |actual - ideal| \
          over the run, ideal = forward kinematics of the commanded joint angles. Paper values in \
-         parentheses (method.md §6; the paper gives no X split, only X <= {PAPER_X_BOUND_MM} mm).\n"
+         parentheses (docs/method.md §12; the paper gives no X split, only X <= {PAPER_X_BOUND_MM} mm).\n"
     );
     let _ = writeln!(
         s,

@@ -1,0 +1,114 @@
+//! The lumped rigid-flexible Delta dynamics: the plant model that stands in
+//! for the paper's Adams model (docs/method.md §9), small and fast enough to run
+//! inside the FMU.
+//!
+//! Bodies and elements (equations in each module, summary in `docs/dynamics.md`):
+//! - three rigid active arms about their motor axes with rotor and gear
+//!   (reflected inertia `I_rotor N^2`), viscous plus smoothed Coulomb
+//!   friction ([`arm_model`]);
+//! - each passive arm as a parallelogram of two rods, each an axial
+//!   spring-damper, rod mass lumped half at each end ([`rod_model`]);
+//! - the moving platform as a 6-DOF rigid body with tool and a switchable
+//!   payload ([`platform`]);
+//! - gravity along -Z;
+//! - drive: prescribed motion (torque computed) or a servo ([`servo`]);
+//! - fixed-step RK4 on a grid independent of the outer steps ([`integrator`],
+//!   [`simulator`]); start in static equilibrium ([`equilibrium`]);
+//! - an independent rigid-body inverse dynamics for checking the rigid limit
+//!   ([`inverse_dynamics`]).
+//!
+//! ```no_run
+//! use deltafmu::dynamics::{JointTarget, Parameters, Simulator};
+//! use deltafmu::geometry::Geometry;
+//! use nalgebra::Vector3;
+//! let q0 = Vector3::new(0.3, 0.3, 0.3);
+//! let mut sim = Simulator::new(Geometry::default(), Parameters::default(), q0).unwrap();
+//! sim.advance(0.5, &|_t: f64| JointTarget::hold(q0)).unwrap();
+//! println!("sag {:?} m", sim.outputs().deviation);
+//! ```
+
+pub mod arm_model;
+pub mod command;
+pub mod equilibrium;
+pub mod integrator;
+pub mod inverse_dynamics;
+pub mod model;
+pub mod outputs;
+pub mod parameters;
+pub mod platform;
+pub mod rod_model;
+pub mod servo;
+pub mod simulator;
+pub mod state;
+
+pub use command::{magnet_events, JointCommand, JointTarget};
+pub use inverse_dynamics::rigid_inverse_dynamics;
+pub use outputs::Outputs;
+pub use parameters::{
+    ArmParams, DriveMode, IntegrationParams, Parameters, PlatformParams, RodParams, ServoParams,
+};
+pub use simulator::Simulator;
+
+use crate::kinematics::KinematicsError;
+
+/// Why the dynamics refused or failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DynamicsError {
+    /// A parameter violates its rule.
+    #[error("dynamics parameter {field} = {value} is invalid: must be {limit}")]
+    InvalidParameter {
+        /// Field path, e.g. `rod.stiffness`.
+        field: String,
+        /// The offending value.
+        value: f64,
+        /// The rule.
+        limit: String,
+    },
+    /// The parameter file could not be read or parsed.
+    #[error("cannot load dynamics parameters from {path}: {reason}")]
+    Load {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        reason: String,
+    },
+    /// Kinematics failed (e.g. initial angles out of reach).
+    #[error("kinematics: {0}")]
+    Kinematics(#[from] KinematicsError),
+    /// The static equilibrium could not be found.
+    #[error("static equilibrium not found: {reason}")]
+    Equilibrium {
+        /// Why.
+        reason: String,
+    },
+    /// A value became non-finite.
+    #[error("{what} is not finite at t = {time} s")]
+    NonFinite {
+        /// What.
+        what: String,
+        /// When (s).
+        time: f64,
+    },
+    /// The state left the model's range of validity.
+    #[error(
+        "simulation diverged at t = {time} s: {what} = {value:.4e} exceeds the limit {limit:.4e}"
+    )]
+    Diverged {
+        /// Which quantity.
+        what: String,
+        /// Its value.
+        value: f64,
+        /// The limit.
+        limit: f64,
+        /// When (s).
+        time: f64,
+    },
+    /// `advance` was asked to go back in time.
+    #[error("cannot advance to t = {t_end} s: the simulator is already at t = {time} s")]
+    TimeBackwards {
+        /// Requested end time (s).
+        t_end: f64,
+        /// Current time (s).
+        time: f64,
+    },
+}

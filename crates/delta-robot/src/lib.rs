@@ -1,0 +1,25 @@
+//! The Delta parallel robot: geometry, kinematics, workspace, calibration, trajectory planner,
+//! lumped rigid-flexible dynamics and the co-simulation model that joins planner and dynamics
+//! behind one variable table. Knows nothing of FMI: the model implements the FMI-neutral
+//! contract of `fmu-model`, and a one-line FMU crate exports it.
+//!
+//! Units: SI everywhere (m, rad, s, kg, N, N·m).
+//!
+//! Layout (one concept per module):
+//! - [`geometry`]: the robot's dimensions, validated.
+//! - [`kinematics`]: inverse / forward kinematics, Jacobian.
+//! - [`workspace`]: reachability and workspace sampling.
+//! - [`calibration`]: fitting the geometry to measured angle/pose pairs.
+//! - [`planner`]: joint-space profiles, synchronised moves, programs, sampling.
+//! - [`dynamics`]: the rigid-flexible plant model that stands in for Adams.
+//! - [`robot`]: planner + dynamics as a co-simulation model ([`DeltaRobot`]).
+
+pub mod calibration;
+pub mod dynamics;
+pub mod geometry;
+pub mod kinematics;
+pub mod planner;
+pub mod robot;
+pub mod workspace;
+
+pub use robot::DeltaRobot;

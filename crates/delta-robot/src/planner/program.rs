@@ -1,0 +1,288 @@
+//! Programs: Cartesian waypoints with dwell times and electromagnet actions.
+//!
+//! The first waypoint is the start pose; each later one is the target of a
+//! segment (a move, then the waypoint's dwell). A magnet action applies on
+//! arrival at its waypoint (the first waypoint's at `t = 0`); the magnet is
+//! off before any action.
+//!
+//! File format (TOML or JSON, lengths in **millimetres**, times in seconds;
+//! inside the library positions are metres):
+//!
+//! ```toml
+//! name = "gate"                 # optional
+//! [[waypoint]]
+//! name = "R0"                   # required, used in error messages
+//! position_mm = [0.0, 0.0, -276.0]
+//! [[waypoint]]
+//! name = "R2"
+//! position_mm = [0.0, 82.0, -373.5]
+//! dwell_s = 0.2                 # optional, default 0
+//! magnet = "on"                 # optional: "on" | "off"
+//! ```
+//!
+//! JSON: `{"name": "..", "waypoint": [{"name": "R0", "position_mm": [0, 0, -276]}, ...]}`.
+//!
+//! The built-in [`Program::gate`] is the paper's R0 -> R1 -> R2 -> R1 -> R3
+//! -> R4 -> R3 -> R0 (docs/method.md §10, Table 1), magnet on at R2 and off at R4.
+//! The 0.2 s dwells at R2 and R4 are our choice; the paper states none.
+
+use crate::kinematics::Point;
+use std::path::Path;
+
+/// What the electromagnet does on arrival at a waypoint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MagnetAction {
+    /// Switch on (pick).
+    On,
+    /// Switch off (release).
+    Off,
+}
+
+/// One waypoint (SI inside: position in metres).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Waypoint {
+    /// Name used in messages and tables.
+    pub name: String,
+    /// Tool point (m).
+    pub position: Point,
+    /// Dwell after arrival (s, >= 0).
+    pub dwell_s: f64,
+    /// Magnet action on arrival.
+    pub magnet: Option<MagnetAction>,
+}
+
+/// A sequence of waypoints. Serialises as the millimetre file format.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "ProgramFile", into = "ProgramFile")]
+pub struct Program {
+    /// Program name.
+    pub name: String,
+    /// At least two waypoints; the first is the start.
+    pub waypoints: Vec<Waypoint>,
+}
+
+/// Why a program could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ProgramError {
+    /// The file could not be read.
+    #[error("cannot read program file {path}: {cause}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The cause.
+        cause: std::io::Error,
+    },
+    /// TOML syntax or schema error.
+    #[error("program is not valid TOML: {0}")]
+    Toml(String),
+    /// JSON syntax or schema error.
+    #[error("program is not valid JSON: {0}")]
+    Json(String),
+    /// Fewer than two waypoints.
+    #[error("program has {0} waypoint(s), needs at least 2 (a start and a target)")]
+    TooFewWaypoints(usize),
+    /// A waypoint has a bad value.
+    #[error("waypoint {index} `{name}`: {what} = {value} {requirement}")]
+    BadValue {
+        /// 1-based index.
+        index: usize,
+        /// Its name.
+        name: String,
+        /// Which field.
+        what: &'static str,
+        /// The value.
+        value: f64,
+        /// What it must satisfy.
+        requirement: &'static str,
+    },
+}
+
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WaypointFile {
+    name: String,
+    position_mm: [f64; 3],
+    #[serde(default, skip_serializing_if = "is_zero")]
+    dwell_s: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    magnet: Option<MagnetAction>,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ProgramFile {
+    #[serde(default)]
+    name: String,
+    waypoint: Vec<WaypointFile>,
+}
+
+impl TryFrom<ProgramFile> for Program {
+    type Error = ProgramError;
+
+    fn try_from(f: ProgramFile) -> Result<Self, ProgramError> {
+        let waypoints = f
+            .waypoint
+            .into_iter()
+            .map(|w| Waypoint {
+                name: w.name,
+                position: Point::new(w.position_mm[0], w.position_mm[1], w.position_mm[2]) / 1000.0,
+                dwell_s: w.dwell_s,
+                magnet: w.magnet,
+            })
+            .collect();
+        let p = Program {
+            name: f.name,
+            waypoints,
+        };
+        p.validate()?;
+        Ok(p)
+    }
+}
+
+impl From<Program> for ProgramFile {
+    fn from(p: Program) -> Self {
+        ProgramFile {
+            name: p.name,
+            waypoint: p
+                .waypoints
+                .into_iter()
+                .map(|w| WaypointFile {
+                    name: w.name,
+                    position_mm: [
+                        w.position.x * 1000.0,
+                        w.position.y * 1000.0,
+                        w.position.z * 1000.0,
+                    ],
+                    dwell_s: w.dwell_s,
+                    magnet: w.magnet,
+                })
+                .collect(),
+        }
+    }
+}
+
+/// The paper's Table 1 nodes (mm).
+pub const GATE_NODES_MM: [(&str, [f64; 3]); 5] = [
+    ("R0", [0.0, 0.0, -276.0]),
+    ("R1", [0.0, 82.0, -320.0]),
+    ("R2", [0.0, 82.0, -373.5]),
+    ("R3", [0.0, -25.0, -320.0]),
+    ("R4", [0.0, -25.0, -373.5]),
+];
+
+/// Dwell at the pick (R2) and place (R4) nodes of the gate program (s), our
+/// choice.
+pub const GATE_DWELL_S: f64 = 0.2;
+
+impl Program {
+    /// The paper's gate pick-and-place program (module docs).
+    pub fn gate() -> Self {
+        let order = [0usize, 1, 2, 1, 3, 4, 3, 0];
+        let waypoints = order
+            .iter()
+            .map(|&i| {
+                let (name, p) = GATE_NODES_MM[i];
+                let (dwell_s, magnet) = match name {
+                    "R2" => (GATE_DWELL_S, Some(MagnetAction::On)),
+                    "R4" => (GATE_DWELL_S, Some(MagnetAction::Off)),
+                    _ => (0.0, None),
+                };
+                Waypoint {
+                    name: name.to_string(),
+                    position: Point::new(p[0], p[1], p[2]) / 1000.0,
+                    dwell_s,
+                    magnet,
+                }
+            })
+            .collect();
+        Program {
+            name: "gate".to_string(),
+            waypoints,
+        }
+    }
+
+    /// Parse TOML or JSON text (JSON if it starts with `{`).
+    pub fn parse(text: &str) -> Result<Self, ProgramError> {
+        if text.trim_start().starts_with('{') {
+            serde_json::from_str(text).map_err(|e| ProgramError::Json(e.to_string()))
+        } else {
+            toml::from_str(text).map_err(|e| ProgramError::Toml(e.to_string()))
+        }
+    }
+
+    /// Read a program file (TOML or JSON); an unnamed program takes the
+    /// file's stem as its name.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ProgramError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|cause| ProgramError::Io {
+            path: path.display().to_string(),
+            cause,
+        })?;
+        let mut program = Self::parse(&text)?;
+        if program.name.is_empty() {
+            if let Some(stem) = path.file_stem() {
+                program.name = stem.to_string_lossy().into_owned();
+            }
+        }
+        Ok(program)
+    }
+
+    /// Resolve a program specification as the CLI and the FMU's `program`
+    /// parameter take it: `gate` (or empty) is the built-in program, text
+    /// that looks like TOML/JSON (contains a newline or starts with `{`) is
+    /// parsed inline, anything else is a file path.
+    pub fn resolve(spec: &str) -> Result<Self, ProgramError> {
+        let t = spec.trim();
+        if t.is_empty() || t == "gate" {
+            Ok(Self::gate())
+        } else if t.starts_with('{') || t.contains('\n') || t.contains("[[waypoint]]") {
+            Self::parse(t)
+        } else {
+            Self::from_file(t)
+        }
+    }
+
+    /// Serialise as TOML in the file format.
+    pub fn to_toml(&self) -> Result<String, ProgramError> {
+        toml::to_string(self).map_err(|e| ProgramError::Toml(e.to_string()))
+    }
+
+    /// Check waypoint count and values (finite positions, dwell >= 0).
+    pub fn validate(&self) -> Result<(), ProgramError> {
+        if self.waypoints.len() < 2 {
+            return Err(ProgramError::TooFewWaypoints(self.waypoints.len()));
+        }
+        for (i, w) in self.waypoints.iter().enumerate() {
+            for (what, value) in [
+                ("x", w.position.x),
+                ("y", w.position.y),
+                ("z", w.position.z),
+            ] {
+                if !value.is_finite() {
+                    return Err(ProgramError::BadValue {
+                        index: i + 1,
+                        name: w.name.clone(),
+                        what,
+                        value,
+                        requirement: "is not a finite number",
+                    });
+                }
+            }
+            if !(w.dwell_s.is_finite() && w.dwell_s >= 0.0) {
+                return Err(ProgramError::BadValue {
+                    index: i + 1,
+                    name: w.name.clone(),
+                    what: "dwell_s",
+                    value: w.dwell_s,
+                    requirement: "must be a finite number >= 0 s",
+                });
+            }
+        }
+        Ok(())
+    }
+}

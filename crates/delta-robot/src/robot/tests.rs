@@ -1,0 +1,202 @@
+//! Tests of the DeltaRobot model through its `CoSimModel` interface.
+#![allow(clippy::needless_range_loop)]
+
+use super::variables::{boolean, integer, real, string};
+use super::*;
+use crate::geometry::Geometry;
+use crate::planner::PlannerSettings;
+use fmu_model::NullLogger;
+
+fn robot() -> DeltaRobot {
+    DeltaRobot::new(&InstanceContext::default())
+}
+
+fn init(m: &mut DeltaRobot) {
+    m.enter_initialization(0.0, None, &mut NullLogger).unwrap();
+    m.exit_initialization(&mut NullLogger).unwrap();
+}
+
+fn tool(m: &DeltaRobot) -> [f64; 3] {
+    [0, 1, 2].map(|i| m.get_real(real::TOOL + i).unwrap())
+}
+
+/// Run to `stop` with steps `h`, recording (t, tool) after each step.
+fn run(m: &mut DeltaRobot, stop: f64, h: f64) -> Vec<(f64, [f64; 3])> {
+    let n = (stop / h).round() as usize;
+    let mut out = Vec::with_capacity(n);
+    for k in 0..n {
+        let t = k as f64 * h;
+        m.do_step(t, h, &mut NullLogger).unwrap();
+        out.push(((k + 1) as f64 * h, tool(m)));
+    }
+    out
+}
+
+fn gate_plan() -> Plan {
+    Plan::new(
+        &Geometry::default(),
+        &Program::gate(),
+        &PlannerSettings::default(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn internal_gate_program_visits_every_node() {
+    let plan = gate_plan();
+    let mut m = robot();
+    init(&mut m);
+    let stop = (plan.duration() / 0.01).ceil() * 0.01;
+    let track = run(&mut m, stop, 0.01);
+    assert!(m.get_boolean(boolean::DONE).unwrap());
+    assert_eq!(
+        m.get_integer(integer::SEGMENT).unwrap() as usize,
+        plan.segments().len()
+    );
+    for node in plan.nodes() {
+        // The sample nearest the end of the node's dwell: the tool rests there.
+        let t = node.depart_s.max(node.arrive_s);
+        let (_, p) = track
+            .iter()
+            .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
+            .unwrap();
+        let err = ((p[0] - node.position.x).powi(2)
+            + (p[1] - node.position.y).powi(2)
+            + (p[2] - node.position.z).powi(2))
+        .sqrt();
+        assert!(
+            err < 1e-3,
+            "{}: tool {p:?} is {err:.3e} m from the node",
+            node.name
+        );
+    }
+}
+
+#[test]
+fn magnet_follows_the_program() {
+    let plan = gate_plan();
+    let mut m = robot();
+    init(&mut m);
+    assert!(!m.get_boolean(boolean::MAGNET_ON).unwrap());
+    let r2 = &plan.segments()[1];
+    let r4 = &plan.segments()[4];
+    let h = 0.01;
+    let mut t = 0.0;
+    let mut seen_on = false;
+    while t < plan.duration() {
+        m.do_step(t, h, &mut NullLogger).unwrap();
+        t += h;
+        let on = m.get_boolean(boolean::MAGNET_ON).unwrap();
+        if t > r2.arrive_s + 1e-9 && t < r4.arrive_s - 1e-9 {
+            assert!(on, "magnet off at t = {t}");
+            seen_on = true;
+        } else if t < r2.arrive_s - 1e-9 || t > r4.arrive_s + 1e-9 {
+            assert!(!on, "magnet on at t = {t}");
+        }
+    }
+    assert!(seen_on);
+}
+
+#[test]
+fn external_mode_fed_the_sampled_plan_matches_the_internal_program() {
+    let plan = gate_plan();
+    let h = 0.01;
+    let stop = (plan.duration() / h).ceil() * h;
+    let mut internal = robot();
+    init(&mut internal);
+    let a = run(&mut internal, stop, h);
+
+    let mut ext = robot();
+    ext.set_integer(integer::MODE, MODE_EXTERNAL).unwrap();
+    let q0 = plan.state_at(0.0).q;
+    for i in 0..3 {
+        ext.set_real(real::THETA_CMD + i as u32, q0[i]).unwrap();
+    }
+    init(&mut ext);
+    let n = (stop / h).round() as usize;
+    let mut max_err: f64 = 0.0;
+    for k in 0..n {
+        let t = k as f64 * h;
+        let (s0, s1) = (plan.state_at(t), plan.state_at(t + h));
+        for i in 0..3 {
+            ext.set_real(real::THETA_CMD + i as u32, s0.q[i]).unwrap();
+            ext.set_input_derivative(real::THETA_CMD + i as u32, 1, (s1.q[i] - s0.q[i]) / h)
+                .unwrap();
+        }
+        ext.set_boolean(boolean::MAGNET, s0.magnet).unwrap();
+        ext.do_step(t, h, &mut NullLogger).unwrap();
+        let p = tool(&ext);
+        for i in 0..3 {
+            max_err = max_err.max((p[i] - a[k].1[i]).abs());
+        }
+    }
+    // Linear interpolation of 10 ms samples (piecewise-constant joint rates,
+    // whose steps excite the compliant rods) vs the exact profile, and the
+    // magnet switched at communication points instead of exact instants:
+    // measured 0.27 mm with the default parameters; bound 0.5 mm.
+    assert!(max_err < 5e-4, "max difference {max_err:.3e} m");
+}
+
+#[test]
+fn outer_step_size_does_not_change_the_trajectory() {
+    let mut fine = robot();
+    init(&mut fine);
+    let a = run(&mut fine, 1.0, 0.001);
+    let mut coarse = robot();
+    init(&mut coarse);
+    let b = run(&mut coarse, 1.0, 0.01);
+    let mut worst: f64 = 0.0;
+    for (t, p) in &b {
+        let k = (t / 0.001).round() as usize - 1;
+        assert!((a[k].0 - t).abs() < 1e-9);
+        for i in 0..3 {
+            worst = worst.max((a[k].1[i] - p[i]).abs());
+        }
+    }
+    assert!(worst < 1e-9, "1 ms vs 10 ms steps differ by {worst:.3e} m");
+}
+
+#[test]
+fn serialized_state_restores_the_same_trajectory_bit_for_bit() {
+    let mut m = robot();
+    init(&mut m);
+    run(&mut m, 0.5, 0.01);
+    let bytes = m.serialize();
+    let mut copy = DeltaRobot::deserialize(&bytes).unwrap();
+    assert_eq!(copy.time(), m.time());
+    for k in 50..120 {
+        let t = k as f64 * 0.01;
+        m.do_step(t, 0.01, &mut NullLogger).unwrap();
+        copy.do_step(t, 0.01, &mut NullLogger).unwrap();
+        assert_eq!(tool(&m), tool(&copy), "at t = {t}");
+    }
+    let mut bad = bytes.clone();
+    bad.truncate(bytes.len() / 2);
+    assert!(matches!(
+        DeltaRobot::deserialize(&bad),
+        Err(ModelError::State(_))
+    ));
+}
+
+#[test]
+fn bad_parameters_are_refused_naming_the_variable() {
+    let mut m = robot();
+    m.set_real(real::L2, 0.01).unwrap();
+    m.enter_initialization(0.0, None, &mut NullLogger).unwrap();
+    let e = m.exit_initialization(&mut NullLogger).unwrap_err();
+    assert!(e.to_string().contains("L2"), "{e}");
+
+    let mut m = robot();
+    m.set_string(string::PROGRAM, "[[waypoint]]\nname = \"far\"\nx = 0\ny = 0\nz = -276\n[[waypoint]]\nname = \"away\"\nx = 0\ny = 0\nz = -2000\n").unwrap();
+    m.enter_initialization(0.0, None, &mut NullLogger).unwrap();
+    let e = m.exit_initialization(&mut NullLogger).unwrap_err();
+    assert!(e.to_string().contains("away"), "{e}");
+
+    let mut m = robot();
+    assert!(m
+        .set_real(real::K_ROD, f64::NAN)
+        .unwrap_err()
+        .to_string()
+        .contains("k_rod"));
+    assert!(m.set_input_derivative(real::THETA, 1, 1.0).is_err());
+}

@@ -1,0 +1,219 @@
+//! One FMU instance: the model, its FMI state, the logger and the rules for
+//! which variable may be set when.
+//!
+//! Setting a variable (FMI 2.0 section 4.2.4, table of `fmi2Set*`):
+//! - never for constants, outputs, locals and calculated parameters;
+//! - in `Instantiated` and `InitializationMode`: parameters and inputs
+//!   (variables with `initial` exact or approx, and inputs);
+//! - in `StepComplete`: inputs and `tunable` parameters only.
+//!
+//! Values outside the table's `[min, max]` (and non-finite Reals) are refused
+//! with a message naming the variable, the value and its bounds. A refused
+//! value or an illegal call sequence returns `fmi2Error` but leaves the
+//! instance as it was; a failed model call (initialisation or step) puts it
+//! into the `Error` state.
+
+use std::ffi::CString;
+
+use fmu_model::{Causality, CoSimModel, Initial, InstanceContext, VarType, Variability, Variable};
+
+use super::logging::CallbackLogger;
+use super::state_machine::State;
+
+/// The experiment set up by `fmi2SetupExperiment`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Experiment {
+    /// Tolerance, if defined.
+    pub tolerance: Option<f64>,
+    /// Start time (s).
+    pub start: f64,
+    /// Stop time (s), if defined.
+    pub stop: Option<f64>,
+}
+
+impl Default for Experiment {
+    fn default() -> Self {
+        Experiment {
+            tolerance: None,
+            start: 0.0,
+            stop: None,
+        }
+    }
+}
+
+/// The value kinds of FMI 2.0, for lookups.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// fmi2Real.
+    Real,
+    /// fmi2Integer.
+    Integer,
+    /// fmi2Boolean.
+    Boolean,
+    /// fmi2String.
+    String,
+}
+
+impl Kind {
+    /// The kind of a table type.
+    pub fn of(ty: &VarType) -> Kind {
+        match ty {
+            VarType::Real(_) => Kind::Real,
+            VarType::Integer(_) => Kind::Integer,
+            VarType::Boolean(_) => Kind::Boolean,
+            VarType::String(_) => Kind::String,
+        }
+    }
+    /// The FMI type name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Real => "Real",
+            Kind::Integer => "Integer",
+            Kind::Boolean => "Boolean",
+            Kind::String => "String",
+        }
+    }
+}
+
+/// The `initial` a variable effectively has (FMI 2.0 table of defaults).
+pub fn effective_initial(v: &Variable) -> Option<Initial> {
+    v.initial.or(match v.causality {
+        Causality::Parameter => Some(Initial::Exact),
+        Causality::Input => None,
+        Causality::CalculatedParameter | Causality::Output | Causality::Local => {
+            if v.variability == Variability::Constant {
+                Some(Initial::Exact)
+            } else {
+                Some(Initial::Calculated)
+            }
+        }
+    })
+}
+
+/// Whether `v` may be set in `state`; `Err` says why not.
+pub fn check_settable(v: &Variable, state: State) -> Result<(), String> {
+    if v.variability == Variability::Constant {
+        return Err(format!("{} is a constant", v.name));
+    }
+    match v.causality {
+        Causality::Parameter | Causality::Input => {}
+        other => {
+            return Err(format!(
+                "{} has causality {other:?} and cannot be set",
+                v.name
+            ))
+        }
+    }
+    let ok = match state {
+        State::Instantiated | State::InitializationMode => {
+            v.causality == Causality::Input
+                || matches!(effective_initial(v), Some(Initial::Exact | Initial::Approx))
+        }
+        State::StepComplete => {
+            v.causality == Causality::Input || v.variability == Variability::Tunable
+        }
+        _ => false,
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} ({:?} {:?}) cannot be set in state {state:?}",
+            v.name, v.causality, v.variability
+        ))
+    }
+}
+
+/// Check a numeric value against the variable's bounds.
+pub fn check_range(v: &Variable, value: f64) -> Result<(), String> {
+    if !value.is_finite() {
+        return Err(format!(
+            "{} = {value} rejected: not a finite number",
+            v.name
+        ));
+    }
+    let lo = v.min.unwrap_or(f64::NEG_INFINITY);
+    let hi = v.max.unwrap_or(f64::INFINITY);
+    if value < lo || value > hi {
+        return Err(format!(
+            "{} = {value} rejected: outside [{}, {}]",
+            v.name,
+            fmt_bound(v.min, "-inf"),
+            fmt_bound(v.max, "inf")
+        ));
+    }
+    Ok(())
+}
+
+fn fmt_bound(b: Option<f64>, none: &str) -> String {
+    b.map(|x| x.to_string()).unwrap_or_else(|| none.to_string())
+}
+
+/// One FMU instance of model `M`.
+pub struct Instance<M: CoSimModel> {
+    /// The master's logger and the category filter.
+    pub logger: CallbackLogger,
+    /// FMI state.
+    pub state: State,
+    /// The model.
+    pub model: M,
+    /// What the model was created with (kept for `fmi2Reset`).
+    pub context: InstanceContext,
+    /// The experiment.
+    pub experiment: Experiment,
+    /// Time reached by the last successful step (`fmi2LastSuccessfulTime`).
+    pub last_successful_time: f64,
+    /// Set when a step was discarded (`fmi2Terminated` status).
+    pub terminate_requested: bool,
+    /// Buffers behind the pointers `fmi2GetString` returned last.
+    pub strings: Vec<CString>,
+    /// FMU states this instance created (`fmi2GetFMUstate`,
+    /// `fmi2DeSerializeFMUstate`) and that are not freed yet, as addresses of
+    /// `Box<Snapshot<M>>`; `fmi2FreeInstance` frees what is left.
+    pub fmu_states: Vec<usize>,
+    /// `(kind, vr)` -> index into `M::variables()`, sorted for lookup.
+    index: Vec<((u8, u32), usize)>,
+}
+
+impl<M: CoSimModel> Instance<M> {
+    /// A fresh instance in state `Instantiated`.
+    pub fn new(logger: CallbackLogger, context: InstanceContext) -> Self {
+        let mut index: Vec<((u8, u32), usize)> = M::variables()
+            .iter()
+            .enumerate()
+            .map(|(i, v)| ((Kind::of(&v.ty) as u8, v.vr), i))
+            .collect();
+        index.sort_unstable();
+        Instance {
+            logger,
+            state: State::Instantiated,
+            model: M::new(&context),
+            context,
+            experiment: Experiment::default(),
+            last_successful_time: 0.0,
+            terminate_requested: false,
+            strings: Vec::new(),
+            fmu_states: Vec::new(),
+            index,
+        }
+    }
+
+    /// The table row of `(kind, vr)`.
+    pub fn variable(&self, kind: Kind, vr: u32) -> Result<&'static Variable, String> {
+        self.index
+            .binary_search_by_key(&(kind as u8, vr), |e| e.0)
+            .map(|i| &M::variables()[self.index[i].1])
+            .map_err(|_| format!("no {} variable has value reference {vr}", kind.name()))
+    }
+
+    /// `fmi2Reset`: start values, start time, state `Instantiated`; the
+    /// logging configuration is kept.
+    pub fn reset(&mut self) {
+        self.model = M::new(&self.context);
+        self.state = State::Instantiated;
+        self.experiment = Experiment::default();
+        self.last_successful_time = 0.0;
+        self.terminate_requested = false;
+        self.strings.clear();
+    }
+}

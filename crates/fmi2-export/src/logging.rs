@@ -1,0 +1,174 @@
+//! Logging through the master's `fmi2CallbackLogger`, filtered by category.
+//!
+//! Categories are the layer's own ([`LAYER_CATEGORIES`]) followed by the
+//! model's ([`fmu_model::ModelInfo::log_categories`]); all are declared
+//! in `<LogCategories>` of the model description. `fmi2SetDebugLogging`
+//! switches debug logging on or off and, with a list, enables only those
+//! categories. Messages with status `fmi2Discard` or worse are always
+//! forwarded, so that a master learns why a call failed even with debug
+//! logging off; everything else needs logging on and its category enabled.
+
+use std::ffi::{c_char, CString};
+
+use fmi_sys::fmi2;
+
+use fmu_model::{LogCategory, Severity};
+
+/// Categories the FMI layer itself emits.
+pub const LAYER_CATEGORIES: &[LogCategory] = &[
+    LogCategory {
+        name: "logStatusError",
+        description: "Errors: illegal call sequences, refused values, failed steps (always on)",
+    },
+    LogCategory {
+        name: "logStatusWarning",
+        description: "Warnings",
+    },
+    LogCategory {
+        name: "logCalls",
+        description: "Every FMI function call, by name",
+    },
+];
+
+/// All categories of a model: the layer's, then the model's (names deduplicated).
+pub fn all_categories(model: &'static [LogCategory]) -> Vec<LogCategory> {
+    let mut out: Vec<LogCategory> = LAYER_CATEGORIES.to_vec();
+    for c in model {
+        if !out.iter().any(|o| o.name == c.name) {
+            out.push(*c);
+        }
+    }
+    out
+}
+
+/// The master's logger plus the per-instance filter.
+pub struct CallbackLogger {
+    callback: unsafe extern "C" fn(
+        fmi2::fmi2ComponentEnvironment,
+        fmi2::fmi2String,
+        fmi2::fmi2Status,
+        fmi2::fmi2String,
+        fmi2::fmi2String,
+        ...
+    ),
+    environment: fmi2::fmi2ComponentEnvironment,
+    instance_name: CString,
+    categories: Vec<&'static str>,
+    enabled: Vec<bool>,
+    logging_on: bool,
+}
+
+// SAFETY: the environment pointer is opaque to us and only handed back to the
+// master's callback; the master owns its thread-safety (FMI 2.0 2.1.5).
+unsafe impl Send for CallbackLogger {}
+
+/// Why `fmi2SetDebugLogging` refused its category list.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown log category {0:?}; declared: {1}")]
+pub struct UnknownCategory(pub String, pub String);
+
+impl CallbackLogger {
+    /// A logger forwarding to `callback` with `environment`.
+    pub fn new(
+        callback: unsafe extern "C" fn(
+            fmi2::fmi2ComponentEnvironment,
+            fmi2::fmi2String,
+            fmi2::fmi2Status,
+            fmi2::fmi2String,
+            fmi2::fmi2String,
+            ...
+        ),
+        environment: fmi2::fmi2ComponentEnvironment,
+        instance_name: &str,
+        categories: &[LogCategory],
+        logging_on: bool,
+    ) -> Self {
+        CallbackLogger {
+            callback,
+            environment,
+            instance_name: to_cstring(instance_name),
+            categories: categories.iter().map(|c| c.name).collect(),
+            enabled: vec![true; categories.len()],
+            logging_on,
+        }
+    }
+
+    /// `fmi2SetDebugLogging`: on/off, and an optional list of categories
+    /// (empty list = all categories).
+    pub fn set_debug_logging(&mut self, on: bool, list: &[String]) -> Result<(), UnknownCategory> {
+        let mut enabled = vec![list.is_empty(); self.categories.len()];
+        for name in list {
+            match self.categories.iter().position(|c| c == name) {
+                Some(i) => enabled[i] = true,
+                None => {
+                    return Err(UnknownCategory(name.clone(), self.categories.join(", ")));
+                }
+            }
+        }
+        self.logging_on = on;
+        if !list.is_empty() || on {
+            self.enabled = enabled;
+        }
+        Ok(())
+    }
+
+    /// Whether a message of `category` would be forwarded.
+    pub fn is_enabled(&self, category: &str) -> bool {
+        if category == "logStatusError" {
+            return true;
+        }
+        self.logging_on
+            && self
+                .categories
+                .iter()
+                .position(|c| *c == category)
+                .is_some_and(|i| self.enabled[i])
+    }
+
+    /// Forward one message with an explicit FMI status.
+    pub fn emit(&self, status: fmi2::fmi2Status, category: &str, message: &str) {
+        if status < fmi2::fmi2Status_fmi2Discard && !self.is_enabled(category) {
+            return;
+        }
+        let category = to_cstring(category);
+        let message = to_cstring(message);
+        // SAFETY: all strings are NUL-terminated and outlive the call; "%s"
+        // consumes exactly the one vararg passed, so no format injection.
+        unsafe {
+            (self.callback)(
+                self.environment,
+                self.instance_name.as_ptr(),
+                status,
+                category.as_ptr(),
+                c"%s".as_ptr() as *const c_char,
+                message.as_ptr(),
+            )
+        }
+    }
+
+    /// Log an error (always forwarded).
+    pub fn error(&self, message: &str) {
+        self.emit(fmi2::fmi2Status_fmi2Error, "logStatusError", message);
+    }
+
+    /// Log a traced call (category `logCalls`).
+    pub fn call(&self, message: &str) {
+        self.emit(fmi2::fmi2Status_fmi2OK, "logCalls", message);
+    }
+}
+
+impl fmu_model::Logger for CallbackLogger {
+    fn log(&mut self, severity: Severity, category: &str, message: &str) {
+        let (status, category) = match severity {
+            Severity::Info => (fmi2::fmi2Status_fmi2OK, category),
+            Severity::Warning => (fmi2::fmi2Status_fmi2Warning, category),
+            Severity::Error => (fmi2::fmi2Status_fmi2Error, category),
+        };
+        self.emit(status, category, message);
+    }
+}
+
+/// A C string from any Rust string (interior NULs become U+FFFD).
+pub fn to_cstring(s: &str) -> CString {
+    CString::new(s.replace('\0', "\u{fffd}")).unwrap_or_default()
+}

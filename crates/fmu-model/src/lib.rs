@@ -1,0 +1,557 @@
+//! The contract between a co-simulation *model* and any *export layer*.
+//!
+//! A model (such as `delta_robot::DeltaRobot`) describes its interface with one static
+//! table of [`Variable`]s and implements [`CoSimModel`]; it knows nothing of
+//! FMI, C types or state machines. The FMI 2.0 layer (crate `fmi2-export`) and its
+//! modelDescription.xml generator are generic
+//! over this trait and know nothing of Delta robots. The same table drives
+//! the XML, the get/set dispatch and the FMU's HTML documentation, so they
+//! cannot disagree (the split of the Modelica Reference FMUs' `model.c` /
+//! `fmi2Functions.c`).
+//!
+//! Values are SI; `display_unit` only tells tools how to show them.
+
+/// FMI-neutral causality of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Causality {
+    /// Set by the user before initialisation (or tunable during the run).
+    Parameter,
+    /// Computed from parameters during initialisation.
+    CalculatedParameter,
+    /// Fed by the master at every communication point.
+    Input,
+    /// Read by the master.
+    Output,
+    /// Internal, inspectable.
+    Local,
+}
+
+/// FMI-neutral variability of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Variability {
+    /// Never changes.
+    Constant,
+    /// Fixed after initialisation.
+    Fixed,
+    /// May change between communication steps (parameters only).
+    Tunable,
+    /// Changes only at communication points / events.
+    Discrete,
+    /// Changes continuously in time (Real only).
+    Continuous,
+}
+
+/// How the start value is to be understood (FMI `initial`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Initial {
+    /// The start value is the value.
+    Exact,
+    /// The start value is a guess for an iteration.
+    Approx,
+    /// The value is computed during initialisation; no start value.
+    Calculated,
+}
+
+/// The value type of a variable, with its start value where it has one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum VarType {
+    /// 64-bit float, with optional start.
+    Real(Option<f64>),
+    /// 32-bit integer, with optional start.
+    Integer(Option<i32>),
+    /// Boolean, with optional start.
+    Boolean(Option<bool>),
+    /// UTF-8 string, with optional start.
+    String(Option<&'static str>),
+}
+
+/// One row of the model's variable table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Variable {
+    /// Unique name (FMI structured naming, e.g. `tool.x`, `theta[1]`).
+    pub name: &'static str,
+    /// Value reference, unique per type.
+    pub vr: u32,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+    /// `initial` attribute; `None` leaves it to the FMI default for the
+    /// causality/variability combination.
+    pub initial: Option<Initial>,
+    /// Type and start value.
+    pub ty: VarType,
+    /// SI unit name, one of the model's [`UnitDef`]s (Real only).
+    pub unit: Option<&'static str>,
+    /// Display unit of that unit (for example `mm` for `m`).
+    pub display_unit: Option<&'static str>,
+    /// Lowest allowed value (Real and Integer).
+    pub min: Option<f64>,
+    /// Highest allowed value (Real and Integer).
+    pub max: Option<f64>,
+    /// One line of documentation.
+    pub description: &'static str,
+    /// For outputs: the names of the inputs this output depends on directly
+    /// (FMI `<ModelStructure>` dependencies). `None`: not declared (depends
+    /// on everything); `Some(&[])`: no direct dependency.
+    pub dependencies: Option<&'static [&'static str]>,
+}
+
+/// A display unit of a [`UnitDef`]: `display = factor * si + offset`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DisplayUnit {
+    /// Name, e.g. `mm`, `deg`.
+    pub name: &'static str,
+    /// Factor from the SI value.
+    pub factor: f64,
+    /// Offset.
+    pub offset: f64,
+}
+
+/// An SI unit used by the model, with its base-unit exponents.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UnitDef {
+    /// Name, e.g. `m`, `rad/s`, `N.m`.
+    pub name: &'static str,
+    /// Exponents of kg, m, s, A, K, mol, cd, rad.
+    pub base: [i32; 8],
+    /// Display units.
+    pub display: &'static [DisplayUnit],
+}
+
+/// SI units with their base-unit exponents (kg, m, s, A, K, mol, cd, rad)
+/// and the display units the paper uses (mm, deg), for models' unit tables.
+pub mod si {
+    use super::{DisplayUnit, UnitDef};
+
+    const fn unit(name: &'static str, base: [i32; 8], display: &'static [DisplayUnit]) -> UnitDef {
+        UnitDef {
+            name,
+            base,
+            display,
+        }
+    }
+    const fn scaled(name: &'static str, factor: f64) -> DisplayUnit {
+        DisplayUnit {
+            name,
+            factor,
+            offset: 0.0,
+        }
+    }
+    const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+    /// Metre, shown in mm.
+    pub const M: UnitDef = unit("m", [0, 1, 0, 0, 0, 0, 0, 0], &[scaled("mm", 1000.0)]);
+    /// Metre per second, shown in mm/s.
+    pub const M_PER_S: UnitDef = unit("m/s", [0, 1, -1, 0, 0, 0, 0, 0], &[scaled("mm/s", 1000.0)]);
+    /// Metre per second squared.
+    pub const M_PER_S2: UnitDef = unit("m/s2", [0, 1, -2, 0, 0, 0, 0, 0], &[]);
+    /// Radian, shown in deg.
+    pub const RAD: UnitDef = unit("rad", [0, 0, 0, 0, 0, 0, 0, 1], &[scaled("deg", DEG)]);
+    /// Radian per second, shown in deg/s.
+    pub const RAD_PER_S: UnitDef =
+        unit("rad/s", [0, 0, -1, 0, 0, 0, 0, 1], &[scaled("deg/s", DEG)]);
+    /// Radian per second squared, shown in deg/s2.
+    pub const RAD_PER_S2: UnitDef = unit(
+        "rad/s2",
+        [0, 0, -2, 0, 0, 0, 0, 1],
+        &[scaled("deg/s2", DEG)],
+    );
+    /// Radian per second cubed, shown in deg/s3.
+    pub const RAD_PER_S3: UnitDef = unit(
+        "rad/s3",
+        [0, 0, -3, 0, 0, 0, 0, 1],
+        &[scaled("deg/s3", DEG)],
+    );
+    /// Second, shown in ms.
+    pub const S: UnitDef = unit("s", [0, 0, 1, 0, 0, 0, 0, 0], &[scaled("ms", 1000.0)]);
+    /// Kilogram, shown in g.
+    pub const KG: UnitDef = unit("kg", [1, 0, 0, 0, 0, 0, 0, 0], &[scaled("g", 1000.0)]);
+    /// Kilogram square metre.
+    pub const KG_M2: UnitDef = unit("kg.m2", [1, 2, 0, 0, 0, 0, 0, 0], &[]);
+    /// Newton.
+    pub const N: UnitDef = unit("N", [1, 1, -2, 0, 0, 0, 0, 0], &[]);
+    /// Newton per metre.
+    pub const N_PER_M: UnitDef = unit("N/m", [1, 0, -2, 0, 0, 0, 0, 0], &[]);
+    /// Newton second per metre.
+    pub const N_S_PER_M: UnitDef = unit("N.s/m", [1, 0, -1, 0, 0, 0, 0, 0], &[]);
+    /// Newton metre.
+    pub const N_M: UnitDef = unit("N.m", [1, 2, -2, 0, 0, 0, 0, 0], &[]);
+    /// Newton metre second per radian.
+    pub const N_M_S_PER_RAD: UnitDef = unit("N.m.s/rad", [1, 2, -1, 0, 0, 0, 0, -1], &[]);
+    /// Newton metre per radian.
+    pub const N_M_PER_RAD: UnitDef = unit("N.m/rad", [1, 2, -2, 0, 0, 0, 0, -1], &[]);
+    /// Newton metre per radian second.
+    pub const N_M_PER_RAD_S: UnitDef = unit("N.m/(rad.s)", [1, 2, -3, 0, 0, 0, 0, -1], &[]);
+    /// Joule.
+    pub const J: UnitDef = unit("J", [1, 2, -2, 0, 0, 0, 0, 0], &[]);
+}
+
+impl Causality {
+    /// The standard (FMI) spelling: `parameter`, `calculatedParameter`, ...
+    pub fn name(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+        }
+    }
+}
+
+impl Variability {
+    /// The standard (FMI) spelling: `constant`, `fixed`, ...
+    pub fn name(self) -> &'static str {
+        match self {
+            Variability::Constant => "constant",
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+/// A log category the model uses, declared in the model description.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LogCategory {
+    /// Name, e.g. `logStatusError`.
+    pub name: &'static str,
+    /// What it carries.
+    pub description: &'static str,
+}
+
+/// Static facts about a model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelInfo {
+    /// Model name (`modelName`).
+    pub model_name: &'static str,
+    /// Model identifier: the shared library's file stem.
+    pub model_identifier: &'static str,
+    /// One-paragraph description.
+    pub description: &'static str,
+    /// Version string of the model.
+    pub version: &'static str,
+    /// Author.
+    pub author: &'static str,
+    /// Default experiment: start, stop, tolerance, step size (s).
+    pub default_experiment: (f64, f64, f64, f64),
+    /// Log categories the model emits.
+    pub log_categories: &'static [LogCategory],
+    /// Whether the model accepts input derivatives (ramps within a step).
+    pub can_interpolate_inputs: bool,
+    /// Highest order of output derivatives the model provides (0 = none).
+    pub max_output_derivative_order: u32,
+}
+
+/// Severity of a model message.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Severity {
+    /// Informational.
+    Info,
+    /// Something questionable, the run goes on.
+    Warning,
+    /// The call failed.
+    Error,
+}
+
+/// Where a model sends messages; the export layer forwards them (FMI: to
+/// the master's logger, filtered by the categories enabled).
+pub trait Logger {
+    /// Emit one message.
+    fn log(&mut self, severity: Severity, category: &str, message: &str);
+}
+
+/// A logger that drops everything.
+pub struct NullLogger;
+impl Logger for NullLogger {
+    fn log(&mut self, _: Severity, _: &str, _: &str) {}
+}
+
+/// Why a model call failed. The message names the variable, value and limit.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// No variable of that type has this value reference.
+    #[error("unknown value reference {vr} for type {ty}")]
+    UnknownVariable {
+        /// The value reference.
+        vr: u32,
+        /// The type asked for.
+        ty: &'static str,
+    },
+    /// A value outside the variable's range or otherwise unacceptable.
+    #[error("{name} = {value} rejected: {reason}")]
+    BadValue {
+        /// Variable name.
+        name: &'static str,
+        /// The value, formatted.
+        value: String,
+        /// The rule it breaks (with the bounds).
+        reason: String,
+    },
+    /// Initialisation failed (for example an unreachable waypoint).
+    #[error("initialization failed: {0}")]
+    Init(String),
+    /// A step failed irrecoverably.
+    #[error("step failed: {0}")]
+    Step(String),
+    /// A serialised state could not be restored.
+    #[error("cannot restore state: {0}")]
+    State(String),
+}
+
+/// Outcome of a successful [`CoSimModel::do_step`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepOutcome {
+    /// The step completed to `t + h`.
+    Completed,
+    /// The step could not be completed as asked but the instance is intact
+    /// (FMI `fmi2Discard`), with the reason.
+    Discard(String),
+}
+
+/// What the export layer tells the model when it is created.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct InstanceContext {
+    /// The instance name given by the master.
+    pub instance_name: String,
+    /// The FMU's `resources/` directory, if known (decoded from the URI).
+    pub resource_dir: Option<std::path::PathBuf>,
+}
+
+/// A co-simulation model: a state that advances in communication steps.
+///
+/// Call order (enforced by the export layer, not the model):
+/// `new` -> set parameters/inputs -> `enter_initialization` -> sets ->
+/// `exit_initialization` -> (`set_*` inputs, `do_step`, `get_*`)* .
+/// `Clone` is an FMU state snapshot; [`CoSimModel::serialize`] is its
+/// pointer-free, versioned byte form.
+pub trait CoSimModel: Clone + Send + Sized + 'static {
+    /// Static facts.
+    fn info() -> &'static ModelInfo;
+    /// The variable table.
+    fn variables() -> &'static [Variable];
+    /// The units used in the table.
+    fn units() -> &'static [UnitDef];
+
+    /// A new instance at its start values.
+    fn new(ctx: &InstanceContext) -> Self;
+
+    /// Read a Real.
+    fn get_real(&self, vr: u32) -> Result<f64, ModelError>;
+    /// Read an Integer.
+    fn get_integer(&self, vr: u32) -> Result<i32, ModelError>;
+    /// Read a Boolean.
+    fn get_boolean(&self, vr: u32) -> Result<bool, ModelError>;
+    /// Read a String.
+    fn get_string(&self, vr: u32) -> Result<String, ModelError>;
+    /// Write a Real (the layer has checked causality, state and min/max).
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), ModelError>;
+    /// Write an Integer.
+    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), ModelError>;
+    /// Write a Boolean.
+    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), ModelError>;
+    /// Write a String.
+    fn set_string(&mut self, vr: u32, value: &str) -> Result<(), ModelError>;
+
+    /// Entering initialisation mode at `start_time`, with an optional stop time.
+    fn enter_initialization(
+        &mut self,
+        start_time: f64,
+        stop_time: Option<f64>,
+        log: &mut dyn Logger,
+    ) -> Result<(), ModelError>;
+    /// Leaving initialisation mode: parameters are final, build what needs building.
+    fn exit_initialization(&mut self, log: &mut dyn Logger) -> Result<(), ModelError>;
+
+    /// The `order`-th time derivative of Real input `vr`, valid for the next
+    /// step only (FMI `fmi2SetRealInputDerivatives`).
+    fn set_input_derivative(&mut self, vr: u32, order: u32, value: f64) -> Result<(), ModelError>;
+    /// The `order`-th time derivative of Real output `vr` at the current time.
+    fn get_output_derivative(&self, vr: u32, order: u32) -> Result<f64, ModelError>;
+
+    /// Advance from `t` (the current time) by `h > 0`.
+    fn do_step(&mut self, t: f64, h: f64, log: &mut dyn Logger) -> Result<StepOutcome, ModelError>;
+
+    /// Current model time (s).
+    fn time(&self) -> f64;
+
+    /// Versioned, pointer-free bytes of the full state (parameters included).
+    fn serialize(&self) -> Vec<u8>;
+    /// Restore from [`CoSimModel::serialize`] bytes of any instance of this model.
+    fn deserialize(bytes: &[u8]) -> Result<Self, ModelError>;
+}
+
+/// The current values of every variable of a table, addressed by value
+/// reference. Value references must be dense per type (`0..n` for the Reals,
+/// `0..m` for the Integers, ...), which [`VariableStore::new`] checks; start
+/// values come from the table, variables without one start at 0 / false / "".
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct VariableStore {
+    /// Real values by value reference.
+    pub reals: Vec<f64>,
+    /// Integer values by value reference.
+    pub integers: Vec<i32>,
+    /// Boolean values by value reference.
+    pub booleans: Vec<bool>,
+    /// String values by value reference.
+    pub strings: Vec<String>,
+}
+
+impl VariableStore {
+    /// Start values of `table`. Errors if value references are not dense
+    /// and unique per type.
+    pub fn new(table: &[Variable]) -> Result<Self, String> {
+        let mut s = VariableStore {
+            reals: Vec::new(),
+            integers: Vec::new(),
+            booleans: Vec::new(),
+            strings: Vec::new(),
+        };
+        let mut seen: [Vec<u32>; 4] = Default::default();
+        for v in table {
+            let k = match v.ty {
+                VarType::Real(_) => 0,
+                VarType::Integer(_) => 1,
+                VarType::Boolean(_) => 2,
+                VarType::String(_) => 3,
+            };
+            seen[k].push(v.vr);
+        }
+        for (k, vrs) in seen.iter_mut().enumerate() {
+            vrs.sort_unstable();
+            for (i, vr) in vrs.iter().enumerate() {
+                if *vr as usize != i {
+                    return Err(format!(
+                        "value references of type {} are not dense and unique: expected {i}, found {vr}",
+                        ["Real", "Integer", "Boolean", "String"][k]
+                    ));
+                }
+            }
+        }
+        s.reals = vec![0.0; seen[0].len()];
+        s.integers = vec![0; seen[1].len()];
+        s.booleans = vec![false; seen[2].len()];
+        s.strings = vec![String::new(); seen[3].len()];
+        for v in table {
+            let i = v.vr as usize;
+            match v.ty {
+                VarType::Real(x) => s.reals[i] = x.unwrap_or(0.0),
+                VarType::Integer(x) => s.integers[i] = x.unwrap_or(0),
+                VarType::Boolean(x) => s.booleans[i] = x.unwrap_or(false),
+                VarType::String(x) => s.strings[i] = x.unwrap_or("").to_string(),
+            }
+        }
+        Ok(s)
+    }
+
+    /// A Real by value reference.
+    pub fn real(&self, vr: u32) -> Result<f64, ModelError> {
+        self.reals
+            .get(vr as usize)
+            .copied()
+            .ok_or(ModelError::UnknownVariable { vr, ty: "Real" })
+    }
+    /// An Integer by value reference.
+    pub fn integer(&self, vr: u32) -> Result<i32, ModelError> {
+        self.integers
+            .get(vr as usize)
+            .copied()
+            .ok_or(ModelError::UnknownVariable { vr, ty: "Integer" })
+    }
+    /// A Boolean by value reference.
+    pub fn boolean(&self, vr: u32) -> Result<bool, ModelError> {
+        self.booleans
+            .get(vr as usize)
+            .copied()
+            .ok_or(ModelError::UnknownVariable { vr, ty: "Boolean" })
+    }
+    /// A String by value reference.
+    pub fn string(&self, vr: u32) -> Result<&str, ModelError> {
+        self.strings
+            .get(vr as usize)
+            .map(String::as_str)
+            .ok_or(ModelError::UnknownVariable { vr, ty: "String" })
+    }
+    /// Mutable access to a Real slot.
+    pub fn real_mut(&mut self, vr: u32) -> Result<&mut f64, ModelError> {
+        self.reals
+            .get_mut(vr as usize)
+            .ok_or(ModelError::UnknownVariable { vr, ty: "Real" })
+    }
+    /// Mutable access to an Integer slot.
+    pub fn integer_mut(&mut self, vr: u32) -> Result<&mut i32, ModelError> {
+        self.integers
+            .get_mut(vr as usize)
+            .ok_or(ModelError::UnknownVariable { vr, ty: "Integer" })
+    }
+    /// Mutable access to a Boolean slot.
+    pub fn boolean_mut(&mut self, vr: u32) -> Result<&mut bool, ModelError> {
+        self.booleans
+            .get_mut(vr as usize)
+            .ok_or(ModelError::UnknownVariable { vr, ty: "Boolean" })
+    }
+    /// Mutable access to a String slot.
+    pub fn string_mut(&mut self, vr: u32) -> Result<&mut String, ModelError> {
+        self.strings
+            .get_mut(vr as usize)
+            .ok_or(ModelError::UnknownVariable { vr, ty: "String" })
+    }
+}
+
+/// The row of `table` with this type and value reference.
+pub fn find_variable<'a>(table: &'a [Variable], kind: &str, vr: u32) -> Option<&'a Variable> {
+    table.iter().find(|v| {
+        v.vr == vr
+            && matches!(
+                (kind, v.ty),
+                ("Real", VarType::Real(_))
+                    | ("Integer", VarType::Integer(_))
+                    | ("Boolean", VarType::Boolean(_))
+                    | ("String", VarType::String(_))
+            )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const fn real(name: &'static str, vr: u32, start: Option<f64>) -> Variable {
+        Variable {
+            name,
+            vr,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: None,
+            ty: VarType::Real(start),
+            unit: None,
+            display_unit: None,
+            min: None,
+            max: None,
+            description: "",
+            dependencies: None,
+        }
+    }
+
+    #[test]
+    fn store_starts_at_start_values_and_checks_density() {
+        let mut flag = real("flag", 0, None);
+        flag.ty = VarType::Boolean(Some(true));
+        let table = [real("a", 1, Some(2.5)), real("b", 0, None), flag];
+        let s = VariableStore::new(&table).unwrap();
+        assert_eq!(s.real(1).unwrap(), 2.5);
+        assert_eq!(s.real(0).unwrap(), 0.0);
+        assert!(s.boolean(0).unwrap());
+        assert!(matches!(
+            s.real(2),
+            Err(ModelError::UnknownVariable { vr: 2, .. })
+        ));
+        assert_eq!(find_variable(&table, "Boolean", 0).unwrap().name, "flag");
+        let gap = [real("a", 0, None), real("b", 2, None)];
+        assert!(VariableStore::new(&gap).unwrap_err().contains("dense"));
+        let dup = [real("a", 0, None), real("b", 0, None)];
+        assert!(VariableStore::new(&dup).is_err());
+    }
+}

@@ -1,0 +1,180 @@
+//! Zipping an FMI 2.0 FMU archive.
+//!
+//! Layout (forward-slash paths, every entry deflated, timestamps fixed to
+//! 1980-01-01 so the same inputs give the same archive):
+//!
+//! ```text
+//! modelDescription.xml
+//! binaries/linux64/<modelIdentifier>.so
+//! documentation/index.html          (generated from the variable table)
+//! <everything under fmu-template/>  (static files: licence, notes, ...)
+//! ```
+//!
+//! A template file that would replace a generated entry is refused.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use zip::write::SimpleFileOptions;
+
+use fmi2_export::model_description;
+use fmu_model::CoSimModel;
+
+/// Why packaging failed.
+#[derive(Debug, thiserror::Error)]
+pub enum PackagingError {
+    /// The shared library to package does not exist.
+    #[error("FMU binary {0} not found (build it with `cargo build --release --lib`)")]
+    MissingBinary(PathBuf),
+    /// A template file collides with a generated entry.
+    #[error("fmu-template file {0} would replace a generated FMU entry")]
+    TemplateCollision(String),
+    /// A template path is not valid UTF-8.
+    #[error("fmu-template path {0} is not UTF-8")]
+    BadPath(PathBuf),
+    /// Reading or writing a file.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// The zip writer.
+    #[error("writing the zip archive {path}: {source}")]
+    Zip {
+        /// The archive.
+        path: PathBuf,
+        /// The error.
+        source: zip::result::ZipError,
+    },
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> PackagingError + '_ {
+    move |source| PackagingError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// The platform folder of this build (`linux64`, `win64`, `darwin64`).
+pub fn platform() -> &'static str {
+    if cfg!(target_os = "windows") {
+        "win64"
+    } else if cfg!(target_os = "macos") {
+        "darwin64"
+    } else {
+        "linux64"
+    }
+}
+
+/// The shared-library extension of this platform.
+pub fn library_extension() -> &'static str {
+    std::env::consts::DLL_EXTENSION
+}
+
+/// One archive entry: forward-slash name and bytes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Entry {
+    /// Path inside the archive.
+    pub name: String,
+    /// Contents.
+    pub data: Vec<u8>,
+}
+
+/// The entries of model `M`'s FMU: generated ones, the binary, the template.
+pub fn entries<M: CoSimModel>(
+    binary: &Path,
+    template: Option<&Path>,
+) -> Result<Vec<Entry>, PackagingError> {
+    if !binary.is_file() {
+        return Err(PackagingError::MissingBinary(binary.to_path_buf()));
+    }
+    let id = M::info().model_identifier;
+    let mut out = vec![
+        Entry {
+            name: "modelDescription.xml".into(),
+            data: model_description::generate::<M>().into_bytes(),
+        },
+        Entry {
+            name: format!("binaries/{}/{id}.{}", platform(), library_extension()),
+            data: fs::read(binary).map_err(io(binary))?,
+        },
+        Entry {
+            name: "documentation/index.html".into(),
+            data: model_description::html::documentation::<M>().into_bytes(),
+        },
+    ];
+    if let Some(dir) = template.filter(|d| d.is_dir()) {
+        let mut files = Vec::new();
+        collect(dir, dir, &mut files)?;
+        files.sort();
+        for (name, path) in files {
+            if out.iter().any(|e| e.name == name) {
+                return Err(PackagingError::TemplateCollision(name));
+            }
+            let data = fs::read(&path).map_err(io(&path))?;
+            out.push(Entry { name, data });
+        }
+    }
+    Ok(out)
+}
+
+fn collect(
+    root: &Path,
+    dir: &Path,
+    out: &mut Vec<(String, PathBuf)>,
+) -> Result<(), PackagingError> {
+    for e in fs::read_dir(dir).map_err(io(dir))? {
+        let path = e.map_err(io(dir))?.path();
+        if path.is_dir() {
+            collect(root, &path, out)?;
+        } else {
+            let rel = path.strip_prefix(root).expect("inside root");
+            let parts: Option<Vec<&str>> =
+                rel.components().map(|c| c.as_os_str().to_str()).collect();
+            let parts = parts.ok_or_else(|| PackagingError::BadPath(path.clone()))?;
+            out.push((parts.join("/"), path));
+        }
+    }
+    Ok(())
+}
+
+/// Write `entries` as a zip archive at `out` (parent folders created).
+pub fn write_zip(entries: &[Entry], out: &Path) -> Result<(), PackagingError> {
+    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        fs::create_dir_all(parent).map_err(io(parent))?;
+    }
+    let zerr = |source| PackagingError::Zip {
+        path: out.to_path_buf(),
+        source,
+    };
+    let file = fs::File::create(out).map_err(io(out))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let opts = SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .last_modified_time(zip::DateTime::default())
+        .unix_permissions(0o644);
+    for e in entries {
+        let o = if e.name.ends_with(".so") || e.name.ends_with(".dylib") {
+            opts.unix_permissions(0o755)
+        } else {
+            opts
+        };
+        zip.start_file(e.name.as_str(), o).map_err(zerr)?;
+        zip.write_all(&e.data).map_err(io(out))?;
+    }
+    zip.finish().map_err(zerr)?;
+    Ok(())
+}
+
+/// Package model `M` with its shared library `binary` and the static files
+/// under `template` into the FMU `out`.
+pub fn build_fmu<M: CoSimModel>(
+    binary: &Path,
+    template: Option<&Path>,
+    out: &Path,
+) -> Result<(), PackagingError> {
+    write_zip(&entries::<M>(binary, template)?, out)
+}
