@@ -399,10 +399,16 @@ fn fmu_state_round_trips_reproduce_the_trajectory_bit_for_bit() {
     assert_eq!(b.set_state(st_b), OK);
     assert_eq!(b.real(vr("c")), (OK, 0.7));
     assert_eq!(trajectory(&b, 0.5, 100), first);
-    // A state taken before initialisation restores the Instantiated state.
+    // A state taken before initialisation restores the Instantiated state;
+    // it moves to another instance as bytes (the handle is its maker's).
     let c = Fmu::<DevModel>::new("state-c");
     let (_, mut st_c) = c.get_state();
-    assert_eq!(b.set_state(st_c), OK);
+    let (s, bytes_c) = c.serialize(st_c);
+    assert_eq!(s, OK);
+    let (s, mut st_bc) = b.deserialize(&bytes_c);
+    assert_eq!(s, OK);
+    assert_eq!(b.set_state(st_c), ERROR);
+    assert_eq!(b.set_state(st_bc), OK);
     assert_eq!(b.real(vr("x")).0, ERROR);
     // Corrupt buffers are refused with a message.
     let mut bad = bytes.clone();
@@ -443,7 +449,112 @@ fn fmu_state_round_trips_reproduce_the_trajectory_bit_for_bit() {
     assert!(st.is_null());
     assert_eq!(a.free_state(&mut st), OK);
     assert_eq!(b.free_state(&mut st_b), OK);
+    assert_eq!(b.free_state(&mut st_bc), OK);
     assert_eq!(c.free_state(&mut st_c), OK);
+}
+
+/// What each FMU-state function does with `handle`: (SetFMUstate,
+/// GetFMUstate overwriting it, SerializedFMUstateSize, SerializeFMUstate,
+/// DeSerializeFMUstate overwriting it, FreeFMUstate), and whether
+/// FreeFMUstate left the caller's handle untouched.
+fn state_calls(fmu: &Fmu<DevModel>, handle: fmi2FMUstate, bytes: &[u8]) -> ([fmi2Status; 6], bool) {
+    let set = fmu.set_state(handle);
+    let mut into = handle;
+    // SAFETY: the component is `fmu`'s live instance; `into` is a local.
+    let get = unsafe { f::get_fmu_state::<DevModel>(fmu.c, &mut into) };
+    let mut n = 0usize;
+    // SAFETY: the component is `fmu`'s live instance; `n` is a local.
+    let size = unsafe { f::serialized_fmu_state_size::<DevModel>(fmu.c, handle, &mut n) };
+    let mut buf = vec![0 as fmi2Byte; 4096];
+    // SAFETY: the component is `fmu`'s live instance; `buf` holds `buf.len()` bytes.
+    let ser =
+        unsafe { f::serialize_fmu_state::<DevModel>(fmu.c, handle, buf.as_mut_ptr(), buf.len()) };
+    let mut over = handle;
+    // SAFETY: the component is `fmu`'s live instance; `bytes` and `over` are locals.
+    let de = unsafe {
+        f::de_serialize_fmu_state::<DevModel>(
+            fmu.c,
+            bytes.as_ptr() as *const fmi2Byte,
+            bytes.len(),
+            &mut over,
+        )
+    };
+    let mut freed = handle;
+    let free = fmu.free_state(&mut freed);
+    (
+        [set, get, size, ser, de, free],
+        into == handle && over == handle && freed == handle,
+    )
+}
+
+#[test]
+fn freed_and_foreign_fmu_states_are_refused_by_every_state_function() {
+    let a = Fmu::<DevModel>::new("handles-a");
+    let b = Fmu::<DevModel>::new("handles-b");
+    a.init(None);
+    b.init(None);
+    let (s, mut live) = a.get_state();
+    assert_eq!(s, OK);
+    let (s, bytes) = a.serialize(live);
+    assert_eq!(s, OK);
+
+    // Foreign: `a`'s live state handed to `b`.
+    let (statuses, untouched) = state_calls(&b, live, &bytes);
+    assert_eq!(statuses, [ERROR; 6], "foreign handle");
+    assert!(untouched);
+    let refusals = messages("handles-b")
+        .iter()
+        .filter(|m| m.contains("not created by this instance"))
+        .count();
+    assert_eq!(refusals, 6, "{:?}", messages("handles-b"));
+    for func in [
+        "fmi2SetFMUstate",
+        "fmi2GetFMUstate",
+        "fmi2SerializedFMUstateSize",
+        "fmi2SerializeFMUstate",
+        "fmi2DeSerializeFMUstate",
+        "fmi2FreeFMUstate",
+    ] {
+        assert!(
+            any_message("handles-b", &[func, "not created by this instance"]),
+            "{func}: {:?}",
+            messages("handles-b")
+        );
+    }
+    // Refusals change nothing: `b` still steps, `a`'s state still works.
+    assert_eq!(b.step(0.0, 0.01), OK);
+    assert_eq!(a.step(0.0, 0.01), OK);
+    assert_eq!(a.set_state(live), OK);
+    assert_eq!(a.real(vr("x")).0, OK);
+
+    // Freed: `a`'s own handle after fmi2FreeFMUstate.
+    let stale = live;
+    assert_eq!(a.free_state(&mut live), OK);
+    assert!(live.is_null());
+    let (statuses, untouched) = state_calls(&a, stale, &bytes);
+    assert_eq!(statuses, [ERROR; 6], "freed handle");
+    assert!(untouched);
+    assert_eq!(
+        messages("handles-a")
+            .iter()
+            .filter(|m| m.contains("not created by this instance"))
+            .count(),
+        6
+    );
+    // A handle that was never a state at all, and NULL where a state is
+    // required, are refused the same way.
+    let mut bogus_target = 0u64;
+    let bogus = std::ptr::addr_of_mut!(bogus_target).cast::<std::ffi::c_void>();
+    assert_eq!(state_calls(&a, bogus, &bytes).0, [ERROR; 6]);
+    assert_eq!(bogus_target, 0, "never written through");
+    assert_eq!(a.set_state(std::ptr::null_mut()), ERROR);
+    assert_eq!(a.serialize(std::ptr::null_mut()).0, ERROR);
+    assert!(any_message(
+        "handles-a",
+        &["fmi2SetFMUstate", "FMUstate is NULL"]
+    ));
+    // The instance is still fine (back at t = 0 since the restore above).
+    assert_eq!(a.step(0.0, 0.01), OK);
 }
 
 #[test]

@@ -153,6 +153,8 @@ fn deltarobot_fmu_matches_fmpy() {
             "mode=2",
             "--input",
             input.to_str().unwrap(),
+            // fmpy's simulate_fmu passes values only; so does our master here.
+            "--no-input-derivatives",
         ],
     );
     for name in ["theta[1]", "tool.z", "magnet_on"] {
@@ -169,4 +171,63 @@ fn deltarobot_fmu_matches_fmpy() {
     let span = theta1.iter().cloned().fold(f64::MIN, f64::max)
         - theta1.iter().cloned().fold(f64::MAX, f64::min);
     assert!(span > 0.01, "theta[1] barely moved ({span} rad)");
+
+    // (3) By default our master passes the table's rates to an FMU that can interpolate its
+    // inputs: with the prescribed drive the joints then follow the linear interpolant, so at
+    // every communication point theta equals the table's value there (round-off), and the
+    // rates are the table's slopes instead of zero.
+    let ramped = simulate_cli(
+        &fmu,
+        &w.join("ours3.csv"),
+        &[
+            "--start",
+            "0",
+            "--stop",
+            "1",
+            "--step",
+            "0.01",
+            "-p",
+            "mode=2",
+            "--input",
+            input.to_str().unwrap(),
+        ],
+    );
+    let table = Table::read(&input);
+    let (tt, q1) = (table.column("time"), table.column("theta_cmd[1]"));
+    let interpolate = |t: f64| -> f64 {
+        let k = tt.partition_point(|&x| x <= t).clamp(1, tt.len() - 1);
+        let (t0, t1) = (tt[k - 1], tt[k]);
+        if t >= t1 {
+            return q1[k];
+        }
+        q1[k - 1] + (q1[k] - q1[k - 1]) * (t - t0) / (t1 - t0)
+    };
+    let (time, theta1, omega1) = (
+        ramped.column("time"),
+        ramped.column("theta[1]"),
+        ramped.column("omega[1]"),
+    );
+    let worst = time
+        .iter()
+        .zip(&theta1)
+        .map(|(&t, &q)| (q - interpolate(t)).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 1e-9,
+        "theta[1] leaves the ramped table by {worst:e} rad"
+    );
+    assert!(
+        omega1.iter().any(|w| w.abs() > 1e-3),
+        "omega[1] stays zero although the table ramps"
+    );
+    let held_worst = ours
+        .column("theta[1]")
+        .iter()
+        .zip(&time)
+        .map(|(&q, &t)| (q - interpolate(t)).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        held_worst > 10.0 * worst.max(1e-12),
+        "held inputs should lag the table by a step ({held_worst:e} rad)"
+    );
 }

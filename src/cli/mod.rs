@@ -15,6 +15,7 @@ pub mod ik;
 pub mod inspect;
 pub mod plan;
 pub mod profiles;
+pub mod progress;
 pub mod run;
 pub mod simulate;
 pub mod workspace;

@@ -5,14 +5,14 @@
 //! FMU's own units (SI for DeltaRobot.fmu: m, rad, s), unlike the other
 //! subcommands, which speak mm and degrees.
 
-use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
-use std::time::{Duration, Instant};
 
 use anyhow::Context;
 
 use crate::master::simulation::parse_param;
-use crate::master::{library, logger, simulate, Fmu, InputTable, SimulationOptions};
+use crate::master::{
+    library, logger, simulate, Fmu, InputDerivatives, InputTable, SimulationOptions,
+};
 
 /// Arguments of `deltafmu simulate`.
 ///
@@ -45,9 +45,21 @@ pub struct Args {
     /// Input signals: CSV with a `time` column (s) first, then one column
     /// per input variable, named exactly as the variable. Reals are linearly
     /// interpolated, Integers and Booleans held (sample-and-hold); a repeated
-    /// time is a step; values outside the table's time range are held.
+    /// time is a step; values outside the table's time range are held. An
+    /// FMU that declares canInterpolateInputs also gets the Real inputs' rates
+    /// over each step (fmi2SetRealInputDerivatives, order 1), so it follows the
+    /// table's ramps instead of holding each value for a step.
     #[arg(long, value_name = "FILE.csv")]
     pub input: Option<PathBuf>,
+    /// Pass input values only, held over each step, even to an FMU that can
+    /// interpolate inputs (as fmpy's simulate_fmu does).
+    #[arg(long)]
+    pub no_input_derivatives: bool,
+    /// Keep every step on the regular grid (start + k step), even for an FMU
+    /// that can handle variable steps: no step ends early at an input event,
+    /// as in a fixed-step tool (the gate experiment runs this way).
+    #[arg(long)]
+    pub fixed_grid: bool,
     /// Variables to record, comma-separated (default: every output).
     #[arg(long, value_delimiter = ',', value_name = "NAME,...")]
     pub outputs: Vec<String>,
@@ -62,48 +74,9 @@ pub struct Args {
     /// Show the FMU's informational messages (enables its debug logging).
     #[arg(long, short = 'v')]
     pub verbose: bool,
-    /// Never show the progress indicator.
+    /// Never show the progress bar (shown only when stderr is a terminal).
     #[arg(long)]
     pub no_progress: bool,
-}
-
-/// A stderr progress line, shown only on a terminal and only once the run
-/// has lasted more than a second; redrawn at most four times a second.
-struct ProgressLine {
-    enabled: bool,
-    started: Instant,
-    last: Option<Instant>,
-}
-
-impl ProgressLine {
-    fn new(enabled: bool) -> Self {
-        Self {
-            enabled: enabled && std::io::stderr().is_terminal(),
-            started: Instant::now(),
-            last: None,
-        }
-    }
-
-    fn update(&mut self, t: f64, fraction: f64) {
-        if !self.enabled || self.started.elapsed() < Duration::from_secs(1) {
-            return;
-        }
-        if self
-            .last
-            .is_some_and(|l| l.elapsed() < Duration::from_millis(250))
-        {
-            return;
-        }
-        self.last = Some(Instant::now());
-        eprint!("\rsimulating: t = {t:.4} s ({:5.1} %)", 100.0 * fraction);
-        let _ = std::io::stderr().flush();
-    }
-
-    fn finish(&self) {
-        if self.last.is_some() {
-            eprintln!();
-        }
-    }
 }
 
 /// Run `deltafmu simulate`.
@@ -137,12 +110,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         tolerance: args.tolerance,
         params,
         inputs,
+        input_derivatives: if args.no_input_derivatives {
+            InputDerivatives::Off
+        } else {
+            InputDerivatives::Auto
+        },
+        fixed_grid: args.fixed_grid,
         outputs: args.outputs.clone(),
         debug_logging: args.verbose,
     };
-    let mut progress = ProgressLine::new(!args.no_progress);
-    let result = simulate(&fmu, &options, &mut |t, f| progress.update(t, f));
-    progress.finish();
+    // Per mille of the run; the FMU time follows the percentage.
+    let progress = super::progress::bar(1000, "simulating", !args.no_progress);
+    let result = simulate(&fmu, &options, &mut |t, fraction| {
+        let position = (fraction.clamp(0.0, 1.0) * 1000.0) as u64;
+        if position != progress.position() {
+            progress.set_position(position);
+            progress.set_message(format!("t = {t:.4} s"));
+        }
+    });
+    progress.finish_and_clear();
     let result = result.with_context(|| format!("simulation of {} failed", args.fmu.display()))?;
     if let Some(t) = result.terminated_at {
         eprintln!("deltafmu: note: the FMU ended the simulation at t = {t} s");

@@ -158,7 +158,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             march: step,
             ..EnvelopeOptions::default()
         };
-        let env = envelope(&g, &levels, &options)?;
+        // One height at a time, so that the bar can follow; each height's
+        // envelope is independent of the others.
+        let progress = super::progress::bar(levels.len() as u64, "envelope", true);
+        let mut env = Vec::with_capacity(levels.len());
+        for z in &levels {
+            progress.set_message(format!("z = {:.1} mm", m_to_mm(*z)));
+            env.extend(envelope(&g, std::slice::from_ref(z), &options)?);
+            progress.inc(1);
+        }
+        progress.finish_and_clear();
         if env.is_empty() {
             anyhow::bail!(
                 "no height from {:.4} to {:.4} mm has a reachable point on the Z axis, so there is no envelope",
@@ -207,7 +216,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 grid.max.z = mm_to_m(z);
             }
         }
-        let s = sample(&g, &grid)?;
+        let progress = super::progress::spinner(format!("sampling the {what}"));
+        let s = sample(&g, &grid);
+        progress.finish_and_clear();
+        let s = s?;
         write_points(&mut csv, &s);
         let cell = if args.slice.is_some() {
             format!(

@@ -16,12 +16,14 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use nalgebra::Vector3;
 
-use super::co_simulation::{self, Drive, JointTable, RunSpec};
 use super::deviation::{self, Deviations, Node, TrackPoint};
 use super::figures::{self, LabelledRun};
+use super::joint_table::JointTable;
 use super::report::{self, Provenance, RunSummary};
 use crate::cosim::{CoSimModel, InstanceContext, VarType};
-use crate::master::{Fmu, SimulationResult, Value};
+use crate::master::{
+    self, Fmu, InputDerivatives, InputTable, SimulationOptions, SimulationResult, Value,
+};
 use crate::planner::Plan;
 use crate::robot::DeltaRobot;
 
@@ -258,34 +260,46 @@ pub fn run(opts: &GateOptions, progress: &mut dyn FnMut(&str)) -> anyhow::Result
             .planned()
             .map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
         let stop = (plan.duration() / opts.step).ceil() * opts.step;
-        let mut params = overrides.clone();
+        let mut params = vec![(
+            "mode".to_string(),
+            Value::Integer(if from_workspace { 2 } else { 1 }),
+        )];
+        params.extend(overrides.iter().cloned());
         params.extend(parse_overrides(&fmu, &extra)?);
-        let drive = if from_workspace {
-            let table = joint_table(&plan)?;
-            write(&out.join("gate_input.csv"), &table.to_csv(), &mut files)?;
-            Drive::FromWorkspace(table)
+        let inputs = if from_workspace {
+            let table = joint_table(&plan)?.to_csv();
+            write(&out.join("gate_input.csv"), &table, &mut files)?;
+            Some(InputTable::parse(&table, fmu.description())?)
         } else {
-            Drive::Program
+            None
         };
-        let spec = RunSpec {
-            name: label.to_string(),
-            parameters: params,
-            drive,
-            stop,
-            step: opts.step,
+        // From Workspace: the master sets each joint command with its slope over the step
+        // (InputDerivatives::Auto), so the FMU ramps linearly through every step.
+        let options = SimulationOptions {
+            start: Some(0.0),
+            stop: Some(stop),
+            step: Some(opts.step),
+            params,
+            inputs,
+            input_derivatives: InputDerivatives::Auto,
+            // The paper's fixed 10 ms communication step: the table's off-grid node rows are
+            // interpolated through, not stepped to.
+            fixed_grid: true,
+            ..SimulationOptions::default()
         };
         progress(&format!(
             "{label}: {description}, {stop:.2} s in {} steps",
             (stop / opts.step).round()
         ));
         let mut last = 0;
-        let recording = co_simulation::run(&fmu, &spec, &mut |f| {
+        let recording = master::simulate(&fmu, &options, &mut |_, f| {
             let pct = (f * 100.0) as i32;
             if pct / 25 > last / 25 {
                 last = pct;
                 eprintln!("  {label}: {pct:3}%");
             }
-        })?;
+        })
+        .with_context(|| format!("{label}: simulating {}", fmu_path.display()))?;
         let mut table = Vec::new();
         recording.write_csv(&mut table)?;
         write(&out.join(csv), &String::from_utf8(table)?, &mut files)?;

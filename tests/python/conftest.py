@@ -42,15 +42,32 @@ def pytest_runtest_makereport(item, call):
         report.longrepr = f"skipped under DELTAFMU_REQUIRE_ALL=1, which makes a skip a failure: {reason}"
 
 
+# Every FMU of the workspace runs the model-agnostic tests; the DeltaRobot-specific modules run
+# against DeltaRobot only. With $DELTAFMU_FMU set, that one FMU is tested instead.
+MODELS = ["DeltaRobot", "DevModel"]
+ROBOT_ONLY_MODULES = {"test_fmi_robot", "test_fmi_gate"}
+
+
+def pytest_generate_tests(metafunc):
+    if "model" in metafunc.fixturenames:
+        if os.environ.get("DELTAFMU_FMU"):
+            models = ["given"]
+        elif metafunc.module.__name__ in ROBOT_ONLY_MODULES:
+            models = ["DeltaRobot"]
+        else:
+            models = MODELS
+        metafunc.parametrize("model", models, scope="session")
+
+
 @pytest.fixture(scope="session")
-def fmu_path(tmp_path_factory):
+def fmu_path(model, tmp_path_factory):
     given = os.environ.get("DELTAFMU_FMU")
     if given:
         return pathlib.Path(given)
-    out = tmp_path_factory.mktemp("fmu") / "model.fmu"
+    out = tmp_path_factory.mktemp("fmu") / f"{model}.fmu"
     cargo = os.environ.get("CARGO", "cargo")
     subprocess.run(
-        [cargo, "run", "--release", "--quiet", "--", "build-fmu", "-o", str(out)],
+        [cargo, "run", "--release", "--quiet", "--", "build-fmu", "--model", model, "-o", str(out)],
         cwd=ROOT,
         check=True,
     )

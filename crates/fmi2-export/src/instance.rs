@@ -11,14 +11,20 @@
 //! with a message naming the variable, the value and its bounds. A refused
 //! value or an illegal call sequence returns `fmi2Error` but leaves the
 //! instance as it was; a failed model call (initialisation or step) puts it
-//! into the `Error` state.
+//! into the `Error` state (see [`crate::error`]).
+//!
+//! The bodies of the FMI functions are safe methods of [`Instance`], in
+//! [`crate::calls`].
 
 use std::ffi::CString;
 
+use fmi_sys::fmi2::fmi2Status;
 use fmu_model::{Causality, CoSimModel, Initial, InstanceContext, VarType, Variability, Variable};
 
-use super::logging::CallbackLogger;
-use super::state_machine::State;
+use crate::error::Fmi2Error;
+use crate::logging::CallbackLogger;
+use crate::serialization::FmuStates;
+use crate::state_machine::{Function, State};
 
 /// The experiment set up by `fmi2SetupExperiment`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -91,17 +97,17 @@ pub fn effective_initial(v: &Variable) -> Option<Initial> {
 }
 
 /// Whether `v` may be set in `state`; `Err` says why not.
-pub fn check_settable(v: &Variable, state: State) -> Result<(), String> {
+pub fn check_settable(v: &Variable, state: State) -> Result<(), Fmi2Error> {
     if v.variability == Variability::Constant {
-        return Err(format!("{} is a constant", v.name));
+        return Err(Fmi2Error::refused(format!("{} is a constant", v.name)));
     }
     match v.causality {
         Causality::Parameter | Causality::Input => {}
         other => {
-            return Err(format!(
+            return Err(Fmi2Error::refused(format!(
                 "{} has causality {other:?} and cannot be set",
                 v.name
-            ))
+            )))
         }
     }
     let ok = match state {
@@ -117,30 +123,30 @@ pub fn check_settable(v: &Variable, state: State) -> Result<(), String> {
     if ok {
         Ok(())
     } else {
-        Err(format!(
+        Err(Fmi2Error::refused(format!(
             "{} ({:?} {:?}) cannot be set in state {state:?}",
             v.name, v.causality, v.variability
-        ))
+        )))
     }
 }
 
 /// Check a numeric value against the variable's bounds.
-pub fn check_range(v: &Variable, value: f64) -> Result<(), String> {
+pub fn check_range(v: &Variable, value: f64) -> Result<(), Fmi2Error> {
     if !value.is_finite() {
-        return Err(format!(
+        return Err(Fmi2Error::refused(format!(
             "{} = {value} rejected: not a finite number",
             v.name
-        ));
+        )));
     }
     let lo = v.min.unwrap_or(f64::NEG_INFINITY);
     let hi = v.max.unwrap_or(f64::INFINITY);
     if value < lo || value > hi {
-        return Err(format!(
+        return Err(Fmi2Error::refused(format!(
             "{} = {value} rejected: outside [{}, {}]",
             v.name,
             fmt_bound(v.min, "-inf"),
             fmt_bound(v.max, "inf")
-        ));
+        )));
     }
     Ok(())
 }
@@ -167,10 +173,11 @@ pub struct Instance<M: CoSimModel> {
     pub terminate_requested: bool,
     /// Buffers behind the pointers `fmi2GetString` returned last.
     pub strings: Vec<CString>,
-    /// FMU states this instance created (`fmi2GetFMUstate`,
-    /// `fmi2DeSerializeFMUstate`) and that are not freed yet, as addresses of
-    /// `Box<Snapshot<M>>`; `fmi2FreeInstance` frees what is left.
-    pub fmu_states: Vec<usize>,
+    /// FMU states this instance handed out (`fmi2GetFMUstate`,
+    /// `fmi2DeSerializeFMUstate`) and has not freed yet; a handle not in
+    /// here is refused, never dereferenced. Dropping the instance
+    /// (`fmi2FreeInstance`) frees what is left.
+    pub fmu_states: FmuStates<M>,
     /// `(kind, vr)` -> index into `M::variables()`, sorted for lookup.
     index: Vec<((u8, u32), usize)>,
 }
@@ -193,17 +200,31 @@ impl<M: CoSimModel> Instance<M> {
             last_successful_time: 0.0,
             terminate_requested: false,
             strings: Vec::new(),
-            fmu_states: Vec::new(),
+            fmu_states: FmuStates::default(),
             index,
         }
     }
 
     /// The table row of `(kind, vr)`.
-    pub fn variable(&self, kind: Kind, vr: u32) -> Result<&'static Variable, String> {
+    pub fn variable(&self, kind: Kind, vr: u32) -> Result<&'static Variable, Fmi2Error> {
         self.index
             .binary_search_by_key(&(kind as u8, vr), |e| e.0)
             .map(|i| &M::variables()[self.index[i].1])
-            .map_err(|_| format!("no {} variable has value reference {vr}", kind.name()))
+            .map_err(|_| {
+                Fmi2Error::refused(format!(
+                    "no {} variable has value reference {vr}",
+                    kind.name()
+                ))
+            })
+    }
+
+    /// Turn the error of a call of `func` into its return value: log it
+    /// once (`"{func}: {message}"`), move to the state it leads to, return
+    /// its status.
+    pub fn report(&mut self, func: Function, err: &Fmi2Error) -> fmi2Status {
+        self.state = err.next_state(self.state);
+        err.log(&self.logger, func);
+        err.status()
     }
 
     /// `fmi2Reset`: start values, start time, state `Instantiated`; the

@@ -3,9 +3,14 @@
 //! [`crate::export_fmi2!`] turns one model type into the 34 C symbols of the
 //! FMI 2.0 common + Co-Simulation API (and nothing else).
 //!
-//! - [`state_machine`]: the allowed-states mask of every function.
+//! - [`state_machine`]: the states, and [`state_machine::Function`]: every
+//!   exported function with its C name and allowed-states mask.
+//! - [`error`]: [`error::Fmi2Error`], a failure with its `fmi2Status` and the
+//!   state it leads to.
 //! - [`instance`]: one instance, variable access rules, range checks.
-//! - [`functions`]: the generic `extern "C"` functions.
+//! - [`calls`]: the function bodies, as safe methods of [`instance::Instance`].
+//! - [`conv`]: checked conversions of the C arguments (NULL, arrays, strings).
+//! - [`functions`]: the generic `extern "C"` functions (thin wrappers).
 //! - [`export`]: the `#[no_mangle]` wrappers and signature checks.
 //! - [`logging`]: the master's logger callback and log categories.
 //! - [`uri`]: `fmuResourceLocation` decoding.
@@ -17,8 +22,13 @@
 //! (`fmus/dev-model`), built and validated like every other FMU.
 //!
 //! No global mutable state: every instance owns everything it uses, so any
-//! number of instances can run on different threads at once.
+//! number of instances can run on different threads at once. (The one
+//! process-wide value is the memo of each model's GUID,
+//! [`model_description::cached_guid`], a pure function of the type.)
 
+pub mod calls;
+pub mod conv;
+pub mod error;
 pub mod export;
 pub mod functions;
 pub mod instance;
@@ -26,6 +36,8 @@ pub mod logging;
 pub mod model_description;
 pub mod serialization;
 pub mod state_machine;
+#[cfg(test)]
+mod test_model;
 pub mod uri;
 
 /// The FMI 2.0 C types and typedefs (from `fmi-sys`, generated from the standard headers).

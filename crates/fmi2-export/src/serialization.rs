@@ -19,11 +19,21 @@
 //!
 //! Restoring refuses a wrong magic, version, identifier or GUID, a truncated
 //! buffer and trailing bytes, each with a message.
+//!
+//! The `fmi2FMUstate` handles an instance hands out are the addresses of the
+//! snapshots it keeps in its [`FmuStates`]; a handle is looked up there, so
+//! one from another instance, or one already freed, is refused and never
+//! dereferenced.
 
+use std::collections::HashMap;
+use std::ffi::c_void;
+
+use fmi_sys::fmi2::fmi2FMUstate;
 use fmu_model::CoSimModel;
 
-use super::instance::{Experiment, Instance};
-use super::state_machine::State;
+use crate::error::Fmi2Error;
+use crate::instance::{Experiment, Instance};
+use crate::state_machine::State;
 
 /// Magic bytes at the start of every serialised state.
 pub const MAGIC: &[u8; 8] = b"DFMUSTAT";
@@ -67,8 +77,8 @@ impl<M: CoSimModel> Snapshot<M> {
     }
 
     /// Put this snapshot into an instance.
-    pub fn restore(&self, inst: &mut Instance<M>) {
-        inst.model = self.model.clone();
+    pub fn restore(self, inst: &mut Instance<M>) {
+        inst.model = self.model;
         inst.state = self.layer.state;
         inst.experiment = self.layer.experiment;
         inst.last_successful_time = self.layer.last_successful_time;
@@ -96,43 +106,47 @@ impl<M: CoSimModel> Snapshot<M> {
     }
 
     /// Parse [`Snapshot::to_bytes`] output made by any instance of `M`.
-    pub fn from_bytes(bytes: &[u8], guid: &str) -> Result<Self, String> {
+    pub fn from_bytes(bytes: &[u8], guid: &str) -> Result<Self, Fmi2Error> {
         let mut r = Reader { b: bytes, at: 0 };
         if r.take(8)? != MAGIC {
-            return Err("not a serialised FMU state (bad magic)".into());
+            return Err(Fmi2Error::refused("not a serialised FMU state (bad magic)"));
         }
         let version = r.u32()?;
         if version != FORMAT_VERSION {
-            return Err(format!(
+            return Err(Fmi2Error::refused(format!(
                 "serialised state format version {version}, this FMU reads {FORMAT_VERSION}"
-            ));
+            )));
         }
         let id = r.string()?;
         if id != M::info().model_identifier {
-            return Err(format!(
+            return Err(Fmi2Error::refused(format!(
                 "serialised state is of model {id:?}, not {:?}",
                 M::info().model_identifier
-            ));
+            )));
         }
         let g = r.string()?;
         if g != guid {
-            return Err(format!("serialised state has GUID {g}, this FMU is {guid}"));
+            return Err(Fmi2Error::refused(format!(
+                "serialised state has GUID {g}, this FMU is {guid}"
+            )));
         }
         let s = r.take(1)?[0];
-        let state = State::from_u8(s).ok_or_else(|| format!("bad FMI state byte {s}"))?;
+        let state = State::from_u8(s)
+            .ok_or_else(|| Fmi2Error::refused(format!("bad FMI state byte {s}")))?;
         let start = r.f64()?;
         let stop = r.opt()?;
         let tolerance = r.opt()?;
         let last_successful_time = r.f64()?;
         let terminate_requested = r.take(1)?[0] != 0;
         let n = r.u64()?;
-        let n = usize::try_from(n).map_err(|_| format!("model state length {n} too large"))?;
-        let model = M::deserialize(r.take(n)?).map_err(|e| e.to_string())?;
+        let n = usize::try_from(n)
+            .map_err(|_| Fmi2Error::refused(format!("model state length {n} too large")))?;
+        let model = M::deserialize(r.take(n)?).map_err(Fmi2Error::refused)?;
         if r.at != bytes.len() {
-            return Err(format!(
+            return Err(Fmi2Error::refused(format!(
                 "{} trailing bytes after the serialised state",
                 bytes.len() - r.at
-            ));
+            )));
         }
         Ok(Snapshot {
             layer: LayerState {
@@ -166,7 +180,7 @@ struct Reader<'a> {
 }
 
 impl<'a> Reader<'a> {
-    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], Fmi2Error> {
         let end = self.at.checked_add(n).filter(|&e| e <= self.b.len());
         match end {
             Some(e) => {
@@ -174,36 +188,129 @@ impl<'a> Reader<'a> {
                 self.at = e;
                 Ok(s)
             }
-            None => Err(format!(
+            None => Err(Fmi2Error::refused(format!(
                 "serialised state truncated: {} bytes, needed {} more at offset {}",
                 self.b.len(),
                 n,
                 self.at
-            )),
+            ))),
         }
     }
-    fn u32(&mut self) -> Result<u32, String> {
+    fn u32(&mut self) -> Result<u32, Fmi2Error> {
         Ok(u32::from_le_bytes(
             self.take(4)?.try_into().expect("4 bytes"),
         ))
     }
-    fn u64(&mut self) -> Result<u64, String> {
+    fn u64(&mut self) -> Result<u64, Fmi2Error> {
         Ok(u64::from_le_bytes(
             self.take(8)?.try_into().expect("8 bytes"),
         ))
     }
-    fn f64(&mut self) -> Result<f64, String> {
+    fn f64(&mut self) -> Result<f64, Fmi2Error> {
         Ok(f64::from_le_bytes(
             self.take(8)?.try_into().expect("8 bytes"),
         ))
     }
-    fn opt(&mut self) -> Result<Option<f64>, String> {
+    fn opt(&mut self) -> Result<Option<f64>, Fmi2Error> {
         let defined = self.take(1)?[0] != 0;
         let x = self.f64()?;
         Ok(defined.then_some(x))
     }
-    fn string(&mut self) -> Result<String, String> {
+    fn string(&mut self) -> Result<String, Fmi2Error> {
         let n = self.u32()? as usize;
-        String::from_utf8(self.take(n)?.to_vec()).map_err(|_| "identifier not UTF-8".to_string())
+        String::from_utf8(self.take(n)?.to_vec())
+            .map_err(|_| Fmi2Error::refused("identifier not UTF-8"))
+    }
+}
+
+/// The refusal of a handle that is not one of this instance's live states.
+const NOT_OURS: &str = "FMU state was not created by this instance (or is freed)";
+
+/// The FMU states one instance handed out and has not freed. The handle of a
+/// state is the address of its boxed snapshot, which stays put while the
+/// snapshot lives; handles are only ever compared with the keys here, never
+/// dereferenced.
+///
+/// A freed handle is refused until a later snapshot of the same instance
+/// happens to get the same address: then it names that snapshot, as any
+/// pointer handle would. It is never a dangling reference.
+pub struct FmuStates<M> {
+    live: HashMap<usize, Box<Snapshot<M>>>,
+}
+
+impl<M> Default for FmuStates<M> {
+    fn default() -> Self {
+        FmuStates {
+            live: HashMap::new(),
+        }
+    }
+}
+
+impl<M> FmuStates<M> {
+    /// Keep `snapshot`; its handle.
+    pub fn insert(&mut self, snapshot: Snapshot<M>) -> fmi2FMUstate {
+        let boxed = Box::new(snapshot);
+        let handle = std::ptr::from_ref::<Snapshot<M>>(&*boxed)
+            .cast_mut()
+            .cast::<c_void>();
+        self.live.insert(handle.addr(), boxed);
+        handle
+    }
+
+    /// Whether `handle` is one of the live states.
+    pub fn contains(&self, handle: fmi2FMUstate) -> bool {
+        self.live.contains_key(&handle.addr())
+    }
+
+    /// The state behind `handle`; refused if NULL or not live here.
+    pub fn get(&self, handle: fmi2FMUstate) -> Result<&Snapshot<M>, Fmi2Error> {
+        Self::check_null(handle)?;
+        self.live
+            .get(&handle.addr())
+            .map(|b| &**b)
+            .ok_or_else(|| Fmi2Error::refused(NOT_OURS))
+    }
+
+    /// Overwrite the state behind `handle` (the handle stays the same);
+    /// refused if NULL or not live here.
+    pub fn replace(
+        &mut self,
+        handle: fmi2FMUstate,
+        snapshot: Snapshot<M>,
+    ) -> Result<(), Fmi2Error> {
+        Self::check_null(handle)?;
+        let slot = self
+            .live
+            .get_mut(&handle.addr())
+            .ok_or_else(|| Fmi2Error::refused(NOT_OURS))?;
+        **slot = snapshot;
+        Ok(())
+    }
+
+    /// Free the state behind `handle`; refused if NULL or not live here.
+    pub fn remove(&mut self, handle: fmi2FMUstate) -> Result<(), Fmi2Error> {
+        Self::check_null(handle)?;
+        self.live
+            .remove(&handle.addr())
+            .map(drop)
+            .ok_or_else(|| Fmi2Error::refused(NOT_OURS))
+    }
+
+    /// How many states are live.
+    pub fn len(&self) -> usize {
+        self.live.len()
+    }
+
+    /// Whether no state is live.
+    pub fn is_empty(&self) -> bool {
+        self.live.is_empty()
+    }
+
+    fn check_null(handle: fmi2FMUstate) -> Result<(), Fmi2Error> {
+        if handle.is_null() {
+            Err(Fmi2Error::refused("FMUstate is NULL"))
+        } else {
+            Ok(())
+        }
     }
 }

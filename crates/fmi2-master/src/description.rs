@@ -7,6 +7,17 @@
 //! value references per type, exactly one type element per `ScalarVariable`,
 //! and numbers that parse. Unknown elements (TypeDefinitions, annotations...)
 //! are ignored.
+//!
+//! Why not rust-fmi's `fmi-schema` (0.8.0, the version the `fmi` 0.8 crate
+//! uses): its FMI 2.0 `ScalarVariable` has no `unit`, `displayUnit`, `min`,
+//! `max` on `<Real>` (`deltafmu inspect` shows units), no `min`/`max` on
+//! `<Integer>`, and no `start` or `declaredType` on `<Enumeration>` and
+//! `<String>` (unit variants); it refuses valid FMI 2.0 files whose
+//! `ScalarVariable` has the `canHandleMultipleSetPerTimeInstant` attribute or
+//! an `<Annotations>` child (strict unknown attribute/element), takes the last
+//! of two type elements instead of refusing them, and its errors do not name
+//! the variable, attribute or value (`invalid float literal`). The test
+//! `keeps_what_fmi_schema_0_8_drops_or_refuses` pins these.
 
 use serde::Deserialize;
 
@@ -776,6 +787,60 @@ mod tests {
             VariableKind::Boolean { start: Some(false) }
         );
         assert_eq!(md.structure_outputs, vec![0]);
+    }
+
+    #[test]
+    fn keeps_what_fmi_schema_0_8_drops_or_refuses() {
+        let xml = XML
+            .replace(
+                r#"<Real unit="m"/>"#,
+                r#"<Real unit="m" displayUnit="mm" min="-1" max="1"/>"#,
+            )
+            .replace(
+                r#"causality="input"><Real start="0.5"/>"#,
+                r#"causality="input" canHandleMultipleSetPerTimeInstant="false"><Real start="0.5"/><Annotations><Tool name="t"/></Annotations>"#,
+            )
+            .replace(
+                r#"<Integer start="3"/></ScalarVariable>"#,
+                r#"<Integer start="3" min="1" max="9"/></ScalarVariable>
+    <ScalarVariable name="e" valueReference="5" causality="parameter" variability="fixed"><Enumeration declaredType="E" start="2"/></ScalarVariable>
+    <ScalarVariable name="s" valueReference="0" causality="parameter" variability="fixed"><String start="hi"/></ScalarVariable>"#,
+            );
+        let md = ModelDescription::parse(&xml).unwrap();
+        assert_eq!(
+            md.variable("x").unwrap().kind,
+            VariableKind::Real {
+                start: None,
+                unit: Some("m".into()),
+                display_unit: Some("mm".into()),
+                min: Some(-1.0),
+                max: Some(1.0),
+                declared_type: None,
+            }
+        );
+        assert_eq!(md.variable("u").unwrap().kind.start_text(), "0.5");
+        assert_eq!(
+            md.variable("n").unwrap().kind,
+            VariableKind::Integer {
+                start: Some(3),
+                min: Some(1),
+                max: Some(9),
+            }
+        );
+        assert_eq!(
+            md.variable("e").unwrap().kind,
+            VariableKind::Enumeration {
+                start: Some(2),
+                declared_type: Some("E".into()),
+            }
+        );
+        assert_eq!(md.variable("s").unwrap().kind.start_text(), "\"hi\"");
+        let two = XML.replace(r#"<Real start="0.5"/>"#, r#"<Real start="0.5"/><Integer/>"#);
+        let err = ModelDescription::parse(&two).unwrap_err().to_string();
+        assert!(
+            err.contains("\"u\"") && err.contains("exactly one"),
+            "{err}"
+        );
     }
 
     #[test]

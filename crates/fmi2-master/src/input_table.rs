@@ -1,12 +1,13 @@
 //! Input signals from a CSV table.
 //!
-//! Format: comma-separated, a header line, then one row per time point.
-//! Blank lines and lines starting with `#` are skipped. The first column must
-//! be `time` (s, finite, non-decreasing; a repeated time is a discontinuity);
-//! every other column names an *input* variable of the FMU (a name that is not
-//! an input is an error). Inputs without a column keep their start values.
-//! Values: Reals are finite numbers, Integers whole numbers, Booleans
-//! `0`/`1`/`true`/`false`; String inputs are not supported.
+//! Format: comma-separated (read with the `csv` crate: fields may be quoted,
+//! blanks around them are trimmed), a header line, then one row per time
+//! point. Blank lines and lines starting with `#` are skipped. The first
+//! column must be `time` (s, finite, non-decreasing; a repeated time is a
+//! discontinuity); every other column names an *input* variable of the FMU
+//! (a name that is not an input is an error). Inputs without a column keep
+//! their start values. Values: Reals are finite numbers, Integers whole
+//! numbers, Booleans `0`/`1`/`true`/`false`; String inputs are not supported.
 //!
 //! Evaluation at time `t` (the same rules as fmpy's `Input`, so that both
 //! masters feed identical values):
@@ -107,13 +108,12 @@ impl InputTable {
 
     /// Parse CSV text against `md`'s inputs.
     pub fn parse(text: &str, md: &ModelDescription) -> Result<Self, InputError> {
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.trim()))
-            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-        let (header_line, header) = lines.next().ok_or(InputError::Empty("no header line"))?;
-        let names: Vec<String> = header.split(',').map(unquote).collect();
+        let mut records = records(text);
+        let (header_line, header) = records
+            .next()
+            .transpose()?
+            .ok_or(InputError::Empty("no header line"))?;
+        let names: Vec<String> = header.iter().map(str::to_string).collect();
         let at = |line, column, reason: String| InputError::At {
             line,
             column,
@@ -183,8 +183,9 @@ impl InputTable {
             });
         }
         let mut times: Vec<f64> = Vec::new();
-        for (line, row) in lines {
-            let fields: Vec<&str> = row.split(',').map(str::trim).collect();
+        for record in records {
+            let (line, row) = record?;
+            let fields: Vec<&str> = row.iter().collect();
             if fields.len() < names.len() {
                 return Err(at(
                     line,
@@ -339,6 +340,45 @@ impl InputTable {
         }
     }
 
+    /// The first derivatives that carry the continuous Real columns through the
+    /// step `[t, t + h]`: the chord `(v(t + h) - v(t)) / h` of the linear
+    /// interpolant, i.e. the exact rate inside a table interval (Simulink's
+    /// From Workspace feed). `(value references, slopes)`; empty without
+    /// continuous Real columns.
+    pub fn slopes(&self, t: f64, h: f64) -> (Vec<u32>, Vec<f64>) {
+        self.columns
+            .iter()
+            .filter(|c| c.kind == ColumnKind::ContinuousReal)
+            .map(|c| {
+                let now = self.value_at(c, t);
+                let next = self.value_at(c, t + h);
+                (c.value_reference, (next - now) / h)
+            })
+            .unzip()
+    }
+
+    /// Set every input column to its value at `t` and, with `derivatives`, the
+    /// continuous Real columns' first derivatives over the step of size `h`
+    /// ([`Self::slopes`]) with `fmi2SetRealInputDerivatives`, so that an FMU
+    /// that interpolates its inputs follows the table's ramps through the step
+    /// instead of holding the value.
+    pub fn apply_step(
+        &self,
+        instance: &mut Instance<'_>,
+        t: f64,
+        h: f64,
+        derivatives: bool,
+    ) -> Result<(), MasterError> {
+        self.apply(instance, t)?;
+        if derivatives {
+            let (vrs, slopes) = self.slopes(t, h);
+            if !vrs.is_empty() {
+                instance.set_real_input_derivatives(&vrs, &vec![1; vrs.len()], &slopes)?;
+            }
+        }
+        Ok(())
+    }
+
     /// Set every input column of `instance` to its value at `t`.
     pub fn apply(&self, instance: &mut Instance<'_>, t: f64) -> Result<(), MasterError> {
         let values = self.values_at(t);
@@ -375,12 +415,38 @@ impl InputTable {
     }
 }
 
-fn unquote(s: &str) -> String {
-    let s = s.trim();
-    s.strip_prefix('"')
-        .and_then(|s| s.strip_suffix('"'))
-        .unwrap_or(s)
-        .to_string()
+/// The records of `text` with their 1-based line numbers, read by the `csv`
+/// crate: fields trimmed and unquoted, rows of any length (checked by the
+/// caller), blank lines and lines starting with `#` skipped.
+fn records(
+    text: &str,
+) -> impl Iterator<Item = Result<(usize, csv::StringRecord), InputError>> + '_ {
+    csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes())
+        .into_records()
+        .filter_map(|record| {
+            let line = |p: Option<&csv::Position>| p.map_or(0, |p| p.line() as usize);
+            match record {
+                Ok(r) if blank_or_comment(&r) => None,
+                Ok(r) => Some(Ok((line(r.position()), r))),
+                Err(e) => Some(Err(InputError::At {
+                    line: line(e.position()),
+                    column: 1,
+                    reason: e.to_string(),
+                })),
+            }
+        })
+}
+
+/// A line of blanks, or a comment after blanks (the reader skips only those
+/// that start in the first column).
+fn blank_or_comment(r: &csv::StringRecord) -> bool {
+    let first = r.get(0).unwrap_or("");
+    first.starts_with('#') || (r.len() == 1 && first.is_empty())
 }
 
 fn parse_cell(kind: ColumnKind, text: &str) -> Option<f64> {
@@ -500,5 +566,19 @@ mod tests {
             InputTable::parse("time,u\n", &md()),
             Err(InputError::Empty(_))
         ));
+    }
+
+    #[test]
+    fn accepts_quotes_blanks_comments_and_crlf() {
+        let t = InputTable::parse(
+            "# c\r\n\r\n  \r\n\"time\",\"u\" ,k\r\n  # indented\r\n0,\"1.5\",2\r\n 1 , 2.5 , 3 \r\n",
+            &md(),
+        )
+        .unwrap();
+        assert_eq!(t.times(), [0.0, 1.0]);
+        assert_eq!(t.values_at(1.0), vec![2.5, 3.0]);
+        // Line numbers count the skipped lines.
+        let (l, c, _) = err("# c\n\n  \ntime,u\n0,x\n");
+        assert_eq!((l, c), (5, 2));
     }
 }

@@ -37,4 +37,4 @@ pub use description::{
 pub use error::MasterError;
 pub use input_table::{InputError, InputTable};
 pub use instance::{Fmu, Instance, StateHandle, StepStatus, Value};
-pub use simulation::{simulate, SimulationOptions, SimulationResult};
+pub use simulation::{simulate, InputDerivatives, SimulationOptions, SimulationResult};

@@ -12,7 +12,9 @@
 //!    FMU accepts variable steps, a step ends early at the next input event
 //!    (see [`InputTable::events`]) and the last step is shortened to `stop`;
 //!    otherwise a step overshooting `stop` ends the loop; inputs at `t`
-//!    applied, `fmi2DoStep(t, next - t)`, outputs recorded at `next`
+//!    applied (values, and, for an FMU that declares `canInterpolateInputs`,
+//!    the first derivatives of the continuous Real inputs over the step:
+//!    [`InputDerivatives`]), `fmi2DoStep(t, next - t)`, outputs recorded at `next`
 //!    (event points included); `k` advances when `next` was the regular point;
 //! 3. `fmi2Discard`: if the FMU reports `fmi2Terminated`, the outputs at its
 //!    last successful time are recorded and the run ends early (reported in
@@ -44,11 +46,30 @@ pub struct SimulationOptions {
     pub params: Vec<(String, Value)>,
     /// Input signals.
     pub inputs: Option<InputTable>,
+    /// How inputs are passed to the FMU within a step.
+    pub input_derivatives: InputDerivatives,
+    /// Keep every step on the regular grid `start + k step`, even for an FMU
+    /// that can handle variable steps (no step ends early at an input event;
+    /// held inputs switch at the first communication point at or after their
+    /// change), as a fixed-step tool such as Simulink does.
+    pub fixed_grid: bool,
     /// Call fmi2SetDebugLogging(true) for all categories (the instance is
     /// always created with loggingOn, so that errors are explained).
     pub debug_logging: bool,
     /// Variables to record; empty means every non-String output.
     pub outputs: Vec<String>,
+}
+
+/// Whether the master passes the input table's rates (`fmi2SetRealInputDerivatives`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum InputDerivatives {
+    /// Pass the first derivatives of the continuous Real inputs over each step
+    /// ([`InputTable::slopes`]) when the FMU declares `canInterpolateInputs`;
+    /// values only otherwise.
+    #[default]
+    Auto,
+    /// Values only, held over each step (what fmpy's `simulate_fmu` does).
+    Off,
 }
 
 /// The recorded table.
@@ -252,7 +273,10 @@ pub fn simulate(
     names.push("time".to_string());
     names.extend(vars.iter().map(|v| v.name.clone()));
     let mut rows = vec![recorder.sample(&mut inst, g.start)?];
-    let variable_step = md.co_simulation.can_handle_variable_communication_step_size;
+    let variable_step =
+        md.co_simulation.can_handle_variable_communication_step_size && !options.fixed_grid;
+    let pass_derivatives = options.input_derivatives == InputDerivatives::Auto
+        && md.co_simulation.can_interpolate_inputs;
     let span = g.stop - g.start;
     let mut t = g.start;
     let mut k: u64 = 0;
@@ -282,8 +306,15 @@ pub fn simulate(
                 break;
             }
         }
+        // The step size: the regular one (computed as such, so that a table sampled on the
+        // communication grid gives exact chords) unless the step was shortened.
+        let h = if next == next_regular {
+            g.step
+        } else {
+            next - t
+        };
         if let Some(inputs) = &options.inputs {
-            inputs.apply(&mut inst, t)?;
+            inputs.apply_step(&mut inst, t, h, pass_derivatives)?;
         }
         match inst.do_step(t, next - t, true)? {
             StepStatus::Ok | StepStatus::Warning => t = next,

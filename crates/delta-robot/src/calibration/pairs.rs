@@ -6,8 +6,9 @@
 //! R0,0,0,-276,-16.61,-16.61,-16.61
 //! ```
 //!
-//! The header names the columns (any order); `node` is optional, the six
-//! numeric columns are required. The file speaks millimetres and degrees, as
+//! Read with the `csv` crate: fields may be quoted, blanks around them are
+//! trimmed. The header names the columns (any order); `node` is optional,
+//! the six numeric columns are required. The file speaks millimetres and degrees, as
 //! its column names say; [`Sample`] holds SI (m, rad). Errors name the line
 //! (1-based) and the column.
 
@@ -47,15 +48,12 @@ fn csv_error(line: usize, column: &str, reason: impl Into<String>) -> Calibratio
 
 /// Parse pairs from CSV text (format in the module docs).
 pub fn parse_pairs(text: &str) -> Result<Vec<Sample>, CalibrationError> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let (header_line, header) = lines
+    let mut records = records(text);
+    let (header_line, header) = records
         .next()
+        .transpose()?
         .ok_or_else(|| csv_error(1, "header", "the file has no header line"))?;
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let names: Vec<&str> = header.iter().collect();
     let mut node_col = None;
     let mut numeric_col = [usize::MAX; 6];
     for (i, name) in names.iter().enumerate() {
@@ -87,8 +85,9 @@ pub fn parse_pairs(text: &str) -> Result<Vec<Sample>, CalibrationError> {
         ));
     }
     let mut samples = Vec::new();
-    for (line, row) in lines {
-        let fields: Vec<&str> = row.split(',').map(str::trim).collect();
+    for record in records {
+        let (line, row) = record?;
+        let fields: Vec<&str> = row.iter().collect();
         if fields.len() != names.len() {
             return Err(csv_error(
                 line,
@@ -128,6 +127,36 @@ pub fn parse_pairs(text: &str) -> Result<Vec<Sample>, CalibrationError> {
     Ok(samples)
 }
 
+/// The records of `text` with their 1-based line numbers, read by the `csv`
+/// crate: fields trimmed and unquoted, rows of any length (checked by the
+/// caller), blank lines and lines starting with `#` skipped.
+fn records(
+    text: &str,
+) -> impl Iterator<Item = Result<(usize, csv::StringRecord), CalibrationError>> + '_ {
+    csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes())
+        .into_records()
+        .filter_map(|record| {
+            let line = |p: Option<&csv::Position>| p.map_or(0, |p| p.line() as usize);
+            match record {
+                Ok(r) if blank_or_comment(&r) => None,
+                Ok(r) => Some(Ok((line(r.position()), r))),
+                Err(e) => Some(Err(csv_error(line(e.position()), "row", e.to_string()))),
+            }
+        })
+}
+
+/// A line of blanks, or a comment after blanks (the reader skips only those
+/// that start in the first column).
+fn blank_or_comment(r: &csv::StringRecord) -> bool {
+    let first = r.get(0).unwrap_or("");
+    first.starts_with('#') || (r.len() == 1 && first.is_empty())
+}
+
 /// Read pairs from a CSV file (format in the module docs).
 pub fn read_pairs(path: impl AsRef<Path>) -> Result<Vec<Sample>, CalibrationError> {
     let path = path.as_ref();
@@ -150,18 +179,22 @@ pub fn read_pairs(path: impl AsRef<Path>) -> Result<Vec<Sample>, CalibrationErro
 }
 
 /// Write pairs as CSV in the format [`parse_pairs`] reads (mm, deg), e.g. to
-/// ship synthetic data.
+/// ship synthetic data. Labels are quoted where CSV needs it (a comma, a
+/// quote).
 pub fn format_pairs(samples: &[Sample]) -> String {
-    let mut out = String::from("node,x_mm,y_mm,z_mm,theta1_deg,theta2_deg,theta3_deg\n");
+    let ok = "writing CSV to memory cannot fail";
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(std::iter::once("node").chain(NUMERIC))
+        .expect(ok);
     for s in samples {
         let p = s.point * 1000.0;
         let q = s.joints.map(f64::to_degrees);
-        out.push_str(&format!(
-            "{},{},{},{},{},{},{}\n",
-            s.label, p.x, p.y, p.z, q[0], q[1], q[2]
-        ));
+        let numbers = [p.x, p.y, p.z, q[0], q[1], q[2]].map(|v| v.to_string());
+        w.write_record(std::iter::once(s.label.as_str()).chain(numbers.iter().map(String::as_str)))
+            .expect(ok);
     }
-    out
+    String::from_utf8(w.into_inner().expect(ok))
+        .expect("the CSV writer writes the UTF-8 it is given")
 }
 
 #[cfg(test)]
@@ -206,5 +239,26 @@ mod tests {
         let e = parse_pairs(&format!("{head}R0,0,0,inf,1,1,1\n")).unwrap_err();
         assert!(e.to_string().contains("z_mm"), "{e}");
         assert!(parse_pairs("# only comments\n").is_err());
+    }
+
+    #[test]
+    fn reads_quotes_blanks_comments_and_crlf_and_quotes_labels_it_writes() {
+        let s = parse_pairs(
+            "# c\r\n  \r\n\"node\", x_mm ,y_mm,z_mm,theta1_deg,theta2_deg,theta3_deg\r\n  # indented\r\n\"R0, start\",0,0,-276,1,2,3\r\n",
+        )
+        .unwrap();
+        assert_eq!(s[0].label, "R0, start");
+        assert!((s[0].joints[2] - 3f64.to_radians()).abs() < 1e-15);
+        let text = format_pairs(&s);
+        assert!(text.contains("\"R0, start\""), "{text}");
+        assert_eq!(parse_pairs(&text).unwrap()[0].label, "R0, start");
+        let e = parse_pairs(
+            "#\n\nnode,x_mm,y_mm,z_mm,theta1_deg,theta2_deg,theta3_deg\n  \nR0,0,0,q,1,1,1\n",
+        )
+        .unwrap_err();
+        assert!(
+            matches!(&e, CalibrationError::Csv { line: 5, column, .. } if column == "z_mm"),
+            "{e}"
+        );
     }
 }

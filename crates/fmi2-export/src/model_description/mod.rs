@@ -13,12 +13,16 @@
 //!   *interface* only: FMI version, model identifier, capability flags and,
 //!   per variable, name, value reference, type, causality, variability,
 //!   initial, unit and bounds. Descriptions, start values, default
-//!   experiment and documentation do not enter it.
+//!   experiment and documentation do not enter it. [`cached_guid`] computes
+//!   it once per model type and process; the FMI functions use that.
 //! - [`check_table`] validates the table itself (unique names and value
 //!   references, declared units, dependencies naming inputs, start values
 //!   where FMI requires them, finite and inside the bounds).
 
+use std::any::TypeId;
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
+use std::sync::{PoisonError, RwLock};
 
 use sha2::{Digest, Sha256};
 
@@ -95,6 +99,33 @@ pub fn guid<M: CoSimModel>() -> String {
         &h[16..20],
         &h[20..32]
     )
+}
+
+/// [`guid`] of `M`, computed on the first call for each model type and kept
+/// for the life of the process (one small string per type): what
+/// `fmi2Instantiate` compares with and serialised states carry.
+///
+/// The cache is keyed by [`TypeId`] because the FMI functions are generic
+/// (tests and benches call them for any `M`, not only through
+/// [`crate::export_fmi2!`]), and a `static` inside a generic function is
+/// shared by all its instantiations. It is the layer's only process-wide
+/// state, and holds a pure function of the type.
+pub fn cached_guid<M: CoSimModel>() -> &'static str {
+    static CACHE: RwLock<BTreeMap<TypeId, &'static str>> = RwLock::new(BTreeMap::new());
+    let id = TypeId::of::<M>();
+    if let Some(g) = CACHE
+        .read()
+        .unwrap_or_else(PoisonError::into_inner)
+        .get(&id)
+    {
+        return g;
+    }
+    let g = guid::<M>();
+    CACHE
+        .write()
+        .unwrap_or_else(PoisonError::into_inner)
+        .entry(id)
+        .or_insert_with(|| Box::leak(g.into_boxed_str()))
 }
 
 /// Problems in a model's variable table, one message each (empty = valid).
