@@ -4,9 +4,8 @@
 //! interval), payload switched at the magnet events.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use deltafmu::dynamics::{
-    magnet_events, DriveMode, JointCommand, Parameters, ServoParams, Simulator,
-};
+use deltafmu::dynamics::{DriveMode, JointCommand, Parameters, ServoParams, Simulator};
+use deltafmu::follower::magnet_events;
 use deltafmu::geometry::Geometry;
 use deltafmu::planner::{Plan, PlannerSettings, Program};
 use std::hint::black_box;

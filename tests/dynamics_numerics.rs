@@ -2,9 +2,10 @@
 //! determinism, order of convergence, payload switching, rigid limit.
 
 use deltafmu::dynamics::{
-    magnet_events, rigid_inverse_dynamics, DriveMode, JointCommand, JointTarget, Parameters,
-    ServoParams, Simulator,
+    rigid_inverse_dynamics, DriveMode, JointCommand, JointTarget, Parameters, ServoParams,
+    Simulator,
 };
+use deltafmu::follower::magnet_events;
 use deltafmu::geometry::Geometry;
 use deltafmu::kinematics::{forward, inverse, Joints, Point};
 use deltafmu::planner::{Plan, PlannerSettings, Program};

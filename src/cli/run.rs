@@ -12,7 +12,8 @@
 //! at the arrival instants.
 
 use crate::cli::plan::PlannerArgs;
-use crate::dynamics::{magnet_events, DriveMode, Parameters, ServoParams, Simulator};
+use crate::dynamics::{DriveMode, Parameters, ServoParams, Simulator};
+use crate::follower::PlanFollower;
 use crate::planner::{Plan, ProfileKind};
 use anyhow::Context;
 use std::io::Write;
@@ -151,22 +152,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
     let dt = settings.sample_interval;
     let t_end = plan.duration() + args.settle;
-    let events = magnet_events(&plan);
-    let mut next_event = 0;
+    let follower = PlanFollower::new(plan);
+    let plan = follower.plan();
     let n = (t_end / dt).ceil() as u64;
     let mut rows = 1usize;
     let mut worst = [0.0f64; 3];
     let mut peak_tau = 0.0f64;
     for k in 1..=n {
         let t = (k as f64 * dt).min(t_end);
-        while next_event < events.len() && events[next_event].0 <= t {
-            let (te, on) = events[next_event];
-            sim.advance(te.max(sim.time()), &plan)
-                .with_context(|| format!("dynamics at t = {te} s"))?;
-            sim.set_payload_attached(on);
-            next_event += 1;
-        }
-        sim.advance(t, &plan)
+        follower
+            .advance(&mut sim, t, &mut |_, _| {})
             .with_context(|| format!("dynamics at t = {t} s"))?;
         let o = sim.outputs();
         for (w, d) in worst.iter_mut().zip(o.deviation.iter()) {

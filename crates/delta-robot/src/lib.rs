@@ -12,14 +12,17 @@
 //! - [`calibration`]: fitting the geometry to measured angle/pose pairs.
 //! - [`planner`]: joint-space profiles, synchronised moves, programs, sampling.
 //! - [`dynamics`]: the rigid-flexible plant model that stands in for Adams.
+//! - [`follower`]: the dynamics following a plan (the one place planner and plant meet).
 //! - [`robot`]: planner + dynamics as a co-simulation model ([`DeltaRobot`]).
 
 pub mod calibration;
 pub mod dynamics;
+pub mod follower;
 pub mod geometry;
 pub mod kinematics;
 pub mod planner;
 pub mod robot;
 pub mod workspace;
 
+pub use follower::PlanFollower;
 pub use robot::DeltaRobot;

@@ -45,25 +45,3 @@ impl JointCommand for JointTarget {
         *self
     }
 }
-
-impl JointCommand for crate::planner::Plan {
-    /// The plan's exact joint state at `t` (angles, rates, accelerations).
-    fn target(&self, t: f64) -> JointTarget {
-        let s = self.state_at(t);
-        JointTarget {
-            q: s.q,
-            qd: s.qd,
-            qdd: s.qdd,
-        }
-    }
-}
-
-/// Times (s) at which the magnet of `plan` switches, with the new state:
-/// each segment's arrival where `magnet_before != magnet_after`, ascending.
-pub fn magnet_events(plan: &crate::planner::Plan) -> Vec<(f64, bool)> {
-    plan.segments()
-        .iter()
-        .filter(|s| s.magnet_before != s.magnet_after)
-        .map(|s| (s.arrive_s, s.magnet_after))
-        .collect()
-}

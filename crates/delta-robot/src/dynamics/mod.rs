@@ -41,7 +41,7 @@ pub mod servo;
 pub mod simulator;
 pub mod state;
 
-pub use command::{magnet_events, JointCommand, JointTarget};
+pub use command::{JointCommand, JointTarget};
 pub use inverse_dynamics::rigid_inverse_dynamics;
 pub use outputs::Outputs;
 pub use parameters::{

@@ -23,6 +23,7 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use crate::dynamics::{JointTarget, Simulator};
+use crate::follower::PlanFollower;
 use crate::kinematics::Joints;
 use crate::planner::{Plan, Program};
 use fmu_model::{
@@ -37,10 +38,15 @@ pub const STATE_FORMAT: u32 = 1;
 /// What program mode follows; empty in external mode.
 #[derive(Clone, Debug, Default)]
 struct Schedule {
-    plan: Option<Plan>,
+    /// The plan and its magnet events (simulator time).
+    follower: Option<PlanFollower>,
     program: Option<Program>,
-    /// Magnet switching instants of the plan (s, simulator time) and the new state.
-    magnet_events: Vec<(f64, bool)>,
+}
+
+impl Schedule {
+    fn plan(&self) -> Option<&Plan> {
+        self.follower.as_ref().map(PlanFollower::plan)
+    }
 }
 
 /// The running part of an initialised model.
@@ -152,7 +158,7 @@ impl DeltaRobot {
         let geometry = configuration::geometry(&self.store)?;
         let mut params = configuration::parameters(&self.store)?;
         let schedule = self.schedule(None)?;
-        let (q0, payload) = match &schedule.plan {
+        let (q0, payload) = match schedule.plan() {
             Some(plan) => {
                 let s = plan.state_at(0.0);
                 (s.q, s.magnet)
@@ -176,8 +182,7 @@ impl DeltaRobot {
         }
         let (program, plan) = self.plan_program(program)?;
         Ok(Schedule {
-            magnet_events: crate::dynamics::magnet_events(&plan),
-            plan: Some(plan),
+            follower: Some(PlanFollower::new(plan)),
             program: Some(program),
         })
     }
@@ -202,7 +207,7 @@ impl DeltaRobot {
         let Some(run) = &self.run else { return };
         let o = run.sim.outputs();
         let t = run.sim.time();
-        let (q_ref, segment, done) = match &run.schedule.plan {
+        let (q_ref, segment, done) = match run.schedule.plan() {
             Some(plan) => {
                 let s = plan.state_at(t);
                 (s.q, s.segment as i32, s.done)
@@ -237,23 +242,16 @@ impl DeltaRobot {
 
     fn step_program(&mut self, t_end: f64, log: &mut dyn Logger) -> Result<(), ModelError> {
         let run = self.run.as_mut().expect("checked by the caller");
-        let plan = run.schedule.plan.as_ref().expect("program mode has a plan");
-        let command = |t: f64| {
-            let s = plan.state_at(t);
-            JointTarget {
-                q: s.q,
-                qd: s.qd,
-                qdd: s.qdd,
-            }
-        };
+        let follower = run
+            .schedule
+            .follower
+            .as_ref()
+            .expect("program mode has a plan");
+        let plan = follower.plan();
         let t0 = run.sim.time();
-        let tol = 1e-12 * t_end.abs().max(1.0);
-        for &(te, on) in &run.schedule.magnet_events {
-            if te > t0 + tol && te <= t_end + tol {
-                run.sim
-                    .advance(te.min(t_end), &command)
-                    .map_err(|e| ModelError::Step(e.to_string()))?;
-                run.sim.set_payload_attached(on);
+        let seg_before = plan.state_at(t0).segment;
+        follower
+            .advance(&mut run.sim, t_end, &mut |te, on| {
                 log.log(
                     Severity::Info,
                     "logEvents",
@@ -266,11 +264,7 @@ impl DeltaRobot {
                         }
                     ),
                 );
-            }
-        }
-        let seg_before = plan.state_at(t0).segment;
-        run.sim
-            .advance(t_end, &command)
+            })
             .map_err(|e| ModelError::Step(e.to_string()))?;
         let seg_after = plan.state_at(t_end).segment;
         if seg_after != seg_before {
@@ -397,7 +391,7 @@ impl CoSimModel for DeltaRobot {
 
     fn exit_initialization(&mut self, log: &mut dyn Logger) -> Result<(), ModelError> {
         let run = self.build_run()?;
-        if let Some(plan) = &run.schedule.plan {
+        if let Some(plan) = run.schedule.plan() {
             log.log(
                 Severity::Info,
                 "logEvents",
