@@ -71,7 +71,7 @@
     <Category name="logCalls" description="Every FMI function call, by name" />
     <Category name="logEvents" description="Program segments, magnet switching, initialization" />
   </LogCategories>
-  <DefaultExperiment startTime="0" stopTime="4.11" tolerance="0.000001" stepSize="0.01" />
+  <DefaultExperiment startTime="0" stopTime="4.73" tolerance="0.000001" stepSize="0.01" />
   <ModelVariables>
     <ScalarVariable name="R" valueReference="0" description="Base (static platform) circumradius R" causality="parameter" variability="fixed">
       <Real unit="m" displayUnit="mm" min="0.0001" max="9.99" start="0.1" />

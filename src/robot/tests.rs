@@ -186,11 +186,40 @@ fn bad_parameters_are_refused_naming_the_variable() {
     let e = m.exit_initialization(&mut NullLogger).unwrap_err();
     assert!(e.to_string().contains("L2"), "{e}");
 
+    // A valid program (src/planner/program.rs format) whose second waypoint
+    // lies 2 m below the base, far out of reach: planning fails on that
+    // waypoint, named, with the kinematics' reason (not a parse error, and
+    // not the program text echoed back).
     let mut m = robot();
-    m.set_string(string::PROGRAM, "[[waypoint]]\nname = \"far\"\nx = 0\ny = 0\nz = -276\n[[waypoint]]\nname = \"away\"\nx = 0\ny = 0\nz = -2000\n").unwrap();
+    m.set_string(
+        string::PROGRAM,
+        "[[waypoint]]\nname = \"home\"\nposition_mm = [0, 0, -276]\n\
+         [[waypoint]]\nname = \"away\"\nposition_mm = [0, 0, -2000]\n",
+    )
+    .unwrap();
     m.enter_initialization(0.0, None, &mut NullLogger).unwrap();
     let e = m.exit_initialization(&mut NullLogger).unwrap_err();
-    assert!(e.to_string().contains("away"), "{e}");
+    let ModelError::Init(msg) = &e else {
+        panic!("expected an initialization (planning) error, got {e:?}");
+    };
+    assert!(
+        msg.starts_with("waypoint 2 `away` at (0.000, 0.000, -2000.000) mm is unreachable: arm "),
+        "{msg}"
+    );
+    assert!(
+        !msg.contains("TOML") && !msg.contains("position_mm"),
+        "{msg}"
+    );
+    // The same waypoint within reach plans (the program itself is valid).
+    let mut m = robot();
+    m.set_string(
+        string::PROGRAM,
+        "[[waypoint]]\nname = \"home\"\nposition_mm = [0, 0, -276]\n\
+         [[waypoint]]\nname = \"near\"\nposition_mm = [0, 0, -340]\n",
+    )
+    .unwrap();
+    init(&mut m);
+    assert_eq!(m.planned().unwrap().segments()[0].to, "near");
 
     let mut m = robot();
     assert!(m

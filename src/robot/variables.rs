@@ -163,7 +163,8 @@ pub static LOG_CATEGORIES: [LogCategory; 4] = [
     },
 ];
 
-/// Static facts of the model; the default stop time is the default gate cycle.
+/// Static facts of the model; the default stop time covers the default
+/// program with any profile ([`default_stop_time`]).
 pub fn info() -> &'static ModelInfo {
     static INFO: OnceLock<ModelInfo> = OnceLock::new();
     INFO.get_or_init(|| ModelInfo {
@@ -181,16 +182,29 @@ pub fn info() -> &'static ModelInfo {
     })
 }
 
-/// The default program's cycle time (s), rounded up to the 0.01 s grid.
+/// The default program's longest cycle time over the four profiles at the
+/// default limits (s), rounded up to the 0.01 s grid, so that the default
+/// experiment runs the program to its end (`done = true`) whichever
+/// `profile` is chosen: the quintic profile is the slowest under the shared
+/// limits (4.72 s against the sine profile's 4.10 s); with the sine cycle
+/// alone, `profile = 3` stopped 0.6 s short of the end.
 pub fn default_stop_time() -> f64 {
-    use crate::planner::{Plan, Program};
-    match Plan::new(
-        &Geometry::default(),
-        &Program::gate(),
-        &PlannerSettings::default(),
-    ) {
-        Ok(p) => (p.duration() * 100.0).ceil() / 100.0,
-        Err(_) => 5.0,
+    use crate::planner::{Plan, ProfileKind, Program};
+    let longest = ProfileKind::ALL
+        .into_iter()
+        .filter_map(|kind| {
+            let settings = PlannerSettings {
+                kind,
+                ..PlannerSettings::default()
+            };
+            Plan::new(&Geometry::default(), &Program::gate(), &settings).ok()
+        })
+        .map(|p| p.duration())
+        .fold(f64::NAN, f64::max);
+    if longest.is_finite() {
+        (longest * 100.0).ceil() / 100.0
+    } else {
+        5.0
     }
 }
 

@@ -106,7 +106,10 @@ fn versioned_libclang_names_are_found() {
 fn unloadable_candidates_do_not_count() {
     for (rel, content) in [
         ("usr/lib/x86_64-linux-gnu/libclang.so.1", ELF32),
-        ("usr/lib/x86_64-linux-gnu/libclang.so", &b"INPUT(libclang.so.1)\n"[..]),
+        (
+            "usr/lib/x86_64-linux-gnu/libclang.so",
+            &b"INPUT(libclang.so.1)\n"[..],
+        ),
         ("usr/lib/x86_64-linux-gnu/libclangBasic.so", ELF64),
         ("usr/lib/x86_64-linux-gnu/libclang.a", ELF64),
         // deeper than clang-sys's globs reach (/usr/lib*/*/*).
@@ -127,16 +130,25 @@ fn libclang_path_is_the_only_place_searched_when_set() {
     ]);
     // A folder with libclang-cpp only: nothing, although the tree has a good one elsewhere.
     let only_cpp = t.path().join("custom");
-    assert_eq!(find(t.path(), |c| { c.env("LIBCLANG_PATH", &only_cpp); }), None);
+    assert_eq!(
+        find(t.path(), |c| {
+            c.env("LIBCLANG_PATH", &only_cpp);
+        }),
+        None
+    );
     // A folder with a good one, and the file itself.
     let good = t.path().join("good");
     let lib = good.join("libclang.so.1");
     assert_eq!(
-        find(t.path(), |c| { c.env("LIBCLANG_PATH", &good); }),
+        find(t.path(), |c| {
+            c.env("LIBCLANG_PATH", &good);
+        }),
         Some(lib.display().to_string())
     );
     assert_eq!(
-        find(t.path(), |c| { c.env("LIBCLANG_PATH", &lib); }),
+        find(t.path(), |c| {
+            c.env("LIBCLANG_PATH", &lib);
+        }),
         Some(lib.display().to_string())
     );
 }
@@ -153,15 +165,28 @@ fn llvm_config_and_library_paths_are_searched() {
         format!("#!/bin/sh\necho {}\n", t.path().join("llvm").display()),
     )
     .unwrap();
-    Command::new("chmod").arg("+x").arg(&llvm_config).status().unwrap();
+    Command::new("chmod")
+        .arg("+x")
+        .arg(&llvm_config)
+        .status()
+        .unwrap();
     assert_eq!(
-        find(t.path(), |c| { c.env("LLVM_CONFIG_PATH", &llvm_config); }),
-        Some(t.path().join("llvm/lib/libclang-15.so.15").display().to_string())
+        find(t.path(), |c| {
+            c.env("LLVM_CONFIG_PATH", &llvm_config);
+        }),
+        Some(
+            t.path()
+                .join("llvm/lib/libclang-15.so.15")
+                .display()
+                .to_string()
+        )
     );
     for var in ["LD_LIBRARY_PATH", "LIBRARY_PATH"] {
         let dirs = format!("/nonexistent:{}", t.path().join("ld").display());
         assert_eq!(
-            find(t.path(), |c| { c.env(var, &dirs); }),
+            find(t.path(), |c| {
+                c.env(var, &dirs);
+            }),
             Some(t.path().join("ld/libclang.so.1").display().to_string()),
             "{var}"
         );
@@ -184,8 +209,7 @@ fn setup_installs_libclang_dev_only_when_bindgen_would_fail() {
             "setup.sh dry run failed: {}",
             String::from_utf8_lossy(&out.stderr)
         );
-        String::from_utf8_lossy(&out.stdout).into_owned()
-            + &String::from_utf8_lossy(&out.stderr)
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr)
     };
     let cpp_only = tree(&[("usr/lib/x86_64-linux-gnu/libclang-cpp.so.14", ELF64)]);
     let text = run(cpp_only.path());
