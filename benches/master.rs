@@ -4,7 +4,7 @@
 //! a three-column input table, and one `fmi2DoStep` + `fmi2GetReal` pair
 //! through the typed API.
 
-#[path = "../tests/master_support/mod.rs"]
+#[path = "../tests/master/support.rs"]
 mod master_support;
 
 use std::process::Command;

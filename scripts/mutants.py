@@ -32,14 +32,12 @@ WORK = ROOT / "target" / "mutants"
 
 # Test targets that guard the physics (cargo test --test NAME), and the library's unit tests.
 PHYSICS = [
-    "dynamics_closed_forms",
-    "dynamics_numerics",
-    "dynamics_parameters",
+    "dynamics",
     "dynamics_modes",
     "dynamics_rigid_body",
     "fmu_parameters",
 ]
-GATE = ["gate"]
+GATE = ["experiment"]
 
 # name, description, [(file, old, new), ...], extra targets
 MUTATIONS = [
@@ -118,7 +116,9 @@ def main():
 
     def targets(extra):
         names = PHYSICS + ([] if a.quick else extra)
-        return ["cargo", "test", "--lib"] + [x for n in names for x in ("--test", n)]
+        return ["cargo", "test", "-p", "deltafmu", "-p", "delta-robot", "--lib"] + [
+            x for n in names for x in ("--test", n)
+        ]
 
     # The unmutated tree must pass, else a "caught" would mean nothing.
     print("baseline (no mutation) ...", flush=True)

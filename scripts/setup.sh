@@ -10,12 +10,12 @@
 #                                                                              scripts/lib/libclang.sh finds one as bindgen would
 #   cc (gcc), C headers              cc crate (master logger shim), C test     installed here (gcc, libc6-dev) if missing
 #                                    FMUs of tests/ and benches/
-#   nm (binutils)                    tests/fmi_symbols.rs                      installed here (binutils) if missing
+#   nm (binutils)                    tests/fmi/symbols.rs                      installed here (binutils) if missing
 #   git                              report.md's commit line (optional: the    installed here (git) if missing
 #                                    report says "unknown" without it)
 #   python3 with venv + ensurepip    the test virtualenv                       installed here (python3, python3-venv) if missing
 #   a shared libpython               pythonfmu FMUs hosted by the Rust master  installed here (libpython3.X) if the venv's
-#                                    (tests/master_pythonfmu.rs)               interpreter has none
+#                                    (tests/master/pythonfmu.rs)               interpreter has none
 #   fmpy, pythonfmu, pytest, numpy,  tests/python, scripts/gate_fmpy.py,       .venv from PyPI, pinned in
 #   lxml                             the master-vs-fmpy tests                  scripts/requirements.txt
 #   fonts                            plots                                     none needed: assets/fonts/DejaVuSans.ttf is in the repo

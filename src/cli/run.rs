@@ -168,7 +168,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             *w = w.max(d.abs());
         }
         peak_tau = peak_tau.max(o.tau.amax());
-        write_row(&mut w, &sim, &plan)?;
+        write_row(&mut w, &sim, plan)?;
         rows += 1;
     }
     w.flush()?;

@@ -4,11 +4,10 @@
 //! `deltafmu build-fmu -o X.fmu` then `deltafmu inspect X.fmu`, and
 //! `deltafmu gate` with `--param drive=2` (the servo through the whole job).
 //!
-//! `build-fmu` is given the cdylib that cargo built with this test (the same
-//! library the binary links, `target/debug/deps/libdeltafmu.so`) through
-//! `--binary`, instead of its default nested `cargo build --release --lib`:
-//! a release build inside `cargo test` would wait on the build directory and
-//! take minutes; the nested build is exercised by tests/gate.rs.
+//! `build-fmu` is given the release cdylib of the FMU crate (`fmus/delta-robot`, which
+//! `scripts/test.sh` builds before the tests) through `--binary`, instead of its default
+//! nested `cargo build --release -p deltarobot-fmu`: a release build inside `cargo test` would
+//! wait on the build directory; the nested build is exercised by the gate experiment's tests.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -340,18 +339,16 @@ fn profiles_compares_every_profile_under_the_same_limits() {
     }
 }
 
-/// The cdylib cargo built alongside the binary (module docs).
+/// The FMU crate's release cdylib (module docs); a missing one is a failure that says how
+/// to build it, as in every test of a release artifact.
 fn dev_library() -> PathBuf {
-    let bin_dir = Path::new(env!("CARGO_BIN_EXE_deltafmu")).parent().unwrap();
-    let name = format!(
-        "{}deltafmu{}",
-        std::env::consts::DLL_PREFIX,
-        std::env::consts::DLL_SUFFIX
+    let lib = deltafmu::fmus::FmuKind::DeltaRobot.release_library();
+    assert!(
+        lib.is_file(),
+        "{} missing: run `cargo build --release` first (scripts/test.sh does)",
+        lib.display()
     );
-    [bin_dir.join("deps").join(&name), bin_dir.join(&name)]
-        .into_iter()
-        .find(|p| p.is_file())
-        .expect("the deltafmu cdylib is built with the test")
+    lib
 }
 
 /// `deltafmu build-fmu -o DIR/X.fmu`, once for the tests of this file.

@@ -1,7 +1,7 @@
 //! The documented numbers against the reference: the mode table of
 //! docs/dynamics.md (read from the file, so the doc cannot drift from the
 //! model unnoticed) and the default-parameter table of
-//! src/dynamics/parameters.rs (the defaults' stated sources; a default
+//! crates/delta-robot/src/dynamics/parameters.rs (the defaults' stated sources; a default
 //! changed without its documentation, e.g. an arm 5% heavier, fails here,
 //! where the comparisons built from `Parameters` cannot see it).
 
@@ -14,7 +14,7 @@ use crate::reference::{self as refm};
 use crate::{joints_mm, R0};
 
 const DYNAMICS_MD: &str = include_str!("../../docs/dynamics.md");
-const PARAMETERS_RS: &str = include_str!("../../src/dynamics/parameters.rs");
+const PARAMETERS_RS: &str = include_str!("../../crates/delta-robot/src/dynamics/parameters.rs");
 
 /// Cells of the markdown table whose header row is `header` (without the
 /// header and separator rows).

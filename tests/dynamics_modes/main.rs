@@ -7,7 +7,7 @@
 //! - [`holding`]: static holding torques against rigid statics by virtual
 //!   work and against the compliant statics of the reference equilibrium;
 //! - [`documented`]: the mode table of docs/dynamics.md and the default
-//!   parameter table of src/dynamics/parameters.rs.
+//!   parameter table of crates/delta-robot/src/dynamics/parameters.rs.
 //!
 //! [`reference`] uses nothing of `deltafmu::dynamics` except the
 //! `Parameters` record (plain numbers); the model is reached only through
@@ -29,7 +29,11 @@ pub fn joints_mm(g: &Geometry, x: f64, y: f64, z: f64) -> Joints {
 
 /// Gate nodes of the paper's Table 1 (mm).
 pub const R0: [f64; 3] = [0.0, 0.0, -276.0];
+/// Table 1 node R1 (mm).
 pub const R1: [f64; 3] = [0.0, 82.0, -320.0];
+/// Table 1 node R2 (mm).
 pub const R2: [f64; 3] = [0.0, 82.0, -373.5];
+/// Table 1 node R3 (mm).
 pub const R3: [f64; 3] = [0.0, -25.0, -320.0];
+/// Table 1 node R4 (mm).
 pub const R4: [f64; 3] = [0.0, -25.0, -373.5];

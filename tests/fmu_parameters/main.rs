@@ -23,7 +23,7 @@
 //! [`logging`] (`logEvents`), [`states`] (foreign state blobs).
 #![allow(clippy::needless_range_loop)]
 
-#[path = "../common/mod.rs"]
+#[path = "../fmi/common.rs"]
 mod common;
 
 mod drive_torques;
@@ -280,7 +280,8 @@ pub fn vec3(m: &DeltaRobot, base: &str) -> Vector3<f64> {
     Vector3::new(real(m, &names[0]), real(m, &names[1]), real(m, &names[2]))
 }
 
-/// One sample of the outputs.
+/// One sample of the outputs (fields named after the FMU outputs, SI).
+#[allow(missing_docs)]
 #[derive(Clone, Copy, Debug)]
 pub struct Out {
     pub t: f64,

@@ -6,7 +6,7 @@
 //! with an error that says what is wrong; the instance refusing stays usable.
 
 use deltafmu::cosim::{CoSimModel, ModelError};
-use deltafmu::fmi::dev_model::DevModel;
+use deltafmu::dev_model::DevModel;
 use deltafmu::fmi::ffi::{fmi2FMUstate, fmi2Status};
 use deltafmu::fmi::serialization::{FORMAT_VERSION, MAGIC};
 use deltafmu::model_description::guid;

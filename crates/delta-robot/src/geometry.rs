@@ -24,7 +24,7 @@
 //! `R - r = 62.2 mm`, `D + d = 76.2 mm`, `L1 = 117.2 mm`, `L2 = 291.2 mm`
 //! (the unrounded fit's worst angle residual is 0.386 deg, because Table 2 is not
 //! exactly consistent with any single geometry; the shipped values, rounded to
-//! 0.1 mm, leave 0.421 deg, checked by `tests/paper_tables.rs`). The split into `R`/`r` and `D`/`d` is
+//! 0.1 mm, leave 0.421 deg, checked by `tests/kinematics/paper_tables.rs`). The split into `R`/`r` and `D`/`d` is
 //! not identifiable from angles and poses; we choose a plausible one for a
 //! small lab Delta: `R = 100 mm`, `r = 37.8 mm` (platform triangle of ~65 mm
 //! side), `D = 26.2 mm` (motor axis below the base plate) and `d = 50 mm`

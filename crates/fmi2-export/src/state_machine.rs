@@ -407,29 +407,17 @@ mod tests {
         }
     }
 
-    /// `ALL` holds each function once, and exactly the symbols that
-    /// `tests/fmi_symbols.rs` requires the FMU libraries to export.
+    /// `ALL` holds each of the 34 functions once, each named by its own C name
+    /// (the integration test `tests/fmi/symbols.rs` checks `ALL` against the
+    /// standard's list and against the symbols the FMU libraries export).
     #[test]
-    fn all_functions_are_the_exported_symbols() {
-        let symbols_test = include_str!("../../../tests/fmi_symbols.rs");
-        let list = symbols_test
-            .split_once("const FMI2_CS")
-            .and_then(|(_, rest)| rest.split_once("];"))
-            .map(|(list, _)| list)
-            .expect("tests/fmi_symbols.rs declares const FMI2_CS: [&str; 34] = [...];");
-        let mut want: Vec<&str> = list
-            .split('"')
-            .skip(1)
-            .step_by(2)
-            .filter(|s| s.starts_with("fmi2"))
-            .collect();
+    fn all_functions_are_distinct_and_named() {
         let mut got: Vec<&str> = Function::ALL.iter().map(|f| f.name()).collect();
-        assert_eq!(want.len(), 34);
-        want.sort_unstable();
         got.sort_unstable();
         got.dedup();
-        assert_eq!(got, want);
+        assert_eq!(got.len(), 34);
         for f in Function::ALL {
+            assert!(f.name().starts_with("fmi2"), "{}", f.name());
             assert!(f.is_named(f.name()));
             assert!(!f.is_named(&f.name()[1..]));
             assert!(!f.is_named("fmi2"));

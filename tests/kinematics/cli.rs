@@ -226,7 +226,7 @@ fn fk_without_closure_is_an_error_and_a_custom_geometry_is_used() {
 #[test]
 fn near_singular_poses_warn_on_stderr() {
     // Every arm stretched: the lowest axis point (closed form, see
-    // tests/workspace.rs), approached to within a nanometre.
+    // tests/kinematics/workspace.rs), approached to within a nanometre.
     let g = Geometry::default();
     let reach = g.active_arm() + g.passive_arm();
     let z = -g.vertical_offset() - (reach * reach - g.radial_offset().powi(2)).sqrt() + 1e-9;

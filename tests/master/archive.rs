@@ -5,14 +5,14 @@
 //! All cases run in one test function: they point `TMPDIR` at a scratch
 //! directory (process-wide) and then check that it is empty again.
 
-mod master_support;
+use crate::support as master_support;
 
 use std::path::{Path, PathBuf};
 
+use crate::support::{compile_c, compile_stub, make_zip, stub_c_source, Entry};
 use deltafmu::master::archive::ArchiveError;
 use deltafmu::master::library::LibraryError;
 use deltafmu::master::{DescriptionError, ExtractLimits, Fmu, MasterError};
-use master_support::{compile_c, compile_stub, make_zip, stub_c_source, Entry};
 
 const GOOD_XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="stub" guid="{stub}">

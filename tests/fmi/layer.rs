@@ -2,11 +2,9 @@
 //! with the development model (and a panicking variant of it), a real C
 //! variadic logger and closed-form solutions of the oscillator.
 
-mod common;
-
 use std::ffi::CString;
 
-use common::*;
+use crate::common::*;
 use deltafmu::cosim::*;
 use deltafmu::dev_model::DevModel;
 use deltafmu::fmi::ffi::*;

@@ -2,7 +2,7 @@
 //! runs `DeltaRobot.fmu` and its outputs equal fmpy's bit for bit.
 //!
 //! The FMU is packaged by the CLI (`deltafmu build-fmu -o <tmp>`, which runs
-//! `cargo build --release --lib` first). Both masters run the default
+//! `cargo build --release` first). Both masters run the default
 //! internal gate program with default parameters from the default
 //! experiment's start to its stop time at a 0.01 s communication step, using
 //! the same communication points as `fmpy.simulate_fmu` (`t_k = start + k h`,

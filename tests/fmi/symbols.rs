@@ -41,6 +41,19 @@ const FMI2_CS: [&str; 34] = [
     "fmi2GetStringStatus",
 ];
 
+/// The export layer's list of functions (names and state masks) is the standard's list.
+#[test]
+fn the_function_enum_is_the_standards_list() {
+    let mut ours: Vec<&str> = deltafmu::fmi::state_machine::Function::ALL
+        .iter()
+        .map(|f| f.name())
+        .collect();
+    let mut want = FMI2_CS.to_vec();
+    ours.sort_unstable();
+    want.sort_unstable();
+    assert_eq!(ours, want);
+}
+
 #[test]
 fn every_fmu_cdylib_exports_exactly_the_fmi2_cs_functions() {
     for kind in deltafmu::fmus::FmuKind::ALL {

@@ -13,13 +13,13 @@
 //! the `build-fmu` subcommand reports it is not implemented; any other build
 //! failure is a test failure.
 
-mod master_support;
+use crate::support as master_support;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::support::{assert_tables_close, fmpy_simulate, venv, Table};
 use deltafmu::master::Fmu;
-use master_support::{assert_tables_close, fmpy_simulate, venv, Table};
 
 const TOL: f64 = 1e-12;
 

@@ -3,12 +3,12 @@
 //! closed form of the model, fmi2Discard handling, and CSV input errors that
 //! name the line and column. Skips if there is no C compiler.
 
-mod master_support;
+use crate::support as master_support;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use master_support::{fixtures, make_zip, Entry, Table};
+use crate::support::{fixtures, make_zip, Entry, Table};
 
 fn build_integrator(dir: &Path) -> Option<PathBuf> {
     let so = dir.join("integrator.so");

@@ -8,16 +8,16 @@
 //! Python interpreter of the test process (libpython preloaded globally),
 //! which must not be driven from several test threads at once.
 
-mod master_support;
+use crate::support as master_support;
 
 use std::path::Path;
 use std::process::Command;
 
+use crate::support::{
+    assert_tables_close, build_pythonfmu, fixtures, fmpy_simulate, libpython, run, venv, Table,
+};
 use deltafmu::master::{
     library, simulate, Fmu, InputTable, MasterError, SimulationOptions, StepStatus, Value,
-};
-use master_support::{
-    assert_tables_close, build_pythonfmu, fixtures, fmpy_simulate, libpython, run, venv, Table,
 };
 
 /// Equality tolerance against fmpy: both masters make the same calls with

@@ -1,0 +1,3 @@
+//! The gate experiment end to end (`deltafmu gate`).
+
+mod gate;

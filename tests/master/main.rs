@@ -1,0 +1,7 @@
+//! The FMI 2.0 master: hostile archives, the CLI on a C FMU, DeltaRobot.fmu and a pythonfmu FMU against fmpy.
+
+mod archive;
+mod cli;
+mod deltarobot;
+mod pythonfmu;
+mod support;

@@ -1,0 +1,5 @@
+//! The planner: profile boundary conditions and limits, synchronised plans, the CLI.
+
+mod cli;
+mod plan;
+mod profiles;
