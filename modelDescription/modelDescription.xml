@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DeltaRobot" guid="{5b7fdeef-24f8-dd0b-00ea-81a6e5b87ed2}" description="Delta parallel robot: joint trajectory planner (sine-modified, trapezoid, quintic, Adams STEP profiles) and lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction), SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DeltaRobot" guid="{8e4c9664-4ff5-28fc-a4ce-c50e9f73de2a}" description="Delta parallel robot: joint trajectory planner (sine-modified, trapezoid, quintic, Adams STEP profiles) and lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction), SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DeltaRobot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" />
   <UnitDefinitions>
     <Unit name="m">
@@ -262,7 +262,7 @@
     <ScalarVariable name="tool_velocity.z" valueReference="72" description="Actual tool velocity" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" displayUnit="mm/s" />
     </ScalarVariable>
-    <ScalarVariable name="deviation" valueReference="60" description="Euclidean norm of the deviation" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="deviation_norm" valueReference="60" description="Euclidean norm of the deviation" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm" />
     </ScalarVariable>
     <ScalarVariable name="rod_force[1]" valueReference="61" description="Rod tension: arm 1 rod +, arm 1 rod -, arm 2 rod +, ..." causality="output" variability="continuous" initial="calculated">
@@ -301,10 +301,13 @@
     <ScalarVariable name="profile" valueReference="2" description="1 = sine, 2 = trapezoid, 3 = quintic, 4 = adams-step" causality="parameter" variability="fixed">
       <Integer min="1" max="4" start="1" />
     </ScalarVariable>
-    <ScalarVariable name="substeps" valueReference="3" description="Sub-moves per move (Cartesian interpolation points; the paper&apos;s co-sim 2)" causality="parameter" variability="fixed">
+    <ScalarVariable name="input_interpolation" valueReference="3" description="1 = C1 cubic through the setpoints, two communication steps late, 2 = linear between the setpoints, one communication step late, 3 = each setpoint held over its step (the joints jump)" causality="parameter" variability="fixed">
+      <Integer min="1" max="3" start="1" />
+    </ScalarVariable>
+    <ScalarVariable name="substeps" valueReference="4" description="Sub-moves per move (Cartesian interpolation points; the paper&apos;s co-sim 2)" causality="parameter" variability="fixed">
       <Integer min="1" max="1000" start="1" />
     </ScalarVariable>
-    <ScalarVariable name="segment" valueReference="4" description="Current program segment (1-based; 0 before the first move)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="segment" valueReference="5" description="Current program segment (1-based; 0 before the first move)" causality="output" variability="discrete" initial="calculated">
       <Integer />
     </ScalarVariable>
     <ScalarVariable name="feedforward" valueReference="0" description="Servo inertia/friction feed-forward (drive = 2)" causality="parameter" variability="fixed">
@@ -359,9 +362,9 @@
       <Unknown index="71" dependencies="" />
       <Unknown index="72" dependencies="" />
       <Unknown index="73" dependencies="" />
-      <Unknown index="78" dependencies="" />
-      <Unknown index="81" dependencies="" />
+      <Unknown index="79" dependencies="" />
       <Unknown index="82" dependencies="" />
+      <Unknown index="83" dependencies="" />
     </Outputs>
     <InitialUnknowns>
       <Unknown index="40" />
@@ -398,9 +401,9 @@
       <Unknown index="71" />
       <Unknown index="72" />
       <Unknown index="73" />
-      <Unknown index="78" />
-      <Unknown index="81" />
+      <Unknown index="79" />
       <Unknown index="82" />
+      <Unknown index="83" />
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -42,29 +42,36 @@ GATE = ["experiment"]
 # name, description, [(file, old, new), ...], extra targets
 MUTATIONS = [
     ("gyro", "sign of the gyroscopic term w x (I w) in Euler's equations flipped",
-     [("src/dynamics/model.rs", "(tb - wb.cross(&iw))", "(tb + wb.cross(&iw))")], []),
+     [("crates/delta-robot/src/dynamics/model.rs", "(tb - wb.cross(&iw))", "(tb + wb.cross(&iw))")], []),
     ("payload-velocity", "platform COM velocity not re-expressed when the payload is picked up",
-     [("src/dynamics/model.rs", "        s.set_com_velocity(&(v_o + w.cross(&c_new)));\n", "")], []),
+     [("crates/delta-robot/src/dynamics/model.rs", "        s.set_com_velocity(&(v_o + w.cross(&c_new)));\n", "")], []),
     ("ff", "servo feed-forward dropped",
-     [("src/dynamics/servo.rs", "let ff = if s.feedforward { feedforward } else { 0.0 };",
+     [("crates/delta-robot/src/dynamics/servo.rs", "let ff = if s.feedforward { feedforward } else { 0.0 };",
        "let ff = if s.feedforward { 0.0 * feedforward } else { 0.0 };")], []),
-    ("arm-mass", "arm mass +5 % (consistently in inertia and gravity)",
-     [("src/dynamics/parameters.rs", "            mass: 0.060,", "            mass: 0.063,"),
-      ("src/dynamics/parameters.rs", "            inertia: 2.75e-4,", "            inertia: 2.8875e-4,")], []),
+    ("arm-mass-model", "arm mass +5 % inside the model (arm inertia and gravity moment)",
+     [("crates/delta-robot/src/dynamics/arm_model.rs",
+       "            inertia: p.arm_inertia_total() + p.rod.mass * l1 * l1,",
+       "            inertia: p.arm_inertia_total() + 0.05 * p.arm.inertia + p.rod.mass * l1 * l1,"),
+      ("crates/delta-robot/src/dynamics/arm_model.rs",
+       "            gravity_moment: p.arm.mass * p.arm.com_distance + p.rod.mass * l1,",
+       "            gravity_moment: 1.05 * p.arm.mass * p.arm.com_distance + p.rod.mass * l1,")], []),
+    ("arm-mass", "arm mass +5 % in the defaults (consistently in inertia and gravity)",
+     [("crates/delta-robot/src/dynamics/parameters.rs", "            mass: 0.060,", "            mass: 0.063,"),
+      ("crates/delta-robot/src/dynamics/parameters.rs", "            inertia: 2.75e-4,", "            inertia: 2.8875e-4,")], []),
     ("plate-inertia", "plate inertia -10 %",
-     [("src/dynamics/platform.rs", "        let mut inertia = Matrix3::from_diagonal(&Vector3::new(",
+     [("crates/delta-robot/src/dynamics/platform.rs", "        let mut inertia = Matrix3::from_diagonal(&Vector3::new(",
        "        let mut inertia = 0.9 * Matrix3::from_diagonal(&Vector3::new(")], []),
     ("soft-rods", "rod stiffness 6x too soft (the default, so the gate job runs with it)",
-     [("src/dynamics/parameters.rs", "            stiffness: 3.0e4,", "            stiffness: 5.0e3,")], GATE),
+     [("crates/delta-robot/src/dynamics/parameters.rs", "            stiffness: 3.0e4,", "            stiffness: 5.0e3,")], GATE),
     ("damping-sign", "rod damping sign flipped",
-     [("src/dynamics/rod_model.rs", "+ self.damping * length_rate", "- self.damping * length_rate")], []),
+     [("crates/delta-robot/src/dynamics/rod_model.rs", "+ self.damping * length_rate", "- self.damping * length_rate")], []),
     ("coulomb-sign", "Coulomb friction sign flipped",
-     [("src/dynamics/arm_model.rs", "+ self.coulomb * (omega / self.coulomb_smoothing).tanh()",
+     [("crates/delta-robot/src/dynamics/arm_model.rs", "+ self.coulomb * (omega / self.coulomb_smoothing).tanh()",
        "- self.coulomb * (omega / self.coulomb_smoothing).tanh()")], []),
     ("rk4-weights", "RK4 weights wrong (k2 + k3 once instead of twice)",
-     [("src/dynamics/integrator.rs", "(k1 + (k2 + k3) * 2.0 + k4)", "(k1 + (k2 + k3) * 1.0 + k4 * 2.0)")], []),
+     [("crates/delta-robot/src/dynamics/integrator.rs", "(k1 + (k2 + k3) * 2.0 + k4)", "(k1 + (k2 + k3) * 1.0 + k4 * 2.0)")], []),
     ("rod-lumping", "rod mass lumped 1/3 instead of 1/2 at the platform",
-     [("src/dynamics/platform.rs", "points.push((p.rod.mass / 2.0,", "points.push((p.rod.mass / 3.0,")], []),
+     [("crates/delta-robot/src/dynamics/platform.rs", "points.push((p.rod.mass / 2.0,", "points.push((p.rod.mass / 3.0,")], []),
 ]
 
 
@@ -116,7 +123,7 @@ def main():
 
     def targets(extra):
         names = PHYSICS + ([] if a.quick else extra)
-        return ["cargo", "test", "-p", "deltafmu", "-p", "delta-robot", "--lib"] + [
+        return ["cargo", "test", "--no-fail-fast", "-p", "deltafmu", "-p", "delta-robot", "--lib"] + [
             x for n in names for x in ("--test", n)
         ]
 

@@ -19,6 +19,10 @@
 #   fmpy, pythonfmu, pytest, numpy,  tests/python, scripts/gate_fmpy.py,       .venv from PyPI, pinned in
 #   lxml                             the master-vs-fmpy tests                  scripts/requirements.txt
 #   fonts                            plots                                     none needed: assets/fonts/DejaVuSans.ttf is in the repo
+#   chromium (headless)              tests/animation (the HTML animation in a  installed here for the tests only
+#                                    real browser: console, screenshots)       (DELTAFMU_SETUP_TESTS=1, set by test.sh) if no
+#                                                                              chromium on PATH (~20 s: 124 MB, 414 MB on disk)
+#   three.js                         deltafmu animate's HTML                   none needed: assets/three/ is in the repo
 #   zip/unzip programs               nothing (the zip crate does it)           not needed
 #   network                          crates.io (cargo), PyPI (pip), Debian     the registries this project's machines reach
 #                                    (apt-get); nothing else is downloaded
@@ -55,6 +59,10 @@ command -v cc >/dev/null 2>&1 || need gcc
 [ -f /usr/include/stdio.h ] || need libc6-dev
 command -v nm >/dev/null 2>&1 || need binutils
 command -v git >/dev/null 2>&1 || need git
+# Only the test suite needs a browser: scripts/test.sh sets DELTAFMU_SETUP_TESTS=1.
+if [ "${DELTAFMU_SETUP_TESTS:-0}" = 1 ]; then
+    command -v chromium >/dev/null 2>&1 || need chromium
+fi
 
 # The interpreter the virtualenv is made from: the first python3 on PATH (pyenv's or Debian's).
 python=$(command -v python3 || true)

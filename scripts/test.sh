@@ -6,7 +6,7 @@ set -euo pipefail
 command -v cargo >/dev/null 2>&1 || export PATH="$HOME/.cargo/bin:$PATH"
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-bash scripts/setup.sh
+DELTAFMU_SETUP_TESTS=1 bash scripts/setup.sh
 export DELTAFMU_VENV="${DELTAFMU_VENV:-$root/.venv}"
 # A test whose prerequisite (venv, shared libpython, C compiler, release library) is missing
 # fails here instead of passing as a skip.

@@ -21,7 +21,7 @@ pub enum FmuKind {
     /// `DeltaRobot.fmu`: the robot's planner and dynamics (crate `fmus/delta-robot`).
     #[value(name = "DeltaRobot")]
     DeltaRobot,
-    /// `DevModel.fmu`: the damped oscillator that exercises the FMI layer (crate `fmus/dev-model`).
+    /// `DevOscillator.fmu`: the damped oscillator that exercises the FMI layer (crate `fmus/dev-model`).
     #[value(name = "DevModel")]
     DevModel,
 }
@@ -163,11 +163,13 @@ pub fn build(kind: FmuKind, options: &BuildOptions) -> anyhow::Result<PathBuf> {
         .output
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(format!("{}.fmu", kind.model_identifier())));
-    let template = options
-        .template
-        .clone()
-        .unwrap_or_else(|| source_dir().join("fmu-template"));
-    (kind.spec().package_fmu)(&binary, Some(&template), &output)?;
+    // An explicit template must be a directory (the packager refuses anything
+    // else); the default one is used when the source tree has it.
+    let template = options.template.clone().or_else(|| {
+        let default = source_dir().join("fmu-template");
+        default.is_dir().then_some(default)
+    });
+    (kind.spec().package_fmu)(&binary, template.as_deref(), &output)?;
     Ok(output)
 }
 

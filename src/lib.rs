@@ -18,6 +18,7 @@
 //! - [`packaging`]: zipping the FMU archive.
 //! - [`master`]: an FMI 2.0 CS importer/master built on libloading.
 //! - [`experiment`]: the paper's gate pick-and-place co-simulation, plots, report.
+//! - [`animation`]: a run's CSV as a self-contained HTML 3D animation.
 
 // The workspace's crates, under the names the CLI, the experiment, the tests and the benches
 // use (see docs/architecture.md for the crate graph).
@@ -31,6 +32,7 @@ pub use fmi2_master as master;
 pub use fmu_model as cosim;
 pub use fmu_packaging as packaging;
 
+pub mod animation;
 pub mod cli;
 pub mod experiment;
 pub mod fmus;

@@ -7,7 +7,7 @@ fn main() -> std::process::ExitCode {
     match deltafmu::cli::run(cli) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("deltafmu: error: {e:#}");
+            eprintln!("deltafmu: error: {}", deltafmu::cli::error_line(&e));
             std::process::ExitCode::FAILURE
         }
     }

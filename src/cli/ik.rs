@@ -46,7 +46,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let q = reach(&g, &p).with_context(|| {
         format!(
             "tool point ({}, {}, {}) mm is not reachable",
-            args.x, args.y, args.z
+            fmu_model::Num(args.x),
+            fmu_model::Num(args.y),
+            fmu_model::Num(args.z)
         )
     })?;
     if let Some(w) = Jacobian::new(&g, &q, &p).conditioning_in(&g).warning() {

@@ -6,6 +6,7 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod animate;
 pub mod args;
 pub mod build_fmu;
 pub mod calibrate;
@@ -58,6 +59,8 @@ pub enum Command {
     Inspect(inspect::Args),
     /// The paper's gate pick-and-place co-simulation: CSV, plots and report.
     Gate(gate::Args),
+    /// A self-contained HTML 3D animation of a run's CSV (opens offline).
+    Animate(animate::Args),
 }
 
 /// Dispatch a parsed command line.
@@ -74,5 +77,51 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Simulate(a) => simulate::run(a),
         Command::Inspect(a) => inspect::run(a),
         Command::Gate(a) => gate::run(a),
+        Command::Animate(a) => animate::run(a),
+    }
+}
+
+/// The one line `deltafmu` prints for an error: the message and its causes,
+/// `: `-joined, leaving out a cause that the message before it already ends
+/// with (many errors quote their source, as in `cannot read X: No such file
+/// or directory (os error 2)`, and printing the chain repeated it).
+pub fn error_line(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if line.is_empty() {
+            line = text;
+        } else if !line.ends_with(&text) {
+            line.push_str(": ");
+            line.push_str(&text);
+        }
+    }
+    line
+}
+
+#[cfg(test)]
+mod error_line_tests {
+    use super::*;
+
+    /// Regression: "(os error 2): No such file or directory (os error 2)".
+    #[test]
+    fn a_cause_already_quoted_is_not_repeated() {
+        let io = std::io::Error::from(std::io::ErrorKind::NotFound);
+        let io_text = io.to_string();
+        let e = anyhow::Error::new(crate::master::MasterError::Io {
+            context: "cannot read",
+            path: "nope.fmu".into(),
+            source: io,
+        })
+        .context("cannot open nope.fmu");
+        let line = error_line(&e);
+        assert_eq!(
+            line,
+            format!("cannot open nope.fmu: cannot read nope.fmu: {io_text}")
+        );
+        assert_eq!(line.matches(&io_text).count(), 1, "{line}");
+        // A cause that is not quoted is still shown.
+        let e = anyhow::anyhow!("disk full").context("cannot write out.csv");
+        assert_eq!(error_line(&e), "cannot write out.csv: disk full");
     }
 }

@@ -129,6 +129,25 @@ pub struct Args {
     pub out: PathBuf,
 }
 
+/// Most samples `deltafmu plan` tabulates. The table is built in memory
+/// (about `size_of::<Sample>()` = 120 B a sample, so 5e6 samples are some
+/// 600 MB) before it is written; the planner's own limit
+/// (`planner::sampling::MAX_SAMPLES`, 5e7) would allow one 6 GB allocation.
+/// A 100 s program at the default 1 ms interval has 1e5 samples.
+pub const MAX_PLAN_SAMPLES: u64 = 5_000_000;
+
+/// Refuse a plan whose table would exceed [`MAX_PLAN_SAMPLES`], naming the
+/// value, the limit and the option.
+pub fn check_sample_count(duration_s: f64, dt: f64) -> anyhow::Result<()> {
+    let n = (duration_s / dt).ceil() + 1.0;
+    if n.is_nan() || n > MAX_PLAN_SAMPLES as f64 {
+        anyhow::bail!(
+            "--dt {dt:e} s over the {duration_s:.4} s plan gives {n:.3e} samples, more than the limit of {MAX_PLAN_SAMPLES:e} samples (MAX_PLAN_SAMPLES); give a larger --dt"
+        );
+    }
+    Ok(())
+}
+
 /// The CSV header of a sampled plan.
 pub const CSV_HEADER: &str = "time_s,theta1_deg,theta2_deg,theta3_deg,\
 omega1_deg_s,omega2_deg_s,omega3_deg_s,alpha1_deg_s2,alpha2_deg_s2,alpha3_deg_s2,\
@@ -169,6 +188,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let program = args.planner.program()?;
     let settings = args.planner.settings(args.profile)?;
     let plan = Plan::new(&g, &program, &settings)?;
+    check_sample_count(plan.duration(), settings.sample_interval)?;
     let samples = plan.samples()?;
     write_samples_file(&args.out, &samples)?;
     writeln!(
@@ -182,4 +202,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         args.out.display()
     )?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regression: `plan` with 4e7 samples made one 4.8 GB allocation.
+    #[test]
+    fn sample_counts_above_the_limit_are_refused_with_value_limit_and_option() {
+        check_sample_count(100.0, 1e-3).unwrap();
+        let e = check_sample_count(40.0, 1e-6).unwrap_err().to_string();
+        assert!(
+            e.contains("--dt 1e-6 s") && e.contains("4.000e7 samples") && e.contains("5e6"),
+            "{e}"
+        );
+    }
 }

@@ -5,13 +5,15 @@
 //! FMU's own units (SI for DeltaRobot.fmu: m, rad, s), unlike the other
 //! subcommands, which speak mm and degrees.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
 
 use crate::master::simulation::parse_param;
 use crate::master::{
-    library, logger, simulate, Fmu, InputDerivatives, InputTable, SimulationOptions,
+    library, logger, simulate_to, CsvSink, ExtractLimits, Fmu, InputDerivatives, InputTable,
+    RowSink, SimulationOptions,
 };
 
 /// Arguments of `deltafmu simulate`.
@@ -89,8 +91,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for lib in &args.preload {
         library::preload_global(lib)?;
     }
-    let fmu =
-        Fmu::open(&args.fmu).with_context(|| format!("cannot open {}", args.fmu.display()))?;
+    // The archive is extracted inside a private directory that a SIGINT /
+    // SIGTERM / SIGHUP handler removes before exiting (Drop does not run when
+    // a signal ends the process, and the extraction would be left behind).
+    let scratch = tempfile::Builder::new()
+        .prefix("deltafmu-run-")
+        .tempdir()
+        .context("cannot create a temporary directory")?;
+    remove_on_signal(scratch.path().to_path_buf());
+    let fmu = Fmu::open_in(&args.fmu, &ExtractLimits::default(), scratch.path())
+        .with_context(|| format!("cannot open {}", args.fmu.display()))?;
     let md = fmu.description();
     let params = args
         .params
@@ -119,31 +129,70 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         outputs: args.outputs.clone(),
         debug_logging: args.verbose,
     };
+    // Rows are written as they are produced (nothing per row is kept), to the
+    // file or to standard output; a failed run removes its partial file.
+    let mut out: Box<dyn std::io::Write> = match &args.out {
+        Some(path) => Box::new(std::io::BufWriter::new(
+            std::fs::File::create(path)
+                .with_context(|| format!("cannot create {}", path.display()))?,
+        )),
+        None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+    };
+    let destination = args.out.as_ref().map_or_else(
+        || "standard output".to_string(),
+        |p| p.display().to_string(),
+    );
     // Per mille of the run; the FMU time follows the percentage.
     let progress = super::progress::bar(1000, "simulating", !args.no_progress);
-    let result = simulate(&fmu, &options, &mut |t, fraction| {
-        let position = (fraction.clamp(0.0, 1.0) * 1000.0) as u64;
-        if position != progress.position() {
-            progress.set_position(position);
-            progress.set_message(format!("t = {t:.4} s"));
-        }
-    });
+    let mut sink = CsvSink(&mut out);
+    let result = simulate_to(
+        &fmu,
+        &options,
+        &mut sink as &mut dyn RowSink,
+        &mut |t, fraction| {
+            let position = (fraction.clamp(0.0, 1.0) * 1000.0) as u64;
+            if position != progress.position() {
+                progress.set_position(position);
+                progress.set_message(format!("t = {t:.4} s"));
+            }
+        },
+    );
     progress.finish_and_clear();
-    let result = result.with_context(|| format!("simulation of {} failed", args.fmu.display()))?;
-    if let Some(t) = result.terminated_at {
+    let result = result.map_err(anyhow::Error::from).and_then(|summary| {
+        out.flush()
+            .with_context(|| format!("cannot write {destination}"))?;
+        Ok(summary)
+    });
+    drop(out);
+    let summary = match result {
+        Ok(summary) => summary,
+        Err(e) => {
+            if let Some(path) = &args.out {
+                let _ = std::fs::remove_file(path);
+            }
+            return Err(e.context(format!("simulation of {} failed", args.fmu.display())));
+        }
+    };
+    if let Some(t) = summary.terminated_at {
         eprintln!("deltafmu: note: the FMU ended the simulation at t = {t} s");
     }
-    match &args.out {
-        Some(path) => {
-            let file = std::fs::File::create(path)
-                .with_context(|| format!("cannot create {}", path.display()))?;
-            result
-                .write_csv(std::io::BufWriter::new(file))
-                .with_context(|| format!("cannot write {}", path.display()))?;
-        }
-        None => result
-            .write_csv(std::io::stdout().lock())
-            .context("cannot write to standard output")?,
-    }
     Ok(())
+}
+
+/// Exit status after SIGINT, SIGTERM or SIGHUP (128 + SIGINT, as shells
+/// report an interrupted command).
+pub const INTERRUPTED_EXIT_CODE: i32 = 130;
+
+/// On SIGINT, SIGTERM or SIGHUP: remove `dir` (the run's extraction
+/// directory) and exit with [`INTERRUPTED_EXIT_CODE`]. Installed once per
+/// process; a second call only warns.
+fn remove_on_signal(dir: PathBuf) {
+    let installed = ctrlc::set_handler(move || {
+        let _ = std::fs::remove_dir_all(&dir);
+        eprintln!("deltafmu: interrupted; removed the extracted FMU");
+        std::process::exit(INTERRUPTED_EXIT_CODE);
+    });
+    if let Err(e) = installed {
+        log::warn!("cannot install the signal handler ({e}); an interrupted run may leave its temporary directory behind");
+    }
 }

@@ -111,6 +111,32 @@ pub struct Args {
     pub out: PathBuf,
 }
 
+/// Most azimuths of `--envelope`: 0.01 deg apart, far finer than the reach
+/// varies. Each height allocates a few arrays of `--azimuths` entries, so
+/// `--azimuths 1e9` allocated 8 GB.
+pub const MAX_ENVELOPE_AZIMUTHS: usize = 36_000;
+
+/// Most points (heights x azimuths) of one `--envelope` table, each a CSV row
+/// built in memory (about 60 B): 1e7 points are some 600 MB.
+pub const MAX_ENVELOPE_POINTS: u64 = 10_000_000;
+
+/// Refuse an envelope of more than [`MAX_ENVELOPE_AZIMUTHS`] azimuths or
+/// [`MAX_ENVELOPE_POINTS`] points, naming the value, the limit and the option.
+pub fn check_envelope_size(heights: f64, azimuths: usize) -> anyhow::Result<()> {
+    if azimuths > MAX_ENVELOPE_AZIMUTHS {
+        anyhow::bail!(
+            "--azimuths {azimuths} is more than the limit of {MAX_ENVELOPE_AZIMUTHS} (MAX_ENVELOPE_AZIMUTHS, 0.01 deg apart)"
+        );
+    }
+    let points = heights * azimuths as f64;
+    if points.is_nan() || points > MAX_ENVELOPE_POINTS as f64 {
+        anyhow::bail!(
+            "{heights:.3e} heights x --azimuths {azimuths} = {points:.3e} envelope points, more than the limit of {MAX_ENVELOPE_POINTS:e} (MAX_ENVELOPE_POINTS); give a larger --step or fewer --azimuths"
+        );
+    }
+    Ok(())
+}
+
 /// Run the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let mut g = args.geometry.load()?;
@@ -150,8 +176,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let mut csv = String::new();
     let summary = if args.envelope {
+        check_envelope_size(1.0, args.azimuths)?;
         let (lo, hi) = z_range()?;
-        let n = ((hi - lo) / step + 1e-9).floor() as usize;
+        let heights = ((hi - lo) / step + 1e-9).floor() + 1.0;
+        check_envelope_size(heights, args.azimuths)?;
+        let n = heights as usize - 1;
         let levels: Vec<f64> = (0..=n).map(|k| lo + k as f64 * step).collect();
         let options = EnvelopeOptions {
             azimuths: args.azimuths,
@@ -229,13 +258,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         } else {
             format!(
                 "volume ~ {:.0} mm^3",
-                s.points.len() as f64 * step_mm.powi(3)
+                fmu_model::Num(s.points.len() as f64 * step_mm.powi(3))
             )
         };
         format!(
-            "{what}: {} reachable of {} grid points at {step_mm} mm ({cell}); {} near-singular; {} excluded by joint limits",
+            "{what}: {} reachable of {} grid points at {} mm ({cell}); {} near-singular; {} excluded by joint limits",
             s.points.len(),
             s.visited,
+            fmu_model::Num(step_mm),
             s.near_singular(),
             s.excluded_by_limits
         )
@@ -265,6 +295,29 @@ fn write_points(csv: &mut String, s: &Sampling) {
             c.rcond_serial,
             c.condition_number,
             u8::from(wp.near_singular())
+        );
+    }
+}
+
+#[cfg(test)]
+mod limit_tests {
+    use super::*;
+
+    /// Regression: `--envelope --azimuths 1e9` allocated 8 GB.
+    #[test]
+    fn envelope_sizes_above_the_limits_are_refused_with_value_limit_and_option() {
+        check_envelope_size(100.0, 72).unwrap();
+        let e = check_envelope_size(1.0, 1_000_000_000)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("--azimuths 1000000000") && e.contains("36000"),
+            "{e}"
+        );
+        let e = check_envelope_size(1e6, 720).unwrap_err().to_string();
+        assert!(
+            e.contains("7.200e8") && e.contains("1e7") && e.contains("--step"),
+            "{e}"
         );
     }
 }

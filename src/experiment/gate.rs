@@ -25,6 +25,7 @@ use crate::master::{
     self, Fmu, InputDerivatives, InputTable, SimulationOptions, SimulationResult, Value,
 };
 use crate::planner::Plan;
+use crate::robot::choices::{Choice, Mode, Profile};
 use crate::robot::DeltaRobot;
 
 /// What to run.
@@ -178,7 +179,7 @@ fn parse_overrides(
                 .description()
                 .variable(k)
                 .with_context(|| format!("the FMU has no variable named {k}"))?;
-            Ok((k.clone(), Value::parse_for(var, v)?))
+            Ok((k.clone(), crate::master::parse_value(var, v)?))
         })
         .collect()
 }
@@ -211,30 +212,33 @@ pub fn run(opts: &GateOptions, progress: &mut dyn FnMut(&str)) -> anyhow::Result
     let fmu = Fmu::open(&fmu_path).with_context(|| format!("opening {}", fmu_path.display()))?;
     let overrides = parse_overrides(&fmu, &opts.parameters)?;
 
+    let profile = |p: Profile| (Profile::VARIABLE.to_string(), p.number().to_string());
+    let mode_text = |m: Mode| format!("{} {}", Mode::VARIABLE, m.number());
+    let (internal, external) = (mode_text(Mode::Program), mode_text(Mode::External));
     let mut specs: Vec<RunDef> = vec![
         (
             "co-sim 1",
             "gate.csv",
-            "sine profile, joint table fed as From Workspace input (mode 2)".into(),
-            vec![("profile".into(), "1".into())],
+            format!("sine profile, joint table fed as From Workspace input ({external})"),
+            vec![profile(Profile::Sine)],
             true,
         ),
         (
             "co-sim 1 (internal)",
             "gate_cosim1_internal.csv",
-            "sine profile, the FMU's own program (mode 1)".into(),
-            vec![("profile".into(), "1".into())],
+            format!("sine profile, the FMU's own program ({internal})"),
+            vec![profile(Profile::Sine)],
             false,
         ),
         (
             "co-sim 2",
             "gate_cosim2.csv",
             format!(
-                "Adams STEP profile, {} interpolation points per move (mode 1)",
+                "Adams STEP profile, {} interpolation points per move ({internal})",
                 opts.cosim2_substeps
             ),
             vec![
-                ("profile".into(), "4".into()),
+                profile(Profile::AdamsStep),
                 ("substeps".into(), opts.cosim2_substeps.to_string()),
             ],
             false,
@@ -242,11 +246,8 @@ pub fn run(opts: &GateOptions, progress: &mut dyn FnMut(&str)) -> anyhow::Result
         (
             "co-sim 3",
             "gate_cosim3.csv",
-            "Adams STEP profile, one STEP per move (mode 1)".into(),
-            vec![
-                ("profile".into(), "4".into()),
-                ("substeps".into(), "1".into()),
-            ],
+            format!("Adams STEP profile, one STEP per move ({internal})"),
+            vec![profile(Profile::AdamsStep), ("substeps".into(), "1".into())],
             false,
         ),
     ];
@@ -260,10 +261,12 @@ pub fn run(opts: &GateOptions, progress: &mut dyn FnMut(&str)) -> anyhow::Result
             .planned()
             .map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
         let stop = (plan.duration() / opts.step).ceil() * opts.step;
-        let mut params = vec![(
-            "mode".to_string(),
-            Value::Integer(if from_workspace { 2 } else { 1 }),
-        )];
+        let mode = if from_workspace {
+            Mode::External
+        } else {
+            Mode::Program
+        };
+        let mut params = vec![(Mode::VARIABLE.to_string(), Value::Integer(mode.number()))];
         params.extend(overrides.iter().cloned());
         params.extend(parse_overrides(&fmu, &extra)?);
         let inputs = if from_workspace {
@@ -358,6 +361,9 @@ pub fn run(opts: &GateOptions, progress: &mut dyn FnMut(&str)) -> anyhow::Result
     ] {
         files.push(png(f));
     }
+    // The 3D animation of co-sim 1 (deltafmu animate out/gate.csv -o out/gate.html).
+    crate::animation::animate_file(&out.join("gate.csv"), &g, &png("gate.html"))?;
+    files.push(png("gate.html"));
 
     // Provenance: every parameter's value as run (start value or override).
     let mut parameters = Vec::new();

@@ -188,7 +188,10 @@ fn rk4_converges_with_fourth_order() {
 }
 
 #[test]
-fn payload_switch_changes_the_mass_with_continuous_velocity() {
+fn payload_pick_up_at_rest_settles_to_the_heavier_sag() {
+    // Continuity of the velocity field and momentum across a switch *while moving* is
+    // checked in tests/dynamics_rigid_body/payload.rs; here the platform is at rest, so what
+    // is tested is the settled sag and the tool point not jumping at the switch.
     let g = Geometry::default();
     let q0 = inverse(&g, &Point::new(0.0, 0.082, -0.3735)).unwrap();
     let mut p = Parameters::default();
@@ -202,7 +205,6 @@ fn payload_switch_changes_the_mass_with_continuous_velocity() {
     sim.set_payload_attached(true);
     let after = sim.outputs();
     assert!(sim.payload_attached());
-    assert!((after.tool_velocity - before.tool_velocity).norm() < 1e-12);
     assert!((after.tool - before.tool).norm() < 1e-15);
     // Settles to the heavier sag: the static sag with payload from a fresh start.
     sim.advance(3.0, &hold).unwrap();

@@ -189,7 +189,10 @@ fn servo_tracks_a_smooth_move_and_respects_its_limits() {
         worst = worst.max((o.q - slow.target(t).q).amax());
         assert!(o.tau.amax() <= servo.tau_max + 1e-12);
     }
-    assert!(worst < 0.01, "tracking error {worst} rad");
+    // Regression guard: 2e-3 rad against 1.5e-3 measured (2.7e-3 without the feed-forward);
+    // the closed-loop prediction of the tracking error is checked in
+    // tests/dynamics_rigid_body/servo.rs.
+    assert!(worst < 2e-3, "tracking error {worst} rad");
     assert!((sim.outputs().q - b).amax() < 1e-4);
     // Far too fast a move: the rate stays below the no-load speed.
     let fast = Move { a, b, time: 0.02 };

@@ -226,6 +226,51 @@ fn table_fed_and_internal_program_runs_agree() {
     );
 }
 
+/// `deltafmu simulate` with the joint table of co-sim 1 as its input file reproduces co-sim 1:
+/// the master passes each command's slope over the step to the FMU (which declares
+/// canInterpolateInputs), as the experiment does; `--fixed-grid` keeps the 10 ms grid through
+/// the table's off-grid node rows. Bound 1e-9 m (the issue's); measured: bit for bit.
+#[test]
+fn simulate_with_the_joint_table_reproduces_cosim_1() {
+    let dir = gate_dir();
+    let (names, rows) = read_csv(&dir.join("gate.csv"));
+    let stop = rows.last().unwrap()[0];
+    let out = dir.join("simulate_mode2.csv");
+    let status = Command::new(env!("CARGO_BIN_EXE_deltafmu"))
+        .arg("simulate")
+        .arg(dir.join("DeltaRobot.fmu"))
+        .args(["--param", "mode=2", "--input"])
+        .arg(dir.join("gate_input.csv"))
+        .args([
+            "--start",
+            "0",
+            "--stop",
+            &format!("{stop}"),
+            "--step",
+            "0.01",
+        ])
+        .args(["--fixed-grid", "--no-progress", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let (names2, rows2) = read_csv(&out);
+    assert_eq!(rows.len(), rows2.len());
+    let mut worst: f64 = 0.0;
+    for axis in ["tool.x", "tool.y", "tool.z"] {
+        let a = column(&names, &rows, axis);
+        let b = column(&names2, &rows2, axis);
+        for (x, y) in a.iter().zip(&b) {
+            worst = worst.max((x - y).abs());
+        }
+    }
+    assert!(worst <= 1e-9, "simulate vs co-sim 1: {worst:e} m");
+}
+
 #[test]
 fn fmpy_reproduces_the_rust_master_runs() {
     let dir = gate_dir();

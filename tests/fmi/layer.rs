@@ -677,47 +677,6 @@ impl CoSimModel for Panicky {
     fn new(ctx: &InstanceContext) -> Self {
         Panicky(DevModel::new(ctx))
     }
-    fn get_real(&self, vr: u32) -> Result<f64, ModelError> {
-        self.0.get_real(vr)
-    }
-    fn get_integer(&self, vr: u32) -> Result<i32, ModelError> {
-        self.0.get_integer(vr)
-    }
-    fn get_boolean(&self, vr: u32) -> Result<bool, ModelError> {
-        self.0.get_boolean(vr)
-    }
-    fn get_string(&self, vr: u32) -> Result<String, ModelError> {
-        self.0.get_string(vr)
-    }
-    fn set_real(&mut self, vr: u32, v: f64) -> Result<(), ModelError> {
-        self.0.set_real(vr, v)
-    }
-    fn set_integer(&mut self, vr: u32, v: i32) -> Result<(), ModelError> {
-        self.0.set_integer(vr, v)
-    }
-    fn set_boolean(&mut self, vr: u32, v: bool) -> Result<(), ModelError> {
-        self.0.set_boolean(vr, v)
-    }
-    fn set_string(&mut self, vr: u32, v: &str) -> Result<(), ModelError> {
-        self.0.set_string(vr, v)
-    }
-    fn enter_initialization(
-        &mut self,
-        t: f64,
-        s: Option<f64>,
-        l: &mut dyn Logger,
-    ) -> Result<(), ModelError> {
-        self.0.enter_initialization(t, s, l)
-    }
-    fn exit_initialization(&mut self, l: &mut dyn Logger) -> Result<(), ModelError> {
-        self.0.exit_initialization(l)
-    }
-    fn set_input_derivative(&mut self, vr: u32, o: u32, v: f64) -> Result<(), ModelError> {
-        self.0.set_input_derivative(vr, o, v)
-    }
-    fn get_output_derivative(&self, vr: u32, o: u32) -> Result<f64, ModelError> {
-        self.0.get_output_derivative(vr, o)
-    }
     fn do_step(
         &mut self,
         _t: f64,
@@ -726,14 +685,51 @@ impl CoSimModel for Panicky {
     ) -> Result<StepOutcome, ModelError> {
         panic!("deliberate test panic")
     }
-    fn time(&self) -> f64 {
-        self.0.time()
+    forward_to_dev_model!(Panicky);
+}
+
+/// Regression: a panic inside an FMI call was also printed by the default
+/// panic hook (`thread ... panicked at`, and a backtrace) on the host's
+/// stderr. The panicking call runs in a child process (this test binary,
+/// filtered to this test) whose stderr is checked.
+#[test]
+fn a_caught_panic_prints_nothing_on_the_host_stderr() {
+    const CHILD: &str = "DELTAFMU_PANIC_CHILD";
+    if std::env::var_os(CHILD).is_some() {
+        let fmu = Fmu::<Panicky>::new("panicky-child");
+        fmu.init(None);
+        assert_eq!(fmu.step(0.0, 0.1), FATAL);
+        assert!(any_message(
+            "panicky-child",
+            &[
+                "fmi2DoStep",
+                "panic at ",
+                "layer.rs",
+                "deliberate test panic"
+            ]
+        ));
+        return;
     }
-    fn serialize(&self) -> Vec<u8> {
-        self.0.serialize()
-    }
-    fn deserialize(b: &[u8]) -> Result<Self, ModelError> {
-        DevModel::deserialize(b).map(Panicky)
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "layer::a_caught_panic_prints_nothing_on_the_host_stderr",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .env(CHILD, "1")
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stdout}\n{stderr}");
+    assert!(stdout.contains("1 passed"), "{stdout}");
+    for text in [&stdout, &stderr] {
+        assert!(
+            !text.contains("panicked at") && !text.contains("stack backtrace"),
+            "{text}"
+        );
     }
 }
 

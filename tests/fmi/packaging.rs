@@ -1,16 +1,27 @@
 //! FMU archive layout: entries, forward slashes, deflate, template files,
-//! refused collisions and a missing binary.
+//! refused collisions and a missing binary; binaries that are not FMI shared
+//! libraries and templates that are missing, plain files or hold links.
 
 use std::io::Read;
 
 use deltafmu::dev_model::DevModel;
 use deltafmu::packaging::{self, PackagingError};
 
+/// The release build of the development model (a real FMI shared library).
+fn dev_library() -> std::path::PathBuf {
+    let lib = deltafmu::fmus::FmuKind::DevModel.release_library();
+    assert!(
+        lib.is_file(),
+        "{} missing: run `cargo build --release` first (scripts/test.sh does)",
+        lib.display()
+    );
+    lib
+}
+
 #[test]
 fn archive_has_the_fmi_layout_and_is_deflated() {
     let dir = tempfile::tempdir().unwrap();
-    let bin = dir.path().join("libfake.so");
-    std::fs::write(&bin, b"\x7fELF fake shared library bytes").unwrap();
+    let bin = dev_library();
     let template = dir.path().join("tpl");
     std::fs::create_dir_all(template.join("documentation").join("extra")).unwrap();
     std::fs::write(template.join("documentation/extra/notes.txt"), "notes").unwrap();
@@ -62,8 +73,7 @@ fn collisions_and_missing_binaries_are_refused() {
     let err =
         packaging::build_fmu::<DevModel>(&dir.path().join("nope.so"), None, &out).unwrap_err();
     assert!(matches!(err, PackagingError::MissingBinary(_)), "{err}");
-    let bin = dir.path().join("lib.so");
-    std::fs::write(&bin, b"x").unwrap();
+    let bin = dev_library();
     let tpl = dir.path().join("tpl");
     std::fs::create_dir_all(&tpl).unwrap();
     std::fs::write(tpl.join("modelDescription.xml"), "<x/>").unwrap();
@@ -72,4 +82,51 @@ fn collisions_and_missing_binaries_are_refused() {
         matches!(err, PackagingError::TemplateCollision(ref n) if n == "modelDescription.xml"),
         "{err}"
     );
+}
+
+/// Regression: any file was packaged as the binary (`--binary README.md` gave a
+/// broken FMU and exit 0).
+#[test]
+fn a_binary_that_is_not_an_fmi_shared_library_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.fmu");
+    let readme = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md");
+    let err = packaging::build_fmu::<DevModel>(&readme, None, &out).unwrap_err();
+    assert!(
+        matches!(err, PackagingError::BadBinary { .. }) && err.to_string().contains("not an ELF"),
+        "{err}"
+    );
+    // An ELF executable (this test binary) is not a shared library.
+    let exe = std::env::current_exe().unwrap();
+    let err = packaging::build_fmu::<DevModel>(&exe, None, &out).unwrap_err();
+    assert!(matches!(err, PackagingError::BadBinary { .. }), "{err}");
+    assert!(!out.exists());
+}
+
+/// Regression: a missing or plain-file `--template` was silently ignored, and a
+/// symbolic link inside it was followed and its target packaged.
+#[test]
+fn missing_plain_and_linked_templates_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.fmu");
+    let bin = dev_library();
+    let missing = dir.path().join("no-such-template");
+    let err = packaging::build_fmu::<DevModel>(&bin, Some(&missing), &out).unwrap_err();
+    assert!(matches!(err, PackagingError::TemplateNotDir(_)), "{err}");
+    let plain = dir.path().join("plain.txt");
+    std::fs::write(&plain, "x").unwrap();
+    let err = packaging::build_fmu::<DevModel>(&bin, Some(&plain), &out).unwrap_err();
+    assert!(matches!(err, PackagingError::TemplateNotDir(_)), "{err}");
+    let tpl = dir.path().join("tpl");
+    std::fs::create_dir_all(tpl.join("sub")).unwrap();
+    std::fs::write(tpl.join("LICENSE.txt"), "licence").unwrap();
+    let secret = dir.path().join("secret.txt");
+    std::fs::write(&secret, "not for the archive").unwrap();
+    std::os::unix::fs::symlink(&secret, tpl.join("sub/link.txt")).unwrap();
+    let err = packaging::build_fmu::<DevModel>(&bin, Some(&tpl), &out).unwrap_err();
+    assert!(
+        matches!(err, PackagingError::TemplateNotRegular(ref p) if p.ends_with("sub/link.txt")),
+        "{err}"
+    );
+    assert!(!out.exists());
 }

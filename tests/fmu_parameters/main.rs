@@ -140,6 +140,10 @@ const CASES: &[(&str, fn())] = &[
     ),
     ("h_max", vibration::h_max_caps_the_internal_step),
     ("mode", planner::mode_selects_program_or_joint_inputs),
+    (
+        "input_interpolation",
+        planner::input_interpolation_selects_the_setpoint_rule,
+    ),
     ("program", planner::program_is_followed_node_by_node),
 ];
 

@@ -431,3 +431,53 @@ pub fn program_is_followed_node_by_node() {
     assert!(Out::of(&m).done);
     assert!(!Out::of(&m).magnet_on);
 }
+
+#[test]
+pub fn input_interpolation_selects_the_setpoint_rule() {
+    // mode = 2, setpoints only (no derivatives), prescribed drive (the arms follow the command
+    // exactly): setpoints sampled every 10 ms from the quadratic q(t) = q0 + c t^2 become
+    // 1 (cubic): q(t - 2h) with its rate, exactly (Catmull-Rom reproduces quadratics);
+    // 2 (linear): at the end of each step the setpoint of that step's start, q(t - h), with
+    //    the chord's rate; 3 (hold): the setpoint at once, at rest.
+    let h = 0.01;
+    let q0 = joints_at(P_OFF);
+    let c = 0.4; // rad/s^2
+    let q = |t: f64| q0.add_scalar(c * t * t);
+    for rule in [1.0, 2.0, 3.0] {
+        let mut m = model(&[("mode", 2.0), ("input_interpolation", rule)]);
+        for i in 0..3 {
+            set(&mut m, &format!("theta_cmd[{}]", i + 1), q0[i]);
+        }
+        init(&mut m);
+        for k in 0..30 {
+            let t = k as f64 * h;
+            let u = q(t);
+            for i in 0..3 {
+                set(&mut m, &format!("theta_cmd[{}]", i + 1), u[i]);
+            }
+            step_to(&mut m, t + h);
+            let o = Out::of(&m);
+            let te = t + h;
+            if k < 4 {
+                continue; // the history starts at rest at q0
+            }
+            let (want_q, want_w) = match rule as i32 {
+                1 => (q(te - 2.0 * h), Joints::repeat(2.0 * c * (te - 2.0 * h))),
+                2 => (q(te - h), (q(te - h) - q(te - 2.0 * h)) / h),
+                _ => (q(t), Joints::zeros()),
+            };
+            assert!(
+                (o.theta - want_q).amax() < 1e-12,
+                "rule {rule} at {te} s: theta {:?} vs {:?}",
+                o.theta,
+                want_q
+            );
+            assert!(
+                (o.omega - want_w).amax() < 1e-9,
+                "rule {rule} at {te} s: omega {:?} vs {:?}",
+                o.omega,
+                want_w
+            );
+        }
+    }
+}

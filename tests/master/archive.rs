@@ -2,8 +2,10 @@
 //! is written outside the private temporary directory, and that directory is
 //! removed afterwards.
 //!
-//! All cases run in one test function: they point `TMPDIR` at a scratch
-//! directory (process-wide) and then check that it is empty again.
+//! All cases run in one test function: they extract into a scratch temporary
+//! directory ([`Fmu::open_in`]; not by setting `TMPDIR`, which would be
+//! process-wide and race with the other tests) and then check that it is
+//! empty again.
 
 use crate::support as master_support;
 
@@ -34,9 +36,6 @@ impl Scratch {
         let base = holder.path().to_path_buf();
         let tmp = base.join("tmp");
         std::fs::create_dir(&tmp).unwrap();
-        // tempfile honours TMPDIR through std::env::temp_dir().
-        // SAFETY (not unsafe in edition 2021): single test function, set once.
-        std::env::set_var("TMPDIR", &tmp);
         (holder, Self { base, tmp })
     }
 
@@ -57,8 +56,8 @@ impl Scratch {
     }
 }
 
-fn open_err(path: &Path) -> MasterError {
-    match Fmu::open(path) {
+fn open_err(tmp: &Path, path: &Path) -> MasterError {
+    match Fmu::open_in(path, &ExtractLimits::default(), tmp) {
         Ok(_) => panic!("{} was accepted", path.display()),
         Err(e) => e,
     }
@@ -80,7 +79,7 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
             Entry::File("../../escaped.txt", b"owned"),
         ],
     );
-    let e = open_err(&a("traversal.fmu"));
+    let e = open_err(&s.tmp, &a("traversal.fmu"));
     assert!(
         matches!(&e, MasterError::Archive(ArchiveError::UnsafeName { name, .. }) if name == "../../escaped.txt"),
         "{e}"
@@ -97,7 +96,7 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
             Entry::File("modelDescription.xml", xml),
         ],
     );
-    let e = open_err(&a("absolute.fmu"));
+    let e = open_err(&s.tmp, &a("absolute.fmu"));
     assert!(
         matches!(&e, MasterError::Archive(ArchiveError::UnsafeName { reason, .. }) if reason.contains("absolute")),
         "{e}"
@@ -113,7 +112,7 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
             Entry::File("binaries/evil.txt", b"owned"),
         ],
     );
-    let e = open_err(&a("symlink.fmu"));
+    let e = open_err(&s.tmp, &a("symlink.fmu"));
     assert!(
         matches!(&e, MasterError::Archive(ArchiveError::Symlink { name }) if name == "binaries"),
         "{e}"
@@ -130,7 +129,7 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
         ],
     );
     drop(zeros);
-    let e = open_err(&a("bomb.fmu"));
+    let e = open_err(&s.tmp, &a("bomb.fmu"));
     assert!(
         matches!(
             &e,
@@ -155,7 +154,7 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
             Entry::File("resources/big.txt", &[b'x'; 5000]),
         ],
     );
-    let e = Fmu::open_with_limits(a("big.fmu"), &limits).unwrap_err();
+    let e = Fmu::open_in(a("big.fmu"), &limits, &s.tmp).unwrap_err();
     assert!(
         matches!(&e, MasterError::Archive(ArchiveError::TooLarge { .. })),
         "{e}"
@@ -165,7 +164,7 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
         max_entries: 1,
         ..ExtractLimits::default()
     };
-    let e = Fmu::open_with_limits(a("big.fmu"), &limits).unwrap_err();
+    let e = Fmu::open_in(a("big.fmu"), &limits, &s.tmp).unwrap_err();
     assert!(
         matches!(
             &e,
@@ -199,7 +198,7 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
         max_total_bytes: 1000,
         ..ExtractLimits::default()
     };
-    let e = Fmu::open_with_limits(a("liar.fmu"), &limits).unwrap_err();
+    let e = Fmu::open_in(a("liar.fmu"), &limits, &s.tmp).unwrap_err();
     assert!(matches!(&e, MasterError::Archive(_)), "{e}");
     eprintln!("lying header refused: {e}");
     s.assert_clean("lying header");
@@ -207,14 +206,14 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
     // Truncated zip.
     let bytes = std::fs::read(a("big.fmu")).unwrap();
     std::fs::write(a("truncated.fmu"), &bytes[..bytes.len() / 2]).unwrap();
-    let e = open_err(&a("truncated.fmu"));
+    let e = open_err(&s.tmp, &a("truncated.fmu"));
     assert!(
         matches!(&e, MasterError::Archive(ArchiveError::NotZip { .. })),
         "{e}"
     );
     s.assert_clean("truncated");
     std::fs::write(a("notzip.fmu"), b"this is not a zip file").unwrap();
-    let e = open_err(&a("notzip.fmu"));
+    let e = open_err(&s.tmp, &a("notzip.fmu"));
     assert!(
         matches!(&e, MasterError::Archive(ArchiveError::NotZip { .. })),
         "{e}"
@@ -223,7 +222,7 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
     // No model description; malformed XML; wrong FMI version; ME only.
     make_zip(&a("nomd.fmu"), &[Entry::File("resources/a.txt", b"a")]);
     assert!(matches!(
-        open_err(&a("nomd.fmu")),
+        open_err(&s.tmp, &a("nomd.fmu")),
         MasterError::NoDescription
     ));
     s.assert_clean("no description");
@@ -234,7 +233,7 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
             b"<fmiModelDescription fmiVersion=\"2.0\" <<",
         )],
     );
-    let e = open_err(&a("malformed.fmu"));
+    let e = open_err(&s.tmp, &a("malformed.fmu"));
     assert!(
         matches!(&e, MasterError::Description(DescriptionError::Xml(_))),
         "{e}"
@@ -245,7 +244,7 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
         &a("v1.fmu"),
         &[Entry::File("modelDescription.xml", v1.as_bytes())],
     );
-    let e = open_err(&a("v1.fmu"));
+    let e = open_err(&s.tmp, &a("v1.fmu"));
     assert!(
         matches!(&e, MasterError::Description(DescriptionError::Version { found }) if found == "1.0"),
         "{e}"
@@ -256,7 +255,7 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
         &a("me.fmu"),
         &[Entry::File("modelDescription.xml", me.as_bytes())],
     );
-    let e = open_err(&a("me.fmu"));
+    let e = open_err(&s.tmp, &a("me.fmu"));
     assert!(
         matches!(
             &e,
@@ -268,7 +267,7 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
 
     // Missing binary.
     make_zip(&a("nobin.fmu"), &[Entry::File("modelDescription.xml", xml)]);
-    let e = open_err(&a("nobin.fmu"));
+    let e = open_err(&s.tmp, &a("nobin.fmu"));
     assert!(
         matches!(&e, MasterError::Library(LibraryError::MissingBinary { path }) if path.ends_with("binaries/linux64/stub.so")),
         "{e}"
@@ -287,7 +286,7 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
                     Entry::File("binaries/linux64/stub.so", &so),
                 ],
             );
-            let e = open_err(&a("nosym.fmu"));
+            let e = open_err(&s.tmp, &a("nosym.fmu"));
             assert!(
                 matches!(
                     &e,
@@ -310,7 +309,7 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
                     Entry::File("binaries/linux64/stub.so", &so),
                 ],
             );
-            let e = open_err(&a("binv1.fmu"));
+            let e = open_err(&s.tmp, &a("binv1.fmu"));
             assert!(
                 matches!(&e, MasterError::Library(LibraryError::Mismatch { what: "fmi2GetVersion", found, .. }) if found == "1.0"),
                 "{e}"
@@ -326,7 +325,7 @@ fn malicious_and_broken_archives_are_refused_without_side_effects() {
                     Entry::File("binaries/linux64/stub.so", &so),
                 ],
             );
-            let fmu = Fmu::open(a("stub.fmu")).unwrap();
+            let fmu = Fmu::open_in(a("stub.fmu"), &ExtractLimits::default(), &s.tmp).unwrap();
             let dir = fmu.directory().to_path_buf();
             assert!(dir.starts_with(&s.tmp) && dir.join("modelDescription.xml").is_file());
             let e = fmu.instantiate("stub", false, false).unwrap_err();

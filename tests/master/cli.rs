@@ -10,7 +10,7 @@ use std::process::{Command, Output};
 
 use crate::support::{fixtures, make_zip, Entry, Table};
 
-fn build_integrator(dir: &Path) -> Option<PathBuf> {
+pub(crate) fn build_integrator(dir: &Path) -> Option<PathBuf> {
     let so = dir.join("integrator.so");
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
     let ok = Command::new(cc)

@@ -3,5 +3,7 @@
 mod archive;
 mod cli;
 mod deltarobot;
+mod dev_model;
+mod hostile;
 mod pythonfmu;
 mod support;

@@ -39,23 +39,18 @@ build) and the bounds chosen:
    fmpy's `Input` (fmpy/simulation.py): Real inputs with continuous
    variability are linearly interpolated in the table *at the communication
    point* and set once per step; input derivatives are only set when
-   `set_input_derivatives=True` (default False), so by default the FMU holds
-   each value over the step: the joints follow a staircase. The discrete
-   `magnet` input's changes are input events: fmpy inserts a communication
-   point at each (1.177970 s, 2.887379 s), so the magnet switches at the
-   exact instants the internal program uses (asserted).
-   `set_input_derivatives=True` is unusable for this FMU in fmpy 0.3.32:
-   `Input.__init__` allocates the derivative buffer as `(fmi2Real * 9)()`,
-   and assigning the 3 slopes of `theta_cmd[1..3]` raises
-   "ValueError: Can only assign sequence of same size" in `Input.apply`
-   (so it is not tested here).
-   - fmpy, held inputs, 10 ms steps: max tool difference 7.94 mm (mean
-     1.97 mm): the staircase lags the profile by half a step (5 ms at up to
-     ~1 m/s tool speed) and its jumps excite the rods. Bound HELD_10MS_TOL =
-     12 mm; it must also be far above the slope-fed variant's (the staircase
-     effect is real).
-   - fmpy, held inputs, 1 ms steps (the table interpolated every 1 ms):
-     0.183 mm. Bound HELD_1MS_TOL = 0.3 mm.
+   `set_input_derivatives=True` (default False; unusable for this FMU in fmpy 0.3.32:
+   `Input.__init__` allocates the derivative buffer as `(fmi2Real * 9)()`, and assigning
+   the 3 slopes raises "ValueError: Can only assign sequence of same size"). The discrete
+   `magnet` input's changes are input events: fmpy inserts a communication point at each
+   (1.177970 s, 2.887379 s), so the steps are not all 10 ms.
+   - values only, the FMU's default rule (`input_interpolation = 1`, a C1 cubic through
+     the setpoints, two steps late): peak torques within 10 % of the internal program's
+     (measured +5.5 % / +3.8 %), tool path within 0.5 mm of the internal program's 20 ms
+     earlier (measured 0.05 mm);
+   - `input_interpolation = 2` (linear, one step late): the From Workspace artefact,
+     torques up to +40 %; 3 (hold): the joints jump to each setpoint (rate 0 at every
+     communication point, torques of tens of N m).
    - own `FMU2Slave` loop stepping from plan row to plan row, each step
      given the row's value and `setRealInputDerivatives` order 1 = the slope
      to the next row (linear interpolation, as Simulink's From Workspace):
@@ -76,6 +71,8 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 
+from conftest import initialize
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 NODES_MM = {
@@ -89,13 +86,13 @@ SEGMENTS = 7
 
 NODE_TOL = 0.5e-3  # m
 STEP_TOL = 1e-12  # m, rad
-HELD_10MS_TOL = 12e-3  # m
-HELD_1MS_TOL = 0.3e-3  # m
 SLOPES_TOL = 0.15e-3  # m
 
 TOOL = ["tool.x", "tool.y", "tool.z"]
 JOINTS = ["theta[1]", "theta[2]", "theta[3]"]
-REALS = TOOL + JOINTS + ["deviation.x", "deviation.y", "deviation.z", "deviation"]
+REALS = TOOL + JOINTS + ["deviation.x", "deviation.y", "deviation.z", "deviation_norm"]
+TAU = ["tau[1]", "tau[2]", "tau[3]"]
+OMEGA = ["omega[1]", "omega[2]", "omega[3]"]
 DISCRETE = ["segment", "magnet_on", "done"]
 CMD = ["theta_cmd[1]", "theta_cmd[2]", "theta_cmd[3]"]
 
@@ -303,35 +300,83 @@ def test_output_interval_does_not_change_the_run(robot, internal_1ms, internal_1
 # 3. external joint commands
 
 
-def run_external_fmpy(fmu_path, commands, stop, interval):
+def run_external_rule(fmu_path, commands, stop, rule):
     return simulate_fmu(
         str(fmu_path),
         fmi_type="CoSimulation",
         stop_time=stop,
-        output_interval=interval,
-        start_values={"mode": 2},
+        output_interval=0.01,
+        start_values={"mode": 2, "input_interpolation": rule},
         input=commands,
-        output=REALS + DISCRETE,
+        output=REALS + DISCRETE + TAU + OMEGA,
     )
 
 
-def test_external_mode_with_fmpy_held_inputs(robot, fmu_path, commands, internal_10ms, stop_time):
-    r10 = run_external_fmpy(fmu_path, commands, stop_time, 0.01)
-    # fmpy made communication points at the magnet switching instants.
-    switches = commands["time"][np.flatnonzero(np.diff(commands["magnet"].astype(int))) + 1]
-    assert len(switches) == 2
-    for t in switches:
-        assert np.min(np.abs(r10["time"] - t)) < 1e-9, f"no communication point at {t}"
-    held_10ms, n = max_tool_difference(r10, internal_10ms)
-    assert n == len(internal_10ms["time"])
-    assert held_10ms < HELD_10MS_TOL, f"held inputs, 10 ms: {held_10ms * 1e3:.3f} mm"
+@pytest.fixture(scope="module")
+def internal_torques(fmu_path, stop_time):
+    return simulate_fmu(
+        str(fmu_path),
+        fmi_type="CoSimulation",
+        stop_time=stop_time,
+        output_interval=0.01,
+        output=TOOL + TAU + ["magnet_on"],
+    )
 
-    r1 = run_external_fmpy(fmu_path, commands, stop_time, 0.001)
-    held_1ms, _ = max_tool_difference(r1, internal_10ms)
-    assert held_1ms < HELD_1MS_TOL, f"held inputs, 1 ms: {held_1ms * 1e3:.3f} mm"
-    # The zero-order hold is what makes the difference: 10x smaller steps,
-    # far smaller difference.
-    assert held_1ms < 0.1 * held_10ms
+
+def delayed_tool_difference(result, reference, delay, stop):
+    """Largest |tool(t) - tool_ref(t - delay)| component (m) over the run."""
+    t = result["time"]
+    keep = (t > delay + 0.01) & (t < stop - 0.01)
+    worst = 0.0
+    for n in TOOL:
+        ref = np.interp(t[keep] - delay, reference["time"], reference[n])
+        worst = max(worst, float(np.abs(result[n][keep] - ref).max()))
+    return worst
+
+
+def test_fmpy_values_only_get_physical_motion_by_the_default_rule(
+    robot, fmu_path, commands, internal_torques, stop_time
+):
+    """fmpy's default input path passes values only. The FMU's default rule
+    (input_interpolation = 1: a C1 cubic through the setpoints, two communication
+    steps = 20 ms late) gives real joint rates, torques within 10 % of the
+    internal program's, and the internal program's tool path 20 ms later."""
+    assert int(robot["input_interpolation"].start) == 1
+    r = run_external_rule(fmu_path, commands, stop_time + 0.02, 1)
+    assert np.abs(r["omega[1]"]).max() > 1.0, "the joints do not move smoothly"
+    for n in TAU:
+        ours, ref = np.abs(r[n]).max(), np.abs(internal_torques[n]).max()
+        assert abs(ours / ref - 1) < 0.10, f"{n}: peak {ours:.3f} vs {ref:.3f} N m"
+    worst = delayed_tool_difference(r, internal_torques, 0.02, stop_time)
+    assert worst < 0.5e-3, f"tool path 20 ms late differs by {worst * 1e3:.3f} mm"
+
+
+def test_linear_and_hold_rules_stay_selectable(robot, fmu_path, commands, internal_torques, stop_time):
+    """input_interpolation = 2 (linear, one step late) reproduces the From Workspace
+    artefact (piecewise-constant rates: higher torques than the smooth rule);
+    3 (hold) makes the joints jump: no rate at the communication points, huge torques."""
+    smooth = run_external_rule(fmu_path, commands, stop_time, 1)
+    linear = run_external_rule(fmu_path, commands, stop_time, 2)
+    held = run_external_rule(fmu_path, commands, stop_time, 3)
+    assert delayed_tool_difference(linear, internal_torques, 0.01, stop_time) < 0.5e-3
+    assert np.abs(linear["tau[2]"]).max() > 1.15 * np.abs(smooth["tau[2]"]).max()
+    assert np.abs(held["omega[1]"]).max() < 1e-9
+    assert np.abs(held["tau[2]"]).max() > 10 * np.abs(smooth["tau[2]"]).max()
+
+
+def test_the_rule_is_logged_once(robot, md, slave, log):
+    s = slave("rule-log", logging_on=True)
+    s.setDebugLogging(True, ["logEvents"])
+    s.setInteger([robot["mode"].valueReference], [2])
+    initialize(s, md)
+    vrs = [robot[f"theta_cmd[{i}]"].valueReference for i in (1, 2, 3)]
+    q = s.getReal(vrs)
+    for k in range(3):
+        s.setReal(vrs, [x + 0.001 * k for x in q])
+        s.doStep(0.01 * k, 0.01)
+    text = log.text("rule-log")
+    assert text.count("no input derivatives") == 1, text
+    assert "two communication steps late" in text and "input_interpolation = 1" in text, text
 
 
 def test_external_mode_with_input_slopes(robot, md, unzipdir, commands, internal_10ms, stop_time):

@@ -2,6 +2,7 @@
 development model the library exports before the robot exists)."""
 
 import math
+import pathlib
 
 import pytest
 from fmpy import simulate_fmu
@@ -13,7 +14,7 @@ INPUTS = ["theta_cmd[1]", "theta_cmd[2]", "theta_cmd[3]", "magnet"]
 OUTPUTS = (
     [f"{n}[{i}]" for n in ("theta", "omega", "tau", "theta_ref") for i in (1, 2, 3)]
     + [f"{n}.{a}" for n in ("tool", "tool_ideal", "deviation") for a in "xyz"]
-    + ["deviation", "tilt", "energy_kinetic", "energy_potential", "segment", "magnet_on", "done"]
+    + ["deviation_norm", "tilt", "energy_kinetic", "energy_potential", "segment", "magnet_on", "done"]
     + [f"rod_force[{i}]" for i in range(1, 7)]
 )
 
@@ -51,7 +52,7 @@ def test_negative_arm_length_is_refused(robot, slave, log):
 
 
 def test_default_experiment_runs_to_the_end(robot, fmu_path, md):
-    result = simulate_fmu(str(fmu_path), output=["tool.z", "deviation", "done"])
+    result = simulate_fmu(str(fmu_path), output=["tool.z", "deviation_norm", "done"])
     assert len(result) > 10
     assert all(math.isfinite(z) for z in result["tool.z"])
     assert all(z < 0 for z in result["tool.z"])
@@ -74,3 +75,22 @@ def test_external_commands_mode_accepts_ramped_inputs(robot, slave, md):
     # round-off only: the prescribed drive evaluates the command polynomial directly
     assert s.getReal(theta) == pytest.approx([q + 0.1 * 0.01 for q in start], abs=1e-12)
     assert s.getReal(omega) == pytest.approx([0.1] * 3, abs=1e-12)
+
+
+def test_the_readme_example_drives_the_plant_smoothly(robot, fmu_path):
+    """scripts/examples/drive_plant.py (the README's "Drive the plant from your own code"):
+    values only through fmpy; the arm follows the trajectory two steps late, with real rates
+    and torques near the rigid-body need (no jumps)."""
+    import importlib.util
+    import numpy as np
+
+    spec = importlib.util.spec_from_file_location(
+        "drive_plant", pathlib.Path(__file__).resolve().parents[2] / "scripts/examples/drive_plant.py"
+    )
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    r = example.main(str(fmu_path))
+    q1, _, _ = example.trajectory(r["time"] - 0.02)
+    assert np.abs(r["theta[1]"] - q1).max() < 2e-3  # rad: the cubic's error on a 0.8 s bump
+    assert np.abs(r["omega[1]"]).max() > 1.0  # rad/s
+    assert np.abs(r["tau[1]"]).max() < 1.0  # N m: no jumps (held values give tens)

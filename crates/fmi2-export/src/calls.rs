@@ -16,7 +16,7 @@ use fmi_sys::fmi2::{
 use fmu_model::{Causality, CoSimModel, InstanceContext, StepOutcome, Variable};
 
 use crate::error::Fmi2Error;
-use crate::instance::{check_range, check_settable, Instance, Kind};
+use crate::instance::{check_range, check_settable, BaseType, Instance};
 use crate::logging::{to_cstring, CallbackLogger};
 use crate::model_description::cached_guid;
 use crate::serialization::Snapshot;
@@ -39,6 +39,13 @@ impl<M: CoSimModel> Instance<M> {
         resource_location: Option<&str>,
     ) -> Result<InstanceContext, Fmi2Error> {
         let name = name.ok_or_else(|| Fmi2Error::refused("instanceName is NULL or not UTF-8"))?;
+        if name.trim().is_empty() {
+            // FMI 2.0 section 2.1.5: instanceName is "a unique identifier for
+            // the FMU instance", needed to tell instances apart in the log.
+            return Err(Fmi2Error::refused(
+                "instanceName is empty or blank (FMI 2.0 requires a non-empty name)",
+            ));
+        }
         if fmu_type != fmi2Type_fmi2CoSimulation {
             return Err(Fmi2Error::refused(format!(
                 "fmuType {fmu_type} refused, this FMU only supports fmi2CoSimulation ({})",
@@ -50,7 +57,8 @@ impl<M: CoSimModel> Instance<M> {
             Some(g) if g == expected => {}
             other => {
                 return Err(Fmi2Error::refused(format!(
-                    "GUID {other:?} does not match this FMU's GUID {expected}"
+                    "GUID {:?} does not match this FMU's GUID {expected}",
+                    other.map(fmu_model::elide)
                 )))
             }
         }
@@ -140,7 +148,7 @@ impl<M: CoSimModel> Instance<M> {
     /// the previous `fmi2GetString`.
     fn get_values<T>(
         &mut self,
-        kind: Kind,
+        kind: BaseType,
         vrs: &[u32],
         out: &mut [T],
         mut read: impl FnMut(&mut Self, &'static Variable) -> Result<T, Fmi2Error>,
@@ -155,21 +163,21 @@ impl<M: CoSimModel> Instance<M> {
 
     /// `fmi2GetReal`.
     pub fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), Fmi2Error> {
-        self.get_values(Kind::Real, vrs, out, |i, v| {
+        self.get_values(BaseType::Real, vrs, out, |i, v| {
             i.model.get_real(v.vr).map_err(Fmi2Error::refused)
         })
     }
 
     /// `fmi2GetInteger`.
     pub fn get_integers(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), Fmi2Error> {
-        self.get_values(Kind::Integer, vrs, out, |i, v| {
+        self.get_values(BaseType::Integer, vrs, out, |i, v| {
             i.model.get_integer(v.vr).map_err(Fmi2Error::refused)
         })
     }
 
     /// `fmi2GetBoolean`.
     pub fn get_booleans(&mut self, vrs: &[u32], out: &mut [fmi2Boolean]) -> Result<(), Fmi2Error> {
-        self.get_values(Kind::Boolean, vrs, out, |i, v| {
+        self.get_values(BaseType::Boolean, vrs, out, |i, v| {
             i.model
                 .get_boolean(v.vr)
                 .map(fmi2Boolean::from)
@@ -180,7 +188,7 @@ impl<M: CoSimModel> Instance<M> {
     /// `fmi2GetString`: the pointers written to `out` stay valid until the
     /// next getter call on this instance (or `fmi2Reset`, or the free).
     pub fn get_strings(&mut self, vrs: &[u32], out: &mut [fmi2String]) -> Result<(), Fmi2Error> {
-        self.get_values(Kind::String, vrs, out, |i, v| {
+        self.get_values(BaseType::String, vrs, out, |i, v| {
             let s = i.model.get_string(v.vr).map_err(Fmi2Error::refused)?;
             let cs = to_cstring(&s);
             let p = cs.as_ptr();
@@ -194,7 +202,7 @@ impl<M: CoSimModel> Instance<M> {
     /// set.
     fn set_values<T: Copy>(
         &mut self,
-        kind: Kind,
+        kind: BaseType,
         vrs: &[u32],
         values: &[T],
         mut write: impl FnMut(&mut Self, &'static Variable, T) -> Result<(), Fmi2Error>,
@@ -209,7 +217,7 @@ impl<M: CoSimModel> Instance<M> {
 
     /// `fmi2SetReal`: refuses values outside `[min, max]` and non-finite ones.
     pub fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), Fmi2Error> {
-        self.set_values(Kind::Real, vrs, values, |i, v, x| {
+        self.set_values(BaseType::Real, vrs, values, |i, v, x| {
             check_range(v, x)?;
             i.model.set_real(v.vr, x).map_err(Fmi2Error::refused)
         })
@@ -217,7 +225,7 @@ impl<M: CoSimModel> Instance<M> {
 
     /// `fmi2SetInteger`: refuses values outside `[min, max]`.
     pub fn set_integers(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), Fmi2Error> {
-        self.set_values(Kind::Integer, vrs, values, |i, v, x| {
+        self.set_values(BaseType::Integer, vrs, values, |i, v, x| {
             check_range(v, f64::from(x))?;
             i.model.set_integer(v.vr, x).map_err(Fmi2Error::refused)
         })
@@ -225,7 +233,7 @@ impl<M: CoSimModel> Instance<M> {
 
     /// `fmi2SetBoolean` (any non-zero value is true).
     pub fn set_booleans(&mut self, vrs: &[u32], values: &[fmi2Boolean]) -> Result<(), Fmi2Error> {
-        self.set_values(Kind::Boolean, vrs, values, |i, v, x| {
+        self.set_values(BaseType::Boolean, vrs, values, |i, v, x| {
             i.model
                 .set_boolean(v.vr, x != 0)
                 .map_err(Fmi2Error::refused)
@@ -235,7 +243,7 @@ impl<M: CoSimModel> Instance<M> {
     /// `fmi2SetString`; a `None` value (the C string was NULL or not UTF-8)
     /// is refused when its turn comes.
     pub fn set_strings(&mut self, vrs: &[u32], values: &[Option<&str>]) -> Result<(), Fmi2Error> {
-        self.set_values(Kind::String, vrs, values, |i, v, x| {
+        self.set_values(BaseType::String, vrs, values, |i, v, x| {
             let s = x.ok_or_else(|| {
                 Fmi2Error::refused(format!("{} = NULL or non-UTF-8 string", v.name))
             })?;
@@ -333,7 +341,7 @@ impl<M: CoSimModel> Instance<M> {
             return Err(Fmi2Error::refused("this FMU cannot interpolate inputs"));
         }
         for ((r, o), x) in vrs.iter().zip(orders).zip(values) {
-            let var = self.variable(Kind::Real, *r)?;
+            let var = self.variable(BaseType::Real, *r)?;
             if var.causality != Causality::Input {
                 return Err(Fmi2Error::refused(format!("{} is not an input", var.name)));
             }
@@ -363,7 +371,7 @@ impl<M: CoSimModel> Instance<M> {
     ) -> Result<(), Fmi2Error> {
         let max = M::info().max_output_derivative_order;
         for ((r, o), y) in vrs.iter().zip(orders).zip(out.iter_mut()) {
-            let var = self.variable(Kind::Real, *r)?;
+            let var = self.variable(BaseType::Real, *r)?;
             if var.causality != Causality::Output {
                 return Err(Fmi2Error::refused(format!("{} is not an output", var.name)));
             }
@@ -701,6 +709,17 @@ mod tests {
         let e =
             Instance::<Tank>::instantiation_context(logger, None, 1, Some(g), None).unwrap_err();
         assert_eq!(e.message(), "instanceName is NULL or not UTF-8");
+        // Regression: a huge GUID was quoted whole.
+        let huge = "g".repeat(1_000_000);
+        let e = Instance::<Tank>::instantiation_context(logger, Some("x"), 1, Some(&huge), None)
+            .unwrap_err();
+        assert!(e.message().len() < 300, "{} bytes", e.message().len());
+        // Regression: an empty or blank name was accepted.
+        for blank in ["", " ", "\t \n"] {
+            let e = Instance::<Tank>::instantiation_context(logger, Some(blank), 1, Some(g), None)
+                .unwrap_err();
+            assert!(e.message().starts_with("instanceName is empty"), "{e}");
+        }
         let e = Instance::<Tank>::instantiation_context(logger, Some("x"), 0, Some(g), None)
             .unwrap_err();
         assert!(e.message().starts_with("fmuType 0 refused"), "{e}");

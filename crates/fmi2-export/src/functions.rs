@@ -10,8 +10,10 @@
 //! - checks the state against [`Function::mask`] (an illegal call sequence
 //!   is logged and returns `fmi2Error`, the instance unchanged),
 //! - traces the call (category `logCalls`),
-//! - runs the body under [`std::panic::catch_unwind`] (a panic is logged and
-//!   returns `fmi2Fatal`; the instance then only accepts `fmi2FreeInstance`),
+//! - runs the body under [`crate::panic_guard::guarded`] (`catch_unwind`
+//!   without the default panic hook's output on the host's stderr: a panic is
+//!   logged through the FMI logger, with its location, and returns
+//!   `fmi2Fatal`; the instance then only accepts `fmi2FreeInstance`),
 //! - reports a failure once ([`Instance::report`]: log, state, status).
 //!
 //! # Safety
@@ -27,7 +29,8 @@
 #![allow(clippy::missing_safety_doc)]
 
 use std::ffi::c_char;
-use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use crate::panic_guard::{guarded, last_location};
 
 use fmi_sys::fmi2::*;
 
@@ -71,7 +74,7 @@ unsafe fn call<M: CoSimModel>(
     let Some(inst) = (unsafe { conv::instance::<M>(c) }) else {
         return ERROR;
     };
-    let result = catch_unwind(AssertUnwindSafe(|| {
+    let result = guarded(|| {
         let inst = &mut *inst;
         if !func.allowed_in(inst.state) {
             return inst.report(func, &Fmi2Error::illegal_call(inst.state));
@@ -83,15 +86,16 @@ unsafe fn call<M: CoSimModel>(
             Ok(()) => OK,
             Err(e) => inst.report(func, &e),
         }
-    }));
+    });
     result.unwrap_or_else(|p| {
+        let at = last_location().map_or_else(String::new, |l| format!(" at {l}"));
         let e = Fmi2Error::fatal(format!(
-            "internal error (panic): {}",
+            "internal error (panic{at}): {}",
             panic_text(p.as_ref())
         ));
         // `report` sets the state before it logs; a logger that panics as
         // well must not unwind into the master.
-        let _ = catch_unwind(AssertUnwindSafe(|| inst.report(func, &e)));
+        let _ = guarded(|| inst.report(func, &e));
         e.status()
     })
 }
@@ -117,7 +121,7 @@ pub unsafe extern "C" fn instantiate<M: CoSimModel>(
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
-    let r = catch_unwind(AssertUnwindSafe(|| {
+    let r = guarded(|| {
         // SAFETY: `functions` is NULL or points to the master's callback
         // struct, valid during this call (FMI 2.0 section 2.1.5).
         let Some(f) = (unsafe { conv::callbacks(functions) }) else {
@@ -149,7 +153,7 @@ pub unsafe extern "C" fn instantiate<M: CoSimModel>(
                 std::ptr::null_mut()
             }
         }
-    }));
+    });
     r.unwrap_or(std::ptr::null_mut())
 }
 
@@ -159,12 +163,12 @@ pub unsafe extern "C" fn free_instance<M: CoSimModel>(c: fmi2Component) {
     if c.is_null() {
         return;
     }
-    let _ = catch_unwind(AssertUnwindSafe(|| {
+    let _ = guarded(|| {
         // SAFETY: a non-NULL `c` is the `Box::into_raw` of an `Instance<M>`
         // made by `instantiate::<M>`, and the master frees it once, in no
         // other call (FMI 2.0 section 2.1.5), so ownership returns here.
         drop(unsafe { Box::from_raw(c.cast::<Instance<M>>()) });
-    }));
+    });
 }
 
 /// `fmi2SetDebugLogging`.

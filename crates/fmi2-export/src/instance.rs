@@ -19,7 +19,7 @@
 use std::ffi::CString;
 
 use fmi_sys::fmi2::fmi2Status;
-use fmu_model::{Causality, CoSimModel, Initial, InstanceContext, VarType, Variability, Variable};
+use fmu_model::{Causality, CoSimModel, Initial, InstanceContext, Variability, Variable};
 
 use crate::error::Fmi2Error;
 use crate::logging::CallbackLogger;
@@ -47,39 +47,8 @@ impl Default for Experiment {
     }
 }
 
-/// The value kinds of FMI 2.0, for lookups.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kind {
-    /// fmi2Real.
-    Real,
-    /// fmi2Integer.
-    Integer,
-    /// fmi2Boolean.
-    Boolean,
-    /// fmi2String.
-    String,
-}
-
-impl Kind {
-    /// The kind of a table type.
-    pub fn of(ty: &VarType) -> Kind {
-        match ty {
-            VarType::Real(_) => Kind::Real,
-            VarType::Integer(_) => Kind::Integer,
-            VarType::Boolean(_) => Kind::Boolean,
-            VarType::String(_) => Kind::String,
-        }
-    }
-    /// The FMI type name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Kind::Real => "Real",
-            Kind::Integer => "Integer",
-            Kind::Boolean => "Boolean",
-            Kind::String => "String",
-        }
-    }
-}
+/// The value kinds of FMI 2.0, for lookups: the workspace's one base-type enum.
+pub use fmu_model::BaseType;
 
 /// The `initial` a variable effectively has (FMI 2.0 table of defaults).
 pub fn effective_initial(v: &Variable) -> Option<Initial> {
@@ -188,7 +157,7 @@ impl<M: CoSimModel> Instance<M> {
         let mut index: Vec<((u8, u32), usize)> = M::variables()
             .iter()
             .enumerate()
-            .map(|(i, v)| ((Kind::of(&v.ty) as u8, v.vr), i))
+            .map(|(i, v)| ((v.ty.base_type() as u8, v.vr), i))
             .collect();
         index.sort_unstable();
         Instance {
@@ -206,7 +175,7 @@ impl<M: CoSimModel> Instance<M> {
     }
 
     /// The table row of `(kind, vr)`.
-    pub fn variable(&self, kind: Kind, vr: u32) -> Result<&'static Variable, Fmi2Error> {
+    pub fn variable(&self, kind: BaseType, vr: u32) -> Result<&'static Variable, Fmi2Error> {
         self.index
             .binary_search_by_key(&(kind as u8, vr), |e| e.0)
             .map(|i| &M::variables()[self.index[i].1])

@@ -34,6 +34,7 @@ pub mod functions;
 pub mod instance;
 pub mod logging;
 pub mod model_description;
+pub mod panic_guard;
 pub mod serialization;
 pub mod state_machine;
 #[cfg(test)]

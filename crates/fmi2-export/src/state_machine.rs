@@ -188,7 +188,9 @@ const GET_VALUE: Mask = Mask::of(&[
 /// `fmi2Set{Real,Integer,Boolean,String}` (which variables: see
 /// [`crate::instance`]), `fmi2SetRealInputDerivatives`.
 const SET_VALUE: Mask = Mask::of(&[Instantiated, InitializationMode, StepComplete]);
-/// The six FMU-state functions.
+/// The six FMU-state functions. `Error` is included: FMI 2.0 allows
+/// getting, setting and (de)serializing a state there (the Reference FMUs give
+/// them `fmi2FreeInstance`'s mask), so a master can roll back an error.
 const FMU_STATE: Mask = Mask::of(&[
     Instantiated,
     InitializationMode,
@@ -196,6 +198,7 @@ const FMU_STATE: Mask = Mask::of(&[
     StepFailed,
     StepCanceled,
     Terminated,
+    Error,
 ]);
 /// `fmi2Get*Status`.
 const GET_STATUS: Mask = Mask::of(&[StepComplete, StepInProgress, StepFailed, Terminated]);
@@ -349,10 +352,10 @@ mod tests {
     /// per function, one column per [`State`] in [`State::ALL`] order:
     /// `x` = may be called. Written independently of [`Function::mask`].
     ///
-    /// Two columns are this layer's reading: `Fatal` is allowed only for the
-    /// two instance-free functions, and the FMU-state functions are refused
-    /// in `Error` (the Reference FMUs give them `fmi2FreeInstance`'s mask,
-    /// which includes `Error`).
+    /// One column is this layer's reading: `Fatal` is allowed only for the
+    /// two instance-free functions. The FMU-state functions are allowed in
+    /// `Error`, as the standard's table and the Reference FMUs (which give them
+    /// `fmi2FreeInstance`'s mask) have it; they were refused there once.
     #[rustfmt::skip]
     const TABLE: [(&str, &str); 34] = [
         //                                  S I N C P F X T E Z
@@ -376,12 +379,12 @@ mod tests {
         ("fmi2SetInteger",                ". x x x . . . . . ."),
         ("fmi2SetBoolean",                ". x x x . . . . . ."),
         ("fmi2SetString",                 ". x x x . . . . . ."),
-        ("fmi2GetFMUstate",               ". x x x . x x x . ."),
-        ("fmi2SetFMUstate",               ". x x x . x x x . ."),
-        ("fmi2FreeFMUstate",              ". x x x . x x x . ."),
-        ("fmi2SerializedFMUstateSize",    ". x x x . x x x . ."),
-        ("fmi2SerializeFMUstate",         ". x x x . x x x . ."),
-        ("fmi2DeSerializeFMUstate",       ". x x x . x x x . ."),
+        ("fmi2GetFMUstate",               ". x x x . x x x x ."),
+        ("fmi2SetFMUstate",               ". x x x . x x x x ."),
+        ("fmi2FreeFMUstate",              ". x x x . x x x x ."),
+        ("fmi2SerializedFMUstateSize",    ". x x x . x x x x ."),
+        ("fmi2SerializeFMUstate",         ". x x x . x x x x ."),
+        ("fmi2DeSerializeFMUstate",       ". x x x . x x x x ."),
         ("fmi2GetDirectionalDerivative",  ". . x x . x x x x ."),
         ("fmi2SetRealInputDerivatives",   ". x x x . . . . . ."),
         ("fmi2GetRealOutputDerivatives",  ". . . x . x x x x ."),

@@ -10,8 +10,11 @@
 //!   `uncompressed / compressed` of an entry larger than 1 MiB. The declared
 //!   sizes are checked up front *and* the bytes actually inflated are counted,
 //!   so a lying header cannot bypass the limit;
-//! - files are created with `create_new`, so a duplicate entry (or anything
-//!   already present) is an error rather than an overwrite.
+//! - a central directory that lists the same name twice is refused (the zip
+//!   reader would silently keep only the last entry), and files are created
+//!   with `create_new`, so two names that map to the same path (`a/b` and
+//!   `./a/b`), or anything already present, are an error rather than an
+//!   overwrite.
 //!
 //! On any error the caller discards the (temporary) destination directory.
 
@@ -113,6 +116,14 @@ pub enum ArchiveError {
         /// The entry.
         name: String,
     },
+    /// The central directory lists one entry name more than once.
+    #[error("the archive lists the same entry name more than once ({listed} entries, {unique} distinct names); duplicate entries are refused")]
+    DuplicateNames {
+        /// Entries in the central directory.
+        listed: usize,
+        /// Distinct names among them.
+        unique: usize,
+    },
     /// Reading or writing an entry failed.
     #[error("cannot extract archive entry {name:?}: {source}")]
     Entry {
@@ -178,6 +189,14 @@ pub fn extract(archive: &Path, dest: &Path, limits: &ExtractLimits) -> Result<()
             path: archive.to_path_buf(),
             reason: e.to_string(),
         })?;
+    if zip.has_duplicate_names() {
+        // The reader keeps the last of each name; report the raw count.
+        let listed = raw_entry_count(archive).unwrap_or(zip.len() + 1);
+        return Err(ArchiveError::DuplicateNames {
+            listed,
+            unique: zip.len(),
+        });
+    }
     if zip.len() > limits.max_entries {
         return Err(ArchiveError::TooManyEntries {
             count: zip.len(),
@@ -252,6 +271,21 @@ pub fn extract(archive: &Path, dest: &Path, limits: &ExtractLimits) -> Result<()
     Ok(())
 }
 
+/// The entry count recorded in the end-of-central-directory record (None when
+/// it cannot be read; only used to word an error).
+fn raw_entry_count(archive: &Path) -> Option<usize> {
+    use std::io::{Seek, SeekFrom};
+    let mut f = fs::File::open(archive).ok()?;
+    let len = f.seek(SeekFrom::End(0)).ok()?;
+    let tail_len = len.min(22 + 65_535);
+    f.seek(SeekFrom::Start(len - tail_len)).ok()?;
+    let mut tail = Vec::new();
+    f.take(tail_len).read_to_end(&mut tail).ok()?;
+    let at = tail.windows(4).rposition(|w| w == b"PK\x05\x06")?;
+    let count = tail.get(at + 10..at + 12)?;
+    Some(usize::from(u16::from_le_bytes([count[0], count[1]])))
+}
+
 fn check_size(
     name: &str,
     declared: u64,
@@ -310,6 +344,49 @@ mod tests {
             safe_relative_path("modelDescription.xml").unwrap(),
             PathBuf::from("modelDescription.xml")
         );
+    }
+
+    /// Regression: the zip reader keeps the last of two same-named entries, so
+    /// a duplicate was accepted (the last won) although the module refuses it.
+    #[test]
+    fn duplicate_entry_names_are_refused() {
+        use std::io::Write;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("dup.zip");
+        let mut zip = zip::ZipWriter::new(fs::File::create(&path).unwrap());
+        let options = zip::write::SimpleFileOptions::default();
+        for (name, data) in [("aaaa.txt", b"first"), ("bbbb.txt", b"last!")] {
+            zip.start_file(name, options).unwrap();
+            zip.write_all(data).unwrap();
+        }
+        zip.finish().unwrap();
+        // The writer refuses duplicates, so rename the second entry in place
+        // (local header and central directory alike).
+        let bytes = fs::read(&path).unwrap();
+        let text = bytes.windows(8).filter(|w| *w == b"bbbb.txt").count();
+        assert_eq!(text, 2);
+        let mut renamed = bytes.clone();
+        for i in 0..bytes.len() - 8 {
+            if &bytes[i..i + 8] == b"bbbb.txt" {
+                renamed[i..i + 8].copy_from_slice(b"aaaa.txt");
+            }
+        }
+        fs::write(&path, renamed).unwrap();
+        let dest = dir.path().join("out");
+        fs::create_dir(&dest).unwrap();
+        let err = extract(&path, &dest, &ExtractLimits::default()).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                ArchiveError::DuplicateNames {
+                    listed: 2,
+                    unique: 1
+                }
+            ),
+            "{err}"
+        );
+        assert!(err.to_string().contains("more than once"), "{err}");
+        assert!(!dest.join("aaaa.txt").exists());
     }
 
     #[test]

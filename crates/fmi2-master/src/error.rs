@@ -29,6 +29,10 @@ pub enum MasterError {
         /// The cause.
         source: std::io::Error,
     },
+    /// A [`crate::simulation::RowSink`] could not take a row (for example,
+    /// the output file's disk is full).
+    #[error("cannot write the results: {0}")]
+    Output(#[source] std::io::Error),
     /// `modelDescription.xml` is absent.
     #[error("the FMU has no modelDescription.xml at its root")]
     NoDescription,

@@ -27,6 +27,8 @@
 
 use std::path::Path;
 
+use fmu_model::elide;
+
 use super::description::{Causality, ModelDescription, Variability, VariableKind};
 use super::error::MasterError;
 use super::instance::Instance;
@@ -95,14 +97,23 @@ pub fn isclose(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
+/// Largest input CSV [`InputTable::from_file`] reads, bytes (256 MiB). The
+/// table is held parsed (8 bytes per cell, a cell takes 2 or more bytes of
+/// text), so this bounds its memory to about 1 GiB; an input table of a
+/// simulation is typically kilobytes.
+pub const MAX_INPUT_TABLE_BYTES: u64 = 256 << 20;
+
 impl InputTable {
-    /// Read and parse a CSV file against `md`'s inputs.
+    /// Read and parse a CSV file against `md`'s inputs (at most
+    /// [`MAX_INPUT_TABLE_BYTES`]).
     pub fn from_file(path: impl AsRef<Path>, md: &ModelDescription) -> Result<Self, InputError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
+        let text =
+            fmu_model::read_text_bounded(path, MAX_INPUT_TABLE_BYTES, "MAX_INPUT_TABLE_BYTES")
+                .map_err(|source| InputError::Io {
+                    path: path.display().to_string(),
+                    source,
+                })?;
         Self::parse(&text, md)
     }
 
@@ -123,7 +134,10 @@ impl InputTable {
             return Err(at(
                 header_line,
                 1,
-                format!("the first column must be `time`, found {:?}", names[0]),
+                format!(
+                    "the first column must be `time`, found {:?}",
+                    elide(&names[0])
+                ),
             ));
         }
         let mut columns = Vec::with_capacity(names.len() - 1);
@@ -135,7 +149,7 @@ impl InputTable {
                 return Err(at(
                     header_line,
                     j + 1,
-                    format!("column {name:?} appears twice"),
+                    format!("column {:?} appears twice", elide(name)),
                 ));
             }
             let Some(v) = md.variable(name) else {
@@ -143,7 +157,8 @@ impl InputTable {
                     header_line,
                     j + 1,
                     format!(
-                        "unknown column {name:?}: the FMU has no such variable (inputs: {})",
+                        "unknown column {:?}: the FMU has no such variable (inputs: {})",
+                        elide(name),
                         input_names(md)
                     ),
                 ));
@@ -204,7 +219,7 @@ impl InputTable {
                     names.len() + 1,
                     format!(
                         "extra value {:?}: the header has {} columns",
-                        fields[names.len()],
+                        elide(fields[names.len()]),
                         names.len()
                     ),
                 ));
@@ -217,7 +232,7 @@ impl InputTable {
                     at(
                         line,
                         1,
-                        format!("bad time {:?}: not a finite number", fields[0]),
+                        format!("bad time {:?}: not a finite number", elide(fields[0])),
                     )
                 })?;
             if let Some(&prev) = times.last() {
@@ -237,7 +252,8 @@ impl InputTable {
                         line,
                         j + 2,
                         format!(
-                            "bad value {text:?} for {:?}: expected {}",
+                            "bad value {:?} for {:?}: expected {}",
+                            elide(text),
                             column.name,
                             match column.kind {
                                 ColumnKind::ContinuousReal | ColumnKind::DiscreteReal =>
@@ -566,6 +582,23 @@ mod tests {
             InputTable::parse("time,u\n", &md()),
             Err(InputError::Empty(_))
         ));
+    }
+
+    /// Regression: a 200 MB CSV cell gave a 209 MB error message.
+    #[test]
+    fn errors_quote_a_bounded_prefix_of_huge_cells() {
+        let cell = "1".repeat(3_000_000) + "z";
+        for text in [
+            format!("time,u\n0,{cell}\n"),
+            format!("time,u\n{cell},1\n"),
+            format!("time,u\n0,1,{cell}\n"),
+            format!("time,{cell}\n0,1\n"),
+            format!("{cell},u\n0,1\n"),
+        ] {
+            let e = InputTable::parse(&text, &md()).unwrap_err().to_string();
+            assert!(e.len() < 400, "{} bytes: {}", e.len(), &e[..200]);
+            assert!(e.contains("... (3000001 bytes in all)"), "{e}");
+        }
     }
 
     #[test]

@@ -21,67 +21,24 @@ use super::error::MasterError;
 use super::library::Library;
 use super::logger::{self, status_name};
 
-/// A typed variable value.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Value {
-    /// `fmi2Real`.
-    Real(f64),
-    /// `fmi2Integer` (also Enumeration).
-    Integer(i32),
-    /// `fmi2Boolean`.
-    Boolean(bool),
-    /// `fmi2String`.
-    String(String),
-}
+pub use fmu_model::Value;
 
-impl Value {
-    /// The FMI type name of the value.
-    pub fn type_name(&self) -> &'static str {
-        match self {
-            Self::Real(_) => "Real",
-            Self::Integer(_) => "Integer",
-            Self::Boolean(_) => "Boolean",
-            Self::String(_) => "String",
+/// Parse `text` as a value of `variable`'s type ([`Value::parse`]), the error naming the
+/// variable.
+pub fn parse_value(variable: &ScalarVariable, text: &str) -> Result<Value, MasterError> {
+    let ty = match variable.kind {
+        VariableKind::Real { .. } => fmu_model::BaseType::Real,
+        VariableKind::Integer { .. } | VariableKind::Enumeration { .. } => {
+            fmu_model::BaseType::Integer
         }
-    }
-
-    /// Parse `text` as a value of `variable`'s type. Booleans accept
-    /// `true`/`false`/`1`/`0`; Reals must be finite.
-    pub fn parse_for(variable: &ScalarVariable, text: &str) -> Result<Self, MasterError> {
-        let bad = |reason: &str| MasterError::InvalidValue {
-            name: variable.name.clone(),
-            value: text.to_string(),
-            reason: reason.to_string(),
-        };
-        let t = text.trim();
-        Ok(match variable.kind {
-            VariableKind::Real { .. } => Self::Real(
-                t.parse::<f64>()
-                    .ok()
-                    .filter(|v| v.is_finite())
-                    .ok_or_else(|| bad("not a finite real number"))?,
-            ),
-            VariableKind::Integer { .. } | VariableKind::Enumeration { .. } => {
-                Self::Integer(t.parse::<i32>().map_err(|_| bad("not a 32-bit integer"))?)
-            }
-            VariableKind::Boolean { .. } => Self::Boolean(match t {
-                "true" | "1" => true,
-                "false" | "0" => false,
-                _ => return Err(bad("not a boolean (true/false/1/0)")),
-            }),
-            VariableKind::String { .. } => Self::String(text.to_string()),
-        })
-    }
-
-    /// The value as a number for tabulation (Boolean 0/1; String: NaN).
-    pub fn as_f64(&self) -> f64 {
-        match self {
-            Self::Real(v) => *v,
-            Self::Integer(v) => f64::from(*v),
-            Self::Boolean(b) => f64::from(u8::from(*b)),
-            Self::String(_) => f64::NAN,
-        }
-    }
+        VariableKind::Boolean { .. } => fmu_model::BaseType::Boolean,
+        VariableKind::String { .. } => fmu_model::BaseType::String,
+    };
+    Value::parse(ty, text).map_err(|reason| MasterError::InvalidValue {
+        name: variable.name.clone(),
+        value: fmu_model::elide(text).into_owned(),
+        reason: reason.to_string(),
+    })
 }
 
 /// Outcome of `fmi2DoStep` that is not an error.
@@ -126,10 +83,20 @@ impl Fmu {
         path: impl AsRef<Path>,
         limits: &ExtractLimits,
     ) -> Result<Self, MasterError> {
+        Self::open_in(path, limits, &std::env::temp_dir())
+    }
+
+    /// [`Fmu::open_with_limits`], extracting into a new private directory
+    /// inside `parent` instead of the system temporary directory.
+    pub fn open_in(
+        path: impl AsRef<Path>,
+        limits: &ExtractLimits,
+        parent: &Path,
+    ) -> Result<Self, MasterError> {
         let path = path.as_ref();
         let dir = tempfile::Builder::new()
             .prefix("deltafmu-fmu-")
-            .tempdir()
+            .tempdir_in(parent)
             .map_err(|source| MasterError::Io {
                 context: "cannot create a temporary directory for",
                 path: path.to_path_buf(),
@@ -235,6 +202,7 @@ impl Fmu {
             log,
             name: name.to_string(),
             states: Vec::new(),
+            fatal: std::cell::Cell::new(false),
         })
     }
 }
@@ -282,6 +250,10 @@ pub struct Instance<'a> {
     log: Box<logger::LogBuffer>,
     name: String,
     states: Vec<Option<sys::fmi2FMUstate>>,
+    /// Set once any call returned `fmi2Fatal`: FMI 2.0 (section 2.1.3) then
+    /// allows no further call on the instance, not even `fmi2FreeInstance`,
+    /// so `Drop` leaves the component (and its states) alone.
+    fatal: std::cell::Cell<bool>,
 }
 
 impl std::fmt::Debug for Instance<'_> {
@@ -313,7 +285,22 @@ impl<'a> Instance<'a> {
         self.log.take()
     }
 
+    /// Whether a call on this instance returned `fmi2Fatal`. The instance is
+    /// then unusable: FMI 2.0 forbids every further call, and dropping it does
+    /// not call `fmi2FreeFMUstate` or `fmi2FreeInstance` (the component is
+    /// leaked, as the standard requires).
+    pub fn is_fatal(&self) -> bool {
+        self.fatal.get()
+    }
+
+    fn note_status(&self, status: sys::fmi2Status) {
+        if status == sys::fmi2Status_fmi2Fatal {
+            self.fatal.set(true);
+        }
+    }
+
     fn check(&self, function: &'static str, status: sys::fmi2Status) -> Result<(), MasterError> {
+        self.note_status(status);
         match status {
             sys::fmi2Status_fmi2OK | sys::fmi2Status_fmi2Warning => Ok(()),
             other => Err(MasterError::Call {
@@ -573,6 +560,7 @@ impl<'a> Instance<'a> {
         let f = self.functions().do_step.expect("required");
         // SAFETY: valid component, plain values.
         let s = unsafe { f(self.component, t, h, i32::from(no_set_fmu_state_prior)) };
+        self.note_status(s);
         match s {
             sys::fmi2Status_fmi2OK => Ok(StepStatus::Ok),
             sys::fmi2Status_fmi2Warning => Ok(StepStatus::Warning),
@@ -754,6 +742,15 @@ fn same_len(a: usize, b: usize) -> Result<(), MasterError> {
 
 impl Drop for Instance<'_> {
     fn drop(&mut self) {
+        if self.fatal.get() {
+            // FMI 2.0: after fmi2Fatal no function may be called, not even
+            // fmi2FreeInstance (doing so crashes e.g. pythonfmu slaves).
+            log::debug!(
+                "instance {} returned fmi2Fatal: not freeing it (FMI 2.0 forbids any further call)",
+                self.name
+            );
+            return;
+        }
         let funcs = *self.functions();
         if let Some(free_state) = funcs.free_fmu_state {
             for state in self.states.iter_mut().filter_map(Option::take) {

@@ -36,5 +36,8 @@ pub use description::{
 };
 pub use error::MasterError;
 pub use input_table::{InputError, InputTable};
-pub use instance::{Fmu, Instance, StateHandle, StepStatus, Value};
-pub use simulation::{simulate, InputDerivatives, SimulationOptions, SimulationResult};
+pub use instance::{parse_value, Fmu, Instance, StateHandle, StepStatus, Value};
+pub use simulation::{
+    simulate, simulate_to, CsvSink, InputDerivatives, RowSink, SimulationOptions, SimulationResult,
+    SimulationSummary,
+};

@@ -24,6 +24,8 @@
 //!
 //! Outputs are tabulated as f64 (Integers exactly, Booleans as 0/1).
 
+use fmu_model::Num;
+
 use super::description::{Causality, ModelDescription, ScalarVariable, VariableKind};
 use super::error::MasterError;
 use super::input_table::{isclose, InputTable};
@@ -101,6 +103,65 @@ impl SimulationResult {
     }
 }
 
+/// Where [`simulate_to`] puts the table as it is produced: the column names
+/// once, then one row per communication point. A row is handed over as soon
+/// as it is sampled and not kept, so a long run needs no memory per row.
+pub trait RowSink {
+    /// The column names (the first is `time`), before any row.
+    fn header(&mut self, names: &[String]) -> std::io::Result<()>;
+    /// One row (`row[0]` is the time).
+    fn row(&mut self, row: &[f64]) -> std::io::Result<()>;
+}
+
+/// Collects the rows in memory (what [`simulate`] returns).
+#[derive(Debug, Default)]
+struct Collect {
+    names: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl RowSink for Collect {
+    fn header(&mut self, names: &[String]) -> std::io::Result<()> {
+        self.names = names.to_vec();
+        Ok(())
+    }
+    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
+        self.rows.push(row.to_vec());
+        Ok(())
+    }
+}
+
+/// Writes the table as CSV as it is produced, in the format of
+/// [`SimulationResult::write_csv`] (full `{:?}` precision).
+#[derive(Debug)]
+pub struct CsvSink<W: std::io::Write>(pub W);
+
+impl<W: std::io::Write> RowSink for CsvSink<W> {
+    fn header(&mut self, names: &[String]) -> std::io::Result<()> {
+        writeln!(self.0, "{}", names.join(","))
+    }
+    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
+        for (j, v) in row.iter().enumerate() {
+            if j > 0 {
+                self.0.write_all(b",")?;
+            }
+            write!(self.0, "{v:?}")?;
+        }
+        self.0.write_all(b"\n")
+    }
+}
+
+/// What [`simulate_to`] reports besides the rows it streamed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationSummary {
+    /// Column names, the first is `time`.
+    pub names: Vec<String>,
+    /// Rows handed to the sink.
+    pub rows: u64,
+    /// Set when the FMU ended the run early (fmi2Discard + fmi2Terminated).
+    pub terminated_at: Option<f64>,
+}
+
 /// Progress report: current time and fraction done in `[0, 1]`.
 pub type Progress<'p> = &'p mut dyn FnMut(f64, f64);
 
@@ -119,7 +180,7 @@ pub fn parse_param(md: &ModelDescription, text: &str) -> Result<(String, Value),
         .ok_or_else(|| MasterError::UnknownVariable {
             name: name.to_string(),
         })?;
-    Ok((name.to_string(), Value::parse_for(v, value)?))
+    Ok((name.to_string(), super::instance::parse_value(v, value)?))
 }
 
 struct Grid {
@@ -135,19 +196,33 @@ fn grid(md: &ModelDescription, o: &SimulationOptions) -> Result<Grid, MasterErro
     let step = o.step.or(de.step_size).unwrap_or((stop - start) / 500.0);
     let bad = |s: String| Err(MasterError::Experiment(s));
     if !start.is_finite() || !stop.is_finite() {
-        return bad(format!("start {start} and stop {stop} must be finite"));
+        return bad(format!(
+            "start {} and stop {} must be finite",
+            Num(start),
+            Num(stop)
+        ));
     }
     if stop < start {
-        return bad(format!("stop time {stop} s is before start time {start} s"));
+        return bad(format!(
+            "stop time {} s is before start time {} s",
+            Num(stop),
+            Num(start)
+        ));
     }
     if !(step.is_finite() && step > 0.0) {
-        return bad(format!("step {step} s must be a positive finite number"));
+        return bad(format!(
+            "step {} s must be a positive finite number",
+            Num(step)
+        ));
     }
     const MAX_STEPS: f64 = 1e8;
     let steps = (stop - start) / step;
     if steps > MAX_STEPS {
         return bad(format!(
-            "{steps:.3e} steps of {step} s from {start} to {stop} s exceed the limit of {MAX_STEPS:e}"
+            "{steps:.3e} steps of {} s from {} to {} s exceed the limit of {MAX_STEPS:e}",
+            Num(step),
+            Num(start),
+            Num(stop)
         ));
     }
     Ok(Grid { start, stop, step })
@@ -241,12 +316,31 @@ impl Recorder {
 }
 
 /// Run `fmu` as described in the module docs, calling `progress` after every
-/// step.
+/// step, and return the whole table (kept in memory: about `8 (columns + 1)`
+/// bytes per row plus the row's allocation; use [`simulate_to`] to stream).
 pub fn simulate(
     fmu: &Fmu,
     options: &SimulationOptions,
     progress: Progress<'_>,
 ) -> Result<SimulationResult, MasterError> {
+    let mut table = Collect::default();
+    let summary = simulate_to(fmu, options, &mut table, progress)?;
+    Ok(SimulationResult {
+        names: table.names,
+        rows: table.rows,
+        terminated_at: summary.terminated_at,
+    })
+}
+
+/// [`simulate`], handing each row to `sink` as soon as it is sampled instead
+/// of keeping it (`deltafmu simulate` streams its CSV this way). A sink error
+/// ends the run with [`MasterError::Output`].
+pub fn simulate_to(
+    fmu: &Fmu,
+    options: &SimulationOptions,
+    sink: &mut dyn RowSink,
+    progress: Progress<'_>,
+) -> Result<SimulationSummary, MasterError> {
     let md = fmu.description();
     let g = grid(md, options)?;
     let vars = resolve_outputs(md, &options.outputs)?;
@@ -272,7 +366,13 @@ pub fn simulate(
     let mut names = Vec::with_capacity(vars.len() + 1);
     names.push("time".to_string());
     names.extend(vars.iter().map(|v| v.name.clone()));
-    let mut rows = vec![recorder.sample(&mut inst, g.start)?];
+    sink.header(&names).map_err(MasterError::Output)?;
+    let mut rows: u64 = 0;
+    let mut emit = |row: Vec<f64>| -> Result<(), MasterError> {
+        rows += 1;
+        sink.row(&row).map_err(MasterError::Output)
+    };
+    emit(recorder.sample(&mut inst, g.start)?)?;
     let variable_step =
         md.co_simulation.can_handle_variable_communication_step_size && !options.fixed_grid;
     let pass_derivatives = options.input_derivatives == InputDerivatives::Auto
@@ -321,7 +421,7 @@ pub fn simulate(
             StepStatus::Discard => {
                 if inst.terminated_status().unwrap_or(false) {
                     let last = inst.last_successful_time().unwrap_or(t);
-                    rows.push(recorder.sample(&mut inst, last)?);
+                    emit(recorder.sample(&mut inst, last)?)?;
                     terminated_at = Some(last);
                     break;
                 }
@@ -339,7 +439,7 @@ pub fn simulate(
                 })
             }
         }
-        rows.push(recorder.sample(&mut inst, t)?);
+        emit(recorder.sample(&mut inst, t)?)?;
         if isclose(t, next_regular) {
             k += 1;
         }
@@ -351,7 +451,7 @@ pub fn simulate(
         progress(t, fraction);
     }
     inst.terminate()?;
-    Ok(SimulationResult {
+    Ok(SimulationSummary {
         names,
         rows,
         terminated_at,
@@ -373,6 +473,27 @@ mod tests {
 </fmiModelDescription>"#
         ))
         .unwrap()
+    }
+
+    /// The streaming CSV sink writes what `SimulationResult::write_csv` writes.
+    #[test]
+    fn csv_sink_matches_write_csv() {
+        let result = SimulationResult {
+            names: vec!["time".into(), "y".into()],
+            rows: vec![vec![0.0, 0.1], vec![1e-300, -2.5e10]],
+            terminated_at: None,
+        };
+        let mut whole = Vec::new();
+        result.write_csv(&mut whole).unwrap();
+        let mut sink = CsvSink(Vec::new());
+        sink.header(&result.names).unwrap();
+        for r in &result.rows {
+            sink.row(r).unwrap();
+        }
+        assert_eq!(
+            String::from_utf8(sink.0).unwrap(),
+            String::from_utf8(whole).unwrap()
+        );
     }
 
     #[test]
@@ -412,6 +533,20 @@ mod tests {
                 "{o:?}"
             );
         }
+    }
+
+    /// Regression: `--stop 1e300` quoted 1e300 as 301 digits.
+    #[test]
+    fn huge_times_are_quoted_in_e_notation() {
+        let o = SimulationOptions {
+            start: Some(1e300),
+            stop: Some(1.0),
+            ..Default::default()
+        };
+        let Err(MasterError::Experiment(e)) = grid(&md(""), &o) else {
+            panic!("accepted")
+        };
+        assert_eq!(e, "stop time 1 s is before start time 1e300 s");
     }
 
     #[test]

@@ -11,6 +11,73 @@
 //!
 //! Values are SI; `display_unit` only tells tools how to show them.
 
+/// Most characters of outside input (a CSV cell, a name, a value) quoted in an
+/// error message: enough to recognise the text, while a 200 MB cell cannot
+/// turn into a 200 MB message.
+pub const MAX_ECHO_CHARS: usize = 80;
+
+/// `text` as quoted in an error: at most [`MAX_ECHO_CHARS`] characters, cut
+/// at a character boundary, with `...` and the full length when it was cut.
+pub fn elide(text: &str) -> std::borrow::Cow<'_, str> {
+    match text.char_indices().nth(MAX_ECHO_CHARS) {
+        None => std::borrow::Cow::Borrowed(text),
+        Some((cut, _)) => {
+            std::borrow::Cow::Owned(format!("{}... ({} bytes in all)", &text[..cut], text.len()))
+        }
+    }
+}
+
+/// Read the UTF-8 text file `path`, refusing one of more than `max_bytes`
+/// bytes (`limit_name` names the limit in the error) before reading it whole:
+/// the size is checked up front and the bytes actually read are counted, so a
+/// FIFO or `/dev/zero` cannot exhaust memory either.
+pub fn read_text_bounded(
+    path: &std::path::Path,
+    max_bytes: u64,
+    limit_name: &str,
+) -> std::io::Result<String> {
+    use std::io::Read;
+    let too_big = |size: String| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "the file is {size} bytes, more than the limit of {max_bytes} bytes ({limit_name})"
+            ),
+        )
+    };
+    let file = std::fs::File::open(path)?;
+    let declared = file.metadata()?.len();
+    if declared > max_bytes {
+        return Err(too_big(declared.to_string()));
+    }
+    let mut text = String::new();
+    file.take(max_bytes + 1).read_to_string(&mut text)?;
+    if text.len() as u64 > max_bytes {
+        return Err(too_big("at least ".to_string() + &text.len().to_string()));
+    }
+    Ok(text)
+}
+
+/// A number as quoted in a message: as `{}` in the usual range, in `e`
+/// notation when `|x| >= 1e16` or `0 < |x| < 1e-6`, so that `1e300` is
+/// `1e300` and not 301 digits. A precision (`{:.3}`) applies to either form.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        let a = x.abs();
+        let exponential = x.is_finite() && a != 0.0 && !(1e-6..1e16).contains(&a);
+        match (exponential, f.precision()) {
+            (true, Some(p)) => write!(f, "{x:.p$e}"),
+            (true, None) => write!(f, "{x:e}"),
+            (false, Some(p)) => write!(f, "{x:.p$}"),
+            (false, None) => write!(f, "{x}"),
+        }
+    }
+}
+
 /// FMI-neutral causality of a variable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Causality {
@@ -63,6 +130,110 @@ pub enum VarType {
     Boolean(Option<bool>),
     /// UTF-8 string, with optional start.
     String(Option<&'static str>),
+}
+
+impl VarType {
+    /// The base type.
+    pub fn base_type(&self) -> BaseType {
+        match self {
+            VarType::Real(_) => BaseType::Real,
+            VarType::Integer(_) => BaseType::Integer,
+            VarType::Boolean(_) => BaseType::Boolean,
+            VarType::String(_) => BaseType::String,
+        }
+    }
+}
+
+/// The four FMI base types (the one name for them across the workspace: the export layer,
+/// the master and the models use it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BaseType {
+    /// fmi2Real / Float64.
+    Real,
+    /// fmi2Integer / Int32 (FMI 2.0 Enumerations too).
+    Integer,
+    /// fmi2Boolean.
+    Boolean,
+    /// fmi2String.
+    String,
+}
+
+impl BaseType {
+    /// The FMI 2.0 type name (`Real`, `Integer`, `Boolean`, `String`).
+    pub fn name(self) -> &'static str {
+        match self {
+            BaseType::Real => "Real",
+            BaseType::Integer => "Integer",
+            BaseType::Boolean => "Boolean",
+            BaseType::String => "String",
+        }
+    }
+}
+
+/// A value of one of the base types.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    /// `fmi2Real`.
+    Real(f64),
+    /// `fmi2Integer` (also Enumeration).
+    Integer(i32),
+    /// `fmi2Boolean`.
+    Boolean(bool),
+    /// `fmi2String`.
+    String(String),
+}
+
+impl Value {
+    /// The value's base type.
+    pub fn base_type(&self) -> BaseType {
+        match self {
+            Value::Real(_) => BaseType::Real,
+            Value::Integer(_) => BaseType::Integer,
+            Value::Boolean(_) => BaseType::Boolean,
+            Value::String(_) => BaseType::String,
+        }
+    }
+
+    /// The FMI type name of the value.
+    pub fn type_name(&self) -> &'static str {
+        self.base_type().name()
+    }
+
+    /// Parse `text` as a value of type `ty`: the one text-to-value parser of the workspace
+    /// (`--param NAME=VALUE` of the CLI and the gate experiment, the models' set-by-name).
+    /// Reals must be finite; Integers are 32-bit; Booleans accept `true`/`false`/`1`/`0`;
+    /// surrounding blanks are ignored except in Strings, which are taken as given. The error
+    /// is the rule the text breaks.
+    pub fn parse(ty: BaseType, text: &str) -> Result<Value, &'static str> {
+        let t = text.trim();
+        Ok(match ty {
+            BaseType::Real => Value::Real(
+                t.parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or("not a finite real number")?,
+            ),
+            BaseType::Integer => {
+                Value::Integer(t.parse::<i32>().map_err(|_| "not a 32-bit integer")?)
+            }
+            BaseType::Boolean => Value::Boolean(match t {
+                "true" | "1" => true,
+                "false" | "0" => false,
+                _ => return Err("not a boolean (true/false/1/0)"),
+            }),
+            BaseType::String => Value::String(text.to_string()),
+        })
+    }
+
+    /// The value as a number for tabulation (Boolean 0/1; String: NaN).
+    pub fn as_f64(&self) -> f64 {
+        match self {
+            Value::Real(v) => *v,
+            Value::Integer(v) => f64::from(*v),
+            Value::Boolean(b) => f64::from(u8::from(*b)),
+            Value::String(_) => f64::NAN,
+        }
+    }
 }
 
 /// One row of the model's variable table.
@@ -516,6 +687,52 @@ pub fn find_variable<'a>(table: &'a [Variable], kind: &str, vr: u32) -> Option<&
 
 #[cfg(test)]
 mod tests {
+
+    /// Regression: an input file was read whole whatever its size.
+    #[test]
+    fn bounded_reads_refuse_large_files_and_endless_devices() {
+        let dir = std::env::temp_dir().join(format!("fmu-model-read-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("a.csv");
+        std::fs::write(&f, "x".repeat(100)).unwrap();
+        assert_eq!(read_text_bounded(&f, 100, "L").unwrap().len(), 100);
+        let e = read_text_bounded(&f, 99, "MAX_X").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "the file is 100 bytes, more than the limit of 99 bytes (MAX_X)"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+        if std::path::Path::new("/dev/zero").exists() {
+            let e = read_text_bounded(std::path::Path::new("/dev/zero"), 1000, "L").unwrap_err();
+            assert!(e.to_string().contains("at least 1001 bytes"), "{e}");
+        }
+    }
+
+    /// Regression: 1e300 was printed as 301 digits.
+    #[test]
+    fn huge_and_tiny_numbers_are_quoted_in_e_notation() {
+        assert_eq!(Num(1e300).to_string(), "1e300");
+        assert_eq!(format!("{:.3}", Num(-1e300)), "-1.000e300");
+        assert_eq!(Num(2.5e-9).to_string(), "2.5e-9");
+        assert_eq!(Num(0.25).to_string(), "0.25");
+        assert_eq!(Num(1.0).to_string(), "1");
+        assert_eq!(format!("{:.4}", Num(-320.0)), "-320.0000");
+        assert_eq!(Num(0.0).to_string(), "0");
+        assert_eq!(Num(f64::INFINITY).to_string(), "inf");
+    }
+
+    /// Regression: a 200 MB CSV cell was echoed whole in the error.
+    #[test]
+    fn elide_bounds_echoed_input() {
+        assert_eq!(elide("short"), "short");
+        let long = "é".repeat(1_000_000);
+        let e = elide(&long);
+        assert!(e.chars().count() < MAX_ECHO_CHARS + 40, "{}", e.len());
+        assert!(e.ends_with("... (2000000 bytes in all)"), "{e}");
+        let exact = "x".repeat(MAX_ECHO_CHARS);
+        assert_eq!(elide(&exact), exact);
+    }
+
     use super::*;
 
     const fn real(name: &'static str, vr: u32, start: Option<f64>) -> Variable {

@@ -10,13 +10,19 @@
 //! <everything under fmu-template/>  (static files: licence, notes, ...)
 //! ```
 //!
-//! A template file that would replace a generated entry is refused.
+//! A template file that would replace a generated entry is refused, as are a
+//! template that is not a directory and a symbolic link (or any other
+//! non-regular file) inside it: a link would package whatever it points to.
+//! On Linux the binary must be an ELF shared object (`ET_DYN`) that exports
+//! every FMI 2.0 function ([`fmi2_export::state_machine::Function::ALL`]).
 
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use zip::write::SimpleFileOptions;
+
+pub mod elf;
 
 use fmi2_export::model_description;
 use fmu_model::CoSimModel;
@@ -27,6 +33,22 @@ pub enum PackagingError {
     /// The shared library to package does not exist.
     #[error("FMU binary {0} not found (build it with `cargo build --release --lib`)")]
     MissingBinary(PathBuf),
+    /// The binary is not a shared library exporting the FMI functions.
+    #[error("FMU binary {path} is not a usable shared library: {reason}")]
+    BadBinary {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// The template folder does not exist or is not a directory.
+    #[error("fmu-template {0} is not a directory")]
+    TemplateNotDir(PathBuf),
+    /// A symbolic link (or a FIFO, socket, device) inside the template.
+    #[error(
+        "fmu-template entry {0} is not a regular file or directory (symbolic links are refused)"
+    )]
+    TemplateNotRegular(PathBuf),
     /// A template file collides with a generated entry.
     #[error("fmu-template file {0} would replace a generated FMU entry")]
     TemplateCollision(String),
@@ -92,6 +114,11 @@ pub fn entries<M: CoSimModel>(
         return Err(PackagingError::MissingBinary(binary.to_path_buf()));
     }
     let id = M::info().model_identifier;
+    let binary_bytes = fs::read(binary).map_err(io(binary))?;
+    check_binary(&binary_bytes).map_err(|reason| PackagingError::BadBinary {
+        path: binary.to_path_buf(),
+        reason,
+    })?;
     let mut out = vec![
         Entry {
             name: "modelDescription.xml".into(),
@@ -99,14 +126,17 @@ pub fn entries<M: CoSimModel>(
         },
         Entry {
             name: format!("binaries/{}/{id}.{}", platform(), library_extension()),
-            data: fs::read(binary).map_err(io(binary))?,
+            data: binary_bytes,
         },
         Entry {
             name: "documentation/index.html".into(),
             data: model_description::html::documentation::<M>().into_bytes(),
         },
     ];
-    if let Some(dir) = template.filter(|d| d.is_dir()) {
+    if let Some(dir) = template {
+        if !dir.is_dir() {
+            return Err(PackagingError::TemplateNotDir(dir.to_path_buf()));
+        }
         let mut files = Vec::new();
         collect(dir, dir, &mut files)?;
         files.sort();
@@ -127,15 +157,45 @@ fn collect(
     out: &mut Vec<(String, PathBuf)>,
 ) -> Result<(), PackagingError> {
     for e in fs::read_dir(dir).map_err(io(dir))? {
-        let path = e.map_err(io(dir))?.path();
-        if path.is_dir() {
+        let e = e.map_err(io(dir))?;
+        let path = e.path();
+        // The entry's own type: a symbolic link is not followed.
+        let kind = e.file_type().map_err(io(&path))?;
+        if kind.is_dir() {
             collect(root, &path, out)?;
+        } else if !kind.is_file() {
+            return Err(PackagingError::TemplateNotRegular(path));
         } else {
             let rel = path.strip_prefix(root).expect("inside root");
             let parts: Option<Vec<&str>> =
                 rel.components().map(|c| c.as_os_str().to_str()).collect();
             let parts = parts.ok_or_else(|| PackagingError::BadPath(path.clone()))?;
             out.push((parts.join("/"), path));
+        }
+    }
+    Ok(())
+}
+
+/// Check the bytes of an FMU binary: on Linux an ELF shared object exporting
+/// every FMI 2.0 function; elsewhere only that it is not empty.
+pub fn check_binary(bytes: &[u8]) -> Result<(), String> {
+    if bytes.is_empty() {
+        return Err("the file is empty".into());
+    }
+    if cfg!(target_os = "linux") {
+        let exported = elf::exported_symbols(bytes).map_err(|e| e.to_string())?;
+        let missing: Vec<&str> = fmi2_export::state_machine::Function::ALL
+            .iter()
+            .map(|f| f.name())
+            .filter(|name| !exported.iter().any(|e| e == name))
+            .collect();
+        if !missing.is_empty() {
+            return Err(format!(
+                "it does not export {} of the {} FMI 2.0 functions: {}",
+                missing.len(),
+                fmi2_export::state_machine::Function::ALL.len(),
+                missing.join(", ")
+            ));
         }
     }
     Ok(())
@@ -177,4 +237,33 @@ pub fn build_fmu<M: CoSimModel>(
     out: &Path,
 ) -> Result<(), PackagingError> {
     write_zip(&entries::<M>(binary, template)?, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn all_fmi_names() -> Vec<&'static str> {
+        fmi2_export::state_machine::Function::ALL
+            .iter()
+            .map(|f| f.name())
+            .collect()
+    }
+
+    /// Regression: `--binary README.md` was packaged into a broken FMU.
+    #[test]
+    #[cfg(target_os = "linux")]
+    fn binaries_must_be_shared_objects_exporting_the_fmi_functions() {
+        assert!(check_binary(b"").is_err());
+        let err = check_binary(b"# deltafmu\nA README, not a library.\n").unwrap_err();
+        assert!(err.contains("not an ELF file"), "{err}");
+        let err = check_binary(&elf::tests::synthetic_elf(2, &all_fmi_names())).unwrap_err();
+        assert!(err.contains("not a shared library"), "{err}");
+        let err = check_binary(&elf::tests::synthetic_elf(3, &["fmi2DoStep"])).unwrap_err();
+        assert!(
+            err.contains("33 of the 34") && err.contains("fmi2Instantiate"),
+            "{err}"
+        );
+        check_binary(&elf::tests::synthetic_elf(3, &all_fmi_names())).unwrap();
+    }
 }

@@ -41,10 +41,14 @@ const NUMERIC: [&str; 6] = [
 fn csv_error(line: usize, column: &str, reason: impl Into<String>) -> CalibrationError {
     CalibrationError::Csv {
         line,
-        column: column.to_string(),
+        column: fmu_model::elide(column).into_owned(),
         reason: reason.into(),
     }
 }
+
+/// Largest pairs file [`read_pairs`] reads, bytes (16 MiB, some 200 000
+/// pairs; a calibration uses tens to thousands of measured poses).
+pub const MAX_PAIRS_FILE_BYTES: u64 = 16 << 20;
 
 /// Parse pairs from CSV text (format in the module docs).
 pub fn parse_pairs(text: &str) -> Result<Vec<Sample>, CalibrationError> {
@@ -102,14 +106,18 @@ pub fn parse_pairs(text: &str) -> Result<Vec<Sample>, CalibrationError> {
         let mut v = [0.0; 6];
         for (k, &col) in numeric_col.iter().enumerate() {
             let text = fields[col];
-            let x: f64 = text
-                .parse()
-                .map_err(|_| csv_error(line, NUMERIC[k], format!("'{text}' is not a number")))?;
+            let x: f64 = text.parse().map_err(|_| {
+                csv_error(
+                    line,
+                    NUMERIC[k],
+                    format!("'{}' is not a number", fmu_model::elide(text)),
+                )
+            })?;
             if !x.is_finite() {
                 return Err(csv_error(
                     line,
                     NUMERIC[k],
-                    format!("'{text}' is not finite"),
+                    format!("'{}' is not finite", fmu_model::elide(text)),
                 ));
             }
             v[k] = x;
@@ -160,10 +168,11 @@ fn blank_or_comment(r: &csv::StringRecord) -> bool {
 /// Read pairs from a CSV file (format in the module docs).
 pub fn read_pairs(path: impl AsRef<Path>) -> Result<Vec<Sample>, CalibrationError> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| CalibrationError::Io {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    })?;
+    let text = fmu_model::read_text_bounded(path, MAX_PAIRS_FILE_BYTES, "MAX_PAIRS_FILE_BYTES")
+        .map_err(|e| CalibrationError::Io {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
     parse_pairs(&text).map_err(|e| match e {
         CalibrationError::Csv {
             line,
@@ -239,6 +248,20 @@ mod tests {
         let e = parse_pairs(&format!("{head}R0,0,0,inf,1,1,1\n")).unwrap_err();
         assert!(e.to_string().contains("z_mm"), "{e}");
         assert!(parse_pairs("# only comments\n").is_err());
+    }
+
+    /// Regression: a huge cell was echoed whole in the error message.
+    #[test]
+    fn errors_quote_a_bounded_prefix_of_huge_cells() {
+        let head = "node,x_mm,y_mm,z_mm,theta1_deg,theta2_deg,theta3_deg\n";
+        let cell = "9".repeat(2_000_000) + "x";
+        let e = parse_pairs(&format!("{head}R0,0,0,-276,{cell},1,1\n")).unwrap_err();
+        let text = e.to_string();
+        assert!(text.len() < 400, "{} bytes", text.len());
+        assert!(text.contains("... (2000001 bytes in all)"), "{text}");
+        let column = "c".repeat(1_000_000);
+        let e = parse_pairs(&format!("node,x_mm,{column}\n")).unwrap_err();
+        assert!(e.to_string().len() < 400, "{} bytes", e.to_string().len());
     }
 
     #[test]

@@ -18,8 +18,8 @@
 //!   ([`inverse_dynamics`]).
 //!
 //! ```no_run
-//! use deltafmu::dynamics::{JointTarget, Parameters, Simulator};
-//! use deltafmu::geometry::Geometry;
+//! use delta_robot::dynamics::{JointTarget, Parameters, Simulator};
+//! use delta_robot::geometry::Geometry;
 //! use nalgebra::Vector3;
 //! let q0 = Vector3::new(0.3, 0.3, 0.3);
 //! let mut sim = Simulator::new(Geometry::default(), Parameters::default(), q0).unwrap();

@@ -53,7 +53,7 @@ pub enum KinematicsError {
     },
     /// Inverse kinematics: the point lies further than L2 from the arm's
     /// plane (|x'| >= L2 in that arm's frame), so the passive arm cannot reach it.
-    #[error("arm {arm}: passive arm cannot reach the point: its distance {distance_m:.6} m from the arm's plane is not below L2 = {l2_m:.6} m")]
+    #[error("arm {arm}: passive arm cannot reach the point: its distance {:.6} m from the arm's plane is not below L2 = {l2_m:.6} m", fmu_model::Num(*.distance_m))]
     PassiveArmCannotReach {
         /// Arm 1..=3.
         arm: usize,
@@ -64,7 +64,7 @@ pub enum KinematicsError {
     },
     /// Inverse kinematics: the elbow circle and the passive arm's circle do
     /// not meet, the point is out of reach of this arm.
-    #[error("arm {arm}: point out of reach: elbow circle (L1 = {l1_m:.6} m) and passive-arm circle (radius {rho_m:.6} m) are {centre_distance_m:.6} m apart and do not intersect")]
+    #[error("arm {arm}: point out of reach: elbow circle (L1 = {l1_m:.6} m) and passive-arm circle (radius {:.6} m) are {:.6} m apart and do not intersect", fmu_model::Num(*.rho_m), fmu_model::Num(*.centre_distance_m))]
     OutOfReach {
         /// Arm 1..=3.
         arm: usize,

@@ -20,14 +20,16 @@
 //! (the jerk inside the move; the steps at the ends are impulses no finite
 //! limit can bound).
 
-use super::profile::{
-    check_velocity, displacement, positive, shortest_duration, Boundaries, Limits, Profile,
-    ProfileError, ProfileState,
-};
+use super::profile::{Boundaries, Limits, Profile, ProfileError, ProfileState, ScaledShape};
 
 const CV: f64 = 1.5;
 const CA: f64 = 6.0;
 const CJ: f64 = 12.0;
+const SHAPE: ScaledShape = ScaledShape {
+    cv: CV,
+    ca: CA,
+    cj: CJ,
+};
 
 /// One Adams STEP move.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,19 +42,14 @@ impl AdamsStep {
     /// A STEP of displacement `s` over the given `duration`, checked against
     /// `v_max`.
     pub fn with_duration(s: f64, duration: f64, v_max: f64) -> Result<Self, ProfileError> {
-        let s = displacement(s)?;
-        let t = positive("duration", duration, "s")?;
-        check_velocity(s, t, CV, v_max)?;
+        let (s, t) = SHAPE.with_duration(s, duration, v_max)?;
         Ok(Self { s, t })
     }
 
     /// The shortest STEP within `limits`.
     pub fn shortest(s: f64, limits: &Limits) -> Result<Self, ProfileError> {
-        let s = displacement(s)?;
-        Ok(Self {
-            s,
-            t: shortest_duration(s, limits, CV, CA, CJ),
-        })
+        let (s, t) = SHAPE.shortest(s, limits)?;
+        Ok(Self { s, t })
     }
 }
 

@@ -237,10 +237,43 @@ impl Limits {
     }
 }
 
-/// A polynomial-in-normalised-time profile `s = S f(t/T)` for a given or
-/// shortest duration: returns the shortest `T` whose closed-form peaks
-/// `cv S/T`, `ca S/T^2`, `cj S/T^3` stay within the limits.
-pub(crate) fn shortest_duration(s: f64, lim: &Limits, cv: f64, ca: f64, cj: f64) -> f64 {
+/// The peak coefficients of a profile of the form `s = S f(t/T)` (one shape scaled to the
+/// move): peak velocity `cv S/T`, acceleration `ca S/T^2`, jerk `cj S/T^3`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ScaledShape {
+    /// Peak velocity coefficient.
+    pub cv: f64,
+    /// Peak acceleration coefficient.
+    pub ca: f64,
+    /// Peak jerk coefficient.
+    pub cj: f64,
+}
+
+impl ScaledShape {
+    /// `(S, T)` of a move of displacement `s` over the given `duration`, whose implied
+    /// peak velocity is checked against `v_max` (a given duration replaces the a/j limits).
+    pub(crate) fn with_duration(
+        self,
+        s: f64,
+        duration: f64,
+        v_max: f64,
+    ) -> Result<(f64, f64), ProfileError> {
+        let s = displacement(s)?;
+        let t = positive("duration", duration, "s")?;
+        check_velocity(s, t, self.cv, v_max)?;
+        Ok((s, t))
+    }
+
+    /// `(S, T)` of the shortest move whose three peaks stay within `limits`.
+    pub(crate) fn shortest(self, s: f64, limits: &Limits) -> Result<(f64, f64), ProfileError> {
+        let s = displacement(s)?;
+        Ok((s, shortest_duration(s, limits, self.cv, self.ca, self.cj)))
+    }
+}
+
+/// The shortest `T` whose closed-form peaks `cv S/T`, `ca S/T^2`, `cj S/T^3` stay within the
+/// limits.
+fn shortest_duration(s: f64, lim: &Limits, cv: f64, ca: f64, cj: f64) -> f64 {
     let tv = cv * s / lim.v_max;
     let ta = (ca * s / lim.a_max).sqrt();
     let tj = (cj * s / lim.j_max).cbrt();
@@ -249,7 +282,7 @@ pub(crate) fn shortest_duration(s: f64, lim: &Limits, cv: f64, ca: f64, cj: f64)
 
 /// For a given duration, check the implied peak velocity `cv S / T`
 /// against `v_max` (a given duration replaces the a/j limits).
-pub(crate) fn check_velocity(s: f64, t: f64, cv: f64, v_max: f64) -> Result<(), ProfileError> {
+fn check_velocity(s: f64, t: f64, cv: f64, v_max: f64) -> Result<(), ProfileError> {
     let v = cv * s / t;
     if v > v_max * (1.0 + 1e-12) {
         Err(ProfileError::LimitExceeded {

@@ -18,14 +18,16 @@
 //! respect `v_max`. The second half is evaluated as the mirror
 //! `s(t) = S - s(T - t)` so that `s(T) = S` exactly.
 
-use super::profile::{
-    check_velocity, displacement, positive, shortest_duration, Boundaries, Limits, Profile,
-    ProfileError, ProfileState,
-};
+use super::profile::{Boundaries, Limits, Profile, ProfileError, ProfileState, ScaledShape};
 
 const CV: f64 = 15.0 / 8.0;
 const CA: f64 = 5.773_502_691_896_258; // 10 sqrt(3) / 3
 const CJ: f64 = 60.0;
+const SHAPE: ScaledShape = ScaledShape {
+    cv: CV,
+    ca: CA,
+    cj: CJ,
+};
 
 /// A quintic polynomial move.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,19 +40,14 @@ impl Quintic {
     /// A move of displacement `s` over the given `duration`, checked against
     /// `v_max`.
     pub fn with_duration(s: f64, duration: f64, v_max: f64) -> Result<Self, ProfileError> {
-        let s = displacement(s)?;
-        let t = positive("duration", duration, "s")?;
-        check_velocity(s, t, CV, v_max)?;
+        let (s, t) = SHAPE.with_duration(s, duration, v_max)?;
         Ok(Self { s, t })
     }
 
     /// The shortest move within `limits`.
     pub fn shortest(s: f64, limits: &Limits) -> Result<Self, ProfileError> {
-        let s = displacement(s)?;
-        Ok(Self {
-            s,
-            t: shortest_duration(s, limits, CV, CA, CJ),
-        })
+        let (s, t) = SHAPE.shortest(s, limits)?;
+        Ok(Self { s, t })
     }
 
     fn first_half(&self, t: f64) -> ProfileState {

@@ -5,17 +5,19 @@
 //! - `mode = 1`: the model runs its own program (String `program`, default
 //!   the built-in `gate`) planned with the `profile` and its limits; the
 //!   payload is attached exactly at the plan's magnet-on instants.
-//! - `mode = 2`: the joints follow the Real inputs `theta_cmd[1..3]`; within a
-//!   communication step the command is the polynomial given by the input and
-//!   the derivatives set with `fmi2SetRealInputDerivatives` (orders 1 and 2;
-//!   held constant when none are set), so a sampled joint table fed with its
-//!   slopes is followed as Simulink's From Workspace block does (linear
-//!   interpolation). The Boolean input `magnet` switches the payload at the
-//!   start of a step.
+//! - `mode = 2`: the joints follow the Real inputs `theta_cmd[1..3]`. When the master sets
+//!   derivatives for a step with `fmi2SetRealInputDerivatives` (orders 1 and 2), the command
+//!   within the step is exactly that polynomial, so a sampled joint table fed with its slopes
+//!   is followed as Simulink's From Workspace block does (linear interpolation). Without
+//!   derivatives (most masters), the setpoints become motion by the rule of the parameter
+//!   `input_interpolation` ([`setpoints`]: by default a C1 cubic two steps late), logged once
+//!   per instance. The Boolean input `magnet` switches the payload at the start of a step.
 //!
 //! Outputs are computed at the end of initialisation and of every step.
 
-mod configuration;
+pub mod choices;
+pub mod configuration;
+pub mod setpoints;
 pub mod variables;
 
 use std::path::PathBuf;
@@ -26,14 +28,17 @@ use crate::dynamics::{JointTarget, Simulator};
 use crate::follower::PlanFollower;
 use crate::kinematics::Joints;
 use crate::planner::{Plan, Program};
+use choices::{Choice, Mode};
+use configuration::Config;
 use fmu_model::{
     CoSimModel, InstanceContext, Logger, ModelError, ModelInfo, Severity, StepOutcome, UnitDef,
     Variable, VariableStore,
 };
-use variables::{boolean, integer, real, MODE_EXTERNAL};
+use setpoints::SetpointHistory;
+use variables::{Inputs, Observed};
 
 /// Version of the serialised state layout ([`CoSimModel::serialize`]).
-pub const STATE_FORMAT: u32 = 1;
+pub const STATE_FORMAT: u32 = 2;
 
 /// What program mode follows; empty in external mode.
 #[derive(Clone, Debug, Default)]
@@ -65,6 +70,12 @@ pub struct DeltaRobot {
     run: Option<Run>,
     /// First and second time derivatives of `theta_cmd[1..3]` for the next step.
     input_derivatives: [[f64; 3]; 2],
+    /// Whether the master set any input derivative for the next step.
+    derivatives_set: bool,
+    /// The recent setpoints of `theta_cmd[1..3]` (external mode).
+    setpoints: Option<SetpointHistory>,
+    /// Whether the setpoint rule was logged (once per instance).
+    rule_logged: bool,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -76,6 +87,8 @@ struct Snapshot {
     program: Option<Program>,
     sim: Option<Simulator>,
     input_derivatives: [[f64; 3]; 2],
+    derivatives_set: bool,
+    setpoints: Option<SetpointHistory>,
 }
 
 fn start_store() -> VariableStore {
@@ -93,20 +106,22 @@ impl DeltaRobot {
     /// The program (`program`, unless one is given) planned with the current
     /// geometry and planner parameters.
     fn plan_program(&self, program: Option<Program>) -> Result<(Program, Plan), ModelError> {
-        let geometry = configuration::geometry(&self.store)?;
+        let config = self.config()?;
+        let geometry = config.geometry()?;
         let program = match program {
             Some(p) => p,
-            None => configuration::program(&self.store, self.resource_dir.as_deref())?,
+            None => config.program(self.resource_dir.as_deref())?,
         };
-        let settings = configuration::planner_settings(&self.store)?;
+        let settings = config.planner_settings()?;
         let plan = Plan::new(&geometry, &program, &settings)
             .map_err(|e| ModelError::Init(e.to_string()))?;
         Ok((program, plan))
     }
 
-    /// Set a parameter by its variable name from text (as `--param NAME=VALUE`).
+    /// Set a parameter by its variable name from text (as `--param NAME=VALUE`), parsed by
+    /// the workspace's one text-to-value parser ([`fmu_model::Value::parse`]).
     pub fn set_by_name(&mut self, name: &str, text: &str) -> Result<(), ModelError> {
-        use fmu_model::VarType;
+        use fmu_model::Value;
         let v = variables::variables()
             .iter()
             .find(|v| v.name == name)
@@ -115,58 +130,49 @@ impl DeltaRobot {
                 value: name.to_string(),
                 reason: "no such variable".into(),
             })?;
-        let bad = |why: &str| ModelError::BadValue {
-            name: v.name,
-            value: text.to_string(),
-            reason: why.to_string(),
-        };
-        match v.ty {
-            VarType::Real(_) => {
-                self.set_real(v.vr, text.trim().parse().map_err(|_| bad("not a number"))?)
-            }
-            VarType::Integer(_) => self.set_integer(
-                v.vr,
-                text.trim().parse().map_err(|_| bad("not an integer"))?,
-            ),
-            VarType::Boolean(_) => self.set_boolean(
-                v.vr,
-                match text.trim() {
-                    "true" | "1" => true,
-                    "false" | "0" => false,
-                    _ => return Err(bad("not a boolean (true/false/1/0)")),
-                },
-            ),
-            VarType::String(_) => self.set_string(v.vr, text),
+        let value =
+            Value::parse(v.ty.base_type(), text).map_err(|reason| ModelError::BadValue {
+                name: v.name,
+                value: fmu_model::elide(text).into_owned(),
+                reason: reason.to_string(),
+            })?;
+        match value {
+            Value::Real(x) => self.set_real(v.vr, x),
+            Value::Integer(n) => self.set_integer(v.vr, n),
+            Value::Boolean(b) => self.set_boolean(v.vr, b),
+            Value::String(t) => self.set_string(v.vr, &t),
         }
     }
 
-    fn mode(&self) -> i32 {
-        self.store.integers[integer::MODE as usize]
+    /// The configuration the parameter values give.
+    fn config(&self) -> Result<Config, ModelError> {
+        Config::from_store(&self.store)
+    }
+
+    /// The current input values.
+    fn inputs(&self) -> Inputs {
+        variables::read_inputs(&self.store).expect("the store holds the table's inputs")
     }
 
     fn external_start(&self) -> Joints {
-        let c = real::THETA_CMD as usize;
-        Joints::new(
-            self.store.reals[c],
-            self.store.reals[c + 1],
-            self.store.reals[c + 2],
-        )
+        self.inputs().theta_cmd
     }
 
     /// Build the plan (program mode) and a simulator at rest at the start.
     fn build_run(&self) -> Result<Run, ModelError> {
-        let geometry = configuration::geometry(&self.store)?;
-        let mut params = configuration::parameters(&self.store)?;
+        let config = self.config()?;
+        let geometry = config.geometry()?;
+        let mut params = config.parameters()?;
         let schedule = self.schedule(None)?;
         let (q0, payload) = match schedule.plan() {
             Some(plan) => {
                 let s = plan.state_at(0.0);
                 (s.q, s.magnet)
             }
-            None => (
-                self.external_start(),
-                self.store.booleans[boolean::MAGNET as usize],
-            ),
+            None => {
+                let u = self.inputs();
+                (u.theta_cmd, u.magnet)
+            }
         };
         params.platform.payload_attached = payload;
         let sim =
@@ -177,7 +183,7 @@ impl DeltaRobot {
     /// The plan, program and magnet events of the current mode (none in
     /// external mode); a given program is planned instead of `program`.
     fn schedule(&self, program: Option<Program>) -> Result<Schedule, ModelError> {
-        if self.mode() == MODE_EXTERNAL {
+        if self.config()?.mode == Mode::External {
             return Ok(Schedule::default());
         }
         let (program, plan) = self.plan_program(program)?;
@@ -214,30 +220,14 @@ impl DeltaRobot {
             }
             None => (self.external_start(), 0, false),
         };
-        let reals = &mut self.store.reals;
-        let put3 = |reals: &mut Vec<f64>, vr: u32, v: &nalgebra::Vector3<f64>| {
-            for i in 0..3 {
-                reals[vr as usize + i] = v[i];
-            }
+        let observed = Observed {
+            sim: &o,
+            theta_ref: q_ref,
+            segment,
+            done,
         };
-        put3(reals, real::THETA, &o.q);
-        put3(reals, real::OMEGA, &o.qd);
-        put3(reals, real::TAU, &o.tau);
-        put3(reals, real::TOOL, &o.tool);
-        put3(reals, real::TOOL_IDEAL, &o.tool_ideal);
-        put3(reals, real::DEVIATION, &o.deviation);
-        put3(reals, real::TOOL_VELOCITY, &o.tool_velocity);
-        reals[real::DEVIATION_NORM as usize] = o.deviation.norm();
-        for (i, f) in o.rod_forces.iter().enumerate() {
-            reals[real::ROD_FORCE as usize + i] = *f;
-        }
-        reals[real::TILT as usize] = o.tilt;
-        reals[real::ENERGY_KINETIC as usize] = o.kinetic_energy;
-        reals[real::ENERGY_POTENTIAL as usize] = o.potential_energy;
-        put3(reals, real::THETA_REF, &q_ref);
-        self.store.integers[integer::SEGMENT as usize] = segment;
-        self.store.booleans[boolean::MAGNET_ON as usize] = o.payload_attached;
-        self.store.booleans[boolean::DONE as usize] = done;
+        variables::write_outputs(&mut self.store, &observed)
+            .expect("the store holds the table's outputs");
     }
 
     fn step_program(&mut self, t_end: f64, log: &mut dyn Logger) -> Result<(), ModelError> {
@@ -284,8 +274,27 @@ impl DeltaRobot {
 
     fn step_external(&mut self, t_end: f64, log: &mut dyn Logger) -> Result<(), ModelError> {
         let t0 = self.run.as_ref().expect("checked by the caller").sim.time();
-        let command = self.external_command(t0);
-        let magnet = self.store.booleans[boolean::MAGNET as usize];
+        let mut inputs = self.inputs();
+        let rule = self.config()?.input_interpolation;
+        let history = self
+            .setpoints
+            .get_or_insert_with(|| SetpointHistory::at_rest(inputs.theta_cmd, t0));
+        history.push(t0, inputs.theta_cmd);
+        let history = *history;
+        let ramp = self.derivatives_set.then(|| self.external_command(t0));
+        if ramp.is_none() && !self.rule_logged {
+            self.rule_logged = true;
+            log.log(
+                Severity::Info,
+                "logEvents",
+                &format!(
+                    "t = {t0:.6} s: no input derivatives: {} (input_interpolation = {})",
+                    rule.describe(),
+                    rule.number()
+                ),
+            );
+        }
+        let magnet = inputs.magnet;
         let run = self.run.as_mut().expect("checked by the caller");
         if magnet != run.sim.payload_attached() {
             run.sim.set_payload_attached(magnet);
@@ -298,16 +307,26 @@ impl DeltaRobot {
                 ),
             );
         }
-        run.sim
-            .advance(t_end, &command)
-            .map_err(|e| ModelError::Step(e.to_string()))?;
-        // The ramp's end becomes the held value until the master sets new inputs.
-        let end = command(t_end);
-        let c = real::THETA_CMD as usize;
-        for i in 0..3 {
-            self.store.reals[c + i] = end.q[i];
+        match ramp {
+            Some(command) => {
+                run.sim
+                    .advance(t_end, &command)
+                    .map_err(|e| ModelError::Step(e.to_string()))?;
+                // The ramp's end becomes the held value until the master sets new inputs.
+                inputs.theta_cmd = command(t_end).q;
+                variables::write_inputs(&mut self.store, &inputs)
+                    .expect("the store holds the table's inputs");
+            }
+            None => {
+                // The setpoint stays the master's value; the motion follows the rule.
+                let command = history.command(rule, t0, t_end - t0);
+                run.sim
+                    .advance(t_end, &command)
+                    .map_err(|e| ModelError::Step(e.to_string()))?;
+            }
         }
         self.input_derivatives = [[0.0; 3]; 2];
+        self.derivatives_set = false;
         Ok(())
     }
 }
@@ -332,6 +351,9 @@ impl CoSimModel for DeltaRobot {
             start_time: 0.0,
             run: None,
             input_derivatives: [[0.0; 3]; 2],
+            derivatives_set: false,
+            setpoints: None,
+            rule_logged: false,
         }
     }
 
@@ -404,12 +426,15 @@ impl CoSimModel for DeltaRobot {
             );
         }
         self.run = Some(run);
+        self.setpoints = None;
+        self.derivatives_set = false;
         self.update_outputs();
         Ok(())
     }
 
     fn set_input_derivative(&mut self, vr: u32, order: u32, value: f64) -> Result<(), ModelError> {
-        let k = vr.wrapping_sub(real::THETA_CMD);
+        let theta_cmd = variables::value_reference("theta_cmd[1]").expect("declared");
+        let k = vr.wrapping_sub(theta_cmd);
         if k >= 3 {
             return Err(ModelError::BadValue {
                 name: "input derivative",
@@ -425,6 +450,7 @@ impl CoSimModel for DeltaRobot {
             });
         }
         self.input_derivatives[order as usize - 1][k as usize] = value;
+        self.derivatives_set = true;
         Ok(())
     }
 
@@ -442,7 +468,11 @@ impl CoSimModel for DeltaRobot {
             return Err(ModelError::Step("the model is not initialized".into()));
         }
         let t_end = t + h - self.start_time;
-        if self.mode() == MODE_EXTERNAL {
+        let external = self
+            .run
+            .as_ref()
+            .is_some_and(|r| r.schedule.follower.is_none());
+        if external {
             self.step_external(t_end, log)?;
         } else {
             self.step_program(t_end, log)?;
@@ -464,6 +494,8 @@ impl CoSimModel for DeltaRobot {
             program: self.run.as_ref().and_then(|r| r.schedule.program.clone()),
             sim: self.run.as_ref().map(|r| r.sim.clone()),
             input_derivatives: self.input_derivatives,
+            derivatives_set: self.derivatives_set,
+            setpoints: self.setpoints,
         };
         serde_json::to_vec(&snap).expect("the snapshot is plain data")
     }
@@ -493,6 +525,9 @@ impl CoSimModel for DeltaRobot {
             start_time: snap.start_time,
             run: None,
             input_derivatives: snap.input_derivatives,
+            derivatives_set: snap.derivatives_set,
+            setpoints: snap.setpoints,
+            rule_logged: false,
         };
         if let Some(sim) = snap.sim {
             // The plan is a deterministic function of the parameters and the program.

@@ -1,11 +1,16 @@
 //! Tests of the DeltaRobot model through its `CoSimModel` interface.
 #![allow(clippy::needless_range_loop)]
 
-use super::variables::{boolean, integer, real, string};
+use super::choices::{Choice, Mode};
 use super::*;
 use crate::geometry::Geometry;
 use crate::planner::PlannerSettings;
 use fmu_model::NullLogger;
+
+/// The value reference of the variable `name`.
+fn vr(name: &str) -> u32 {
+    variables::value_reference(name).unwrap_or_else(|| panic!("no variable {name}"))
+}
 
 fn robot() -> DeltaRobot {
     DeltaRobot::new(&InstanceContext::default())
@@ -17,7 +22,7 @@ fn init(m: &mut DeltaRobot) {
 }
 
 fn tool(m: &DeltaRobot) -> [f64; 3] {
-    [0, 1, 2].map(|i| m.get_real(real::TOOL + i).unwrap())
+    [0, 1, 2].map(|i| m.get_real(vr("tool.x") + i).unwrap())
 }
 
 /// Run to `stop` with steps `h`, recording (t, tool) after each step.
@@ -48,9 +53,9 @@ fn internal_gate_program_visits_every_node() {
     init(&mut m);
     let stop = (plan.duration() / 0.01).ceil() * 0.01;
     let track = run(&mut m, stop, 0.01);
-    assert!(m.get_boolean(boolean::DONE).unwrap());
+    assert!(m.get_boolean(vr("done")).unwrap());
     assert_eq!(
-        m.get_integer(integer::SEGMENT).unwrap() as usize,
+        m.get_integer(vr("segment")).unwrap() as usize,
         plan.segments().len()
     );
     for node in plan.nodes() {
@@ -77,7 +82,7 @@ fn magnet_follows_the_program() {
     let plan = gate_plan();
     let mut m = robot();
     init(&mut m);
-    assert!(!m.get_boolean(boolean::MAGNET_ON).unwrap());
+    assert!(!m.get_boolean(vr("magnet_on")).unwrap());
     let r2 = &plan.segments()[1];
     let r4 = &plan.segments()[4];
     let h = 0.01;
@@ -86,7 +91,7 @@ fn magnet_follows_the_program() {
     while t < plan.duration() {
         m.do_step(t, h, &mut NullLogger).unwrap();
         t += h;
-        let on = m.get_boolean(boolean::MAGNET_ON).unwrap();
+        let on = m.get_boolean(vr("magnet_on")).unwrap();
         if t > r2.arrive_s + 1e-9 && t < r4.arrive_s - 1e-9 {
             assert!(on, "magnet off at t = {t}");
             seen_on = true;
@@ -107,10 +112,12 @@ fn external_mode_fed_the_sampled_plan_matches_the_internal_program() {
     let a = run(&mut internal, stop, h);
 
     let mut ext = robot();
-    ext.set_integer(integer::MODE, MODE_EXTERNAL).unwrap();
+    ext.set_integer(vr("mode"), Mode::External.number())
+        .unwrap();
     let q0 = plan.state_at(0.0).q;
     for i in 0..3 {
-        ext.set_real(real::THETA_CMD + i as u32, q0[i]).unwrap();
+        ext.set_real(vr(&format!("theta_cmd[{}]", i + 1)), q0[i])
+            .unwrap();
     }
     init(&mut ext);
     let n = (stop / h).round() as usize;
@@ -119,11 +126,16 @@ fn external_mode_fed_the_sampled_plan_matches_the_internal_program() {
         let t = k as f64 * h;
         let (s0, s1) = (plan.state_at(t), plan.state_at(t + h));
         for i in 0..3 {
-            ext.set_real(real::THETA_CMD + i as u32, s0.q[i]).unwrap();
-            ext.set_input_derivative(real::THETA_CMD + i as u32, 1, (s1.q[i] - s0.q[i]) / h)
+            ext.set_real(vr(&format!("theta_cmd[{}]", i + 1)), s0.q[i])
                 .unwrap();
+            ext.set_input_derivative(
+                vr(&format!("theta_cmd[{}]", i + 1)),
+                1,
+                (s1.q[i] - s0.q[i]) / h,
+            )
+            .unwrap();
         }
-        ext.set_boolean(boolean::MAGNET, s0.magnet).unwrap();
+        ext.set_boolean(vr("magnet"), s0.magnet).unwrap();
         ext.do_step(t, h, &mut NullLogger).unwrap();
         let p = tool(&ext);
         for i in 0..3 {
@@ -181,7 +193,7 @@ fn serialized_state_restores_the_same_trajectory_bit_for_bit() {
 #[test]
 fn bad_parameters_are_refused_naming_the_variable() {
     let mut m = robot();
-    m.set_real(real::L2, 0.01).unwrap();
+    m.set_real(vr("L2"), 0.01).unwrap();
     m.enter_initialization(0.0, None, &mut NullLogger).unwrap();
     let e = m.exit_initialization(&mut NullLogger).unwrap_err();
     assert!(e.to_string().contains("L2"), "{e}");
@@ -192,7 +204,7 @@ fn bad_parameters_are_refused_naming_the_variable() {
     // not the program text echoed back).
     let mut m = robot();
     m.set_string(
-        string::PROGRAM,
+        vr("program"),
         "[[waypoint]]\nname = \"home\"\nposition_mm = [0, 0, -276]\n\
          [[waypoint]]\nname = \"away\"\nposition_mm = [0, 0, -2000]\n",
     )
@@ -213,7 +225,7 @@ fn bad_parameters_are_refused_naming_the_variable() {
     // The same waypoint within reach plans (the program itself is valid).
     let mut m = robot();
     m.set_string(
-        string::PROGRAM,
+        vr("program"),
         "[[waypoint]]\nname = \"home\"\nposition_mm = [0, 0, -276]\n\
          [[waypoint]]\nname = \"near\"\nposition_mm = [0, 0, -340]\n",
     )
@@ -223,9 +235,9 @@ fn bad_parameters_are_refused_naming_the_variable() {
 
     let mut m = robot();
     assert!(m
-        .set_real(real::K_ROD, f64::NAN)
+        .set_real(vr("k_rod"), f64::NAN)
         .unwrap_err()
         .to_string()
         .contains("k_rod"));
-    assert!(m.set_input_derivative(real::THETA, 1, 1.0).is_err());
+    assert!(m.set_input_derivative(vr("theta[1]"), 1, 1.0).is_err());
 }

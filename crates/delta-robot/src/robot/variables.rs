@@ -1,121 +1,32 @@
-//! The DeltaRobot FMU's variable table: the one place that lists every
-//! variable with its value reference, causality, variability, type, unit,
-//! start value, bounds and description. It drives modelDescription.xml, the
-//! get/set dispatch ([`fmu_model::VariableStore`]) and the FMU's HTML
+//! The DeltaRobot FMU's variable table: every variable is declared once
+//! (parameters, inputs and outputs below), with its name, unit, bounds and description and the
+//! accessor onto what it configures ([`Config`] for parameters, [`Inputs`]
+//! for inputs) or how it is computed ([`Observed`] for outputs). Start
+//! values are read through the getters from the library defaults
+//! ([`Config::default`]), so the FMU and the library cannot disagree; value
+//! references are assigned from the declaration order. The table drives
+//! modelDescription.xml, the get/set dispatch ([`fmu_model::VariableStore`]),
+//! the configuration ([`Config::from_store`]), the outputs and the FMU's HTML
 //! documentation.
 //!
-//! Start values of physical and planner parameters are taken from the
-//! library defaults ([`Geometry::default`], [`Parameters::default`],
-//! [`PlannerSettings::default`]) so the FMU and the library cannot disagree.
+//! Listing order: for each type (Real, Integer, Boolean, String) the
+//! parameters, then the inputs, then the outputs, each in declaration order;
+//! a type's value references count up in that order, except for an output
+//! declared `at` a fixed value reference (added after the others and kept
+//! there for existing masters), which the counter skips.
 
 use std::sync::OnceLock;
 
-use crate::dynamics::{Parameters, ServoParams};
+use super::choices::{Choice, Drive, InputInterpolation, Mode, Profile};
+use super::configuration::Config;
+use crate::dynamics::Outputs;
 use crate::geometry::Geometry;
+use crate::kinematics::Joints;
 use crate::planner::PlannerSettings;
 use fmu_model::{
-    si, Causality, Initial, LogCategory, ModelInfo, UnitDef, VarType, Variability, Variable,
+    si, Causality, Initial, LogCategory, ModelError, ModelInfo, UnitDef, VarType, Variability,
+    Variable, VariableStore,
 };
-
-/// Real value references.
-pub mod real {
-    #![allow(missing_docs)]
-    pub const R: u32 = 0;
-    pub const R_PLATFORM: u32 = 1;
-    pub const L1: u32 = 2;
-    pub const L2: u32 = 3;
-    pub const D: u32 = 4;
-    pub const D_TOOL: u32 = 5;
-    pub const M_PLATFORM: u32 = 6;
-    pub const M_TOOL: u32 = 7;
-    pub const TOOL_COM_DEPTH: u32 = 8;
-    pub const M_PAYLOAD: u32 = 9;
-    pub const M_ROD: u32 = 10;
-    pub const ROD_WIDTH: u32 = 11;
-    pub const M_ARM: u32 = 12;
-    pub const ARM_COM: u32 = 13;
-    pub const I_ARM: u32 = 14;
-    pub const I_ROTOR: u32 = 15;
-    pub const GEAR_RATIO: u32 = 16;
-    pub const I_GEAR: u32 = 17;
-    pub const K_ROD: u32 = 18;
-    pub const C_ROD: u32 = 19;
-    pub const PRELOAD: u32 = 20;
-    pub const FRICTION_VISCOUS: u32 = 21;
-    pub const FRICTION_COULOMB: u32 = 22;
-    pub const COULOMB_SMOOTHING: u32 = 23;
-    pub const G: u32 = 24;
-    pub const KP: u32 = 25;
-    pub const KV: u32 = 26;
-    pub const KI: u32 = 27;
-    pub const TAU_MAX: u32 = 28;
-    pub const OMEGA_MAX: u32 = 29;
-    pub const V_MAX: u32 = 30;
-    pub const T1: u32 = 31;
-    pub const A_MAX: u32 = 32;
-    pub const J_MAX: u32 = 33;
-    pub const SAMPLE_INTERVAL: u32 = 34;
-    pub const H_MAX: u32 = 35;
-    /// `theta_cmd[1..3]` = 36, 37, 38.
-    pub const THETA_CMD: u32 = 36;
-    /// `theta[1..3]`.
-    pub const THETA: u32 = 39;
-    /// `omega[1..3]`.
-    pub const OMEGA: u32 = 42;
-    /// `tau[1..3]`.
-    pub const TAU: u32 = 45;
-    /// `theta_ref[1..3]`.
-    pub const THETA_REF: u32 = 48;
-    /// `tool.x/.y/.z`.
-    pub const TOOL: u32 = 51;
-    /// `tool_ideal.x/.y/.z`.
-    pub const TOOL_IDEAL: u32 = 54;
-    /// `deviation.x/.y/.z`.
-    pub const DEVIATION: u32 = 57;
-    pub const DEVIATION_NORM: u32 = 60;
-    /// `rod_force[1..6]`.
-    pub const ROD_FORCE: u32 = 61;
-    pub const TILT: u32 = 67;
-    pub const ENERGY_KINETIC: u32 = 68;
-    pub const ENERGY_POTENTIAL: u32 = 69;
-    /// `tool_velocity.x/.y/.z`.
-    pub const TOOL_VELOCITY: u32 = 70;
-    pub const COUNT: u32 = 73;
-}
-
-/// Integer value references.
-pub mod integer {
-    #![allow(missing_docs)]
-    pub const MODE: u32 = 0;
-    pub const DRIVE: u32 = 1;
-    pub const PROFILE: u32 = 2;
-    pub const SUBSTEPS: u32 = 3;
-    pub const SEGMENT: u32 = 4;
-}
-
-/// Boolean value references.
-pub mod boolean {
-    #![allow(missing_docs)]
-    pub const FEEDFORWARD: u32 = 0;
-    pub const MAGNET: u32 = 1;
-    pub const MAGNET_ON: u32 = 2;
-    pub const DONE: u32 = 3;
-}
-
-/// String value references.
-pub mod string {
-    #![allow(missing_docs)]
-    pub const PROGRAM: u32 = 0;
-}
-
-/// `mode`: run the internal program.
-pub const MODE_PROGRAM: i32 = 1;
-/// `mode`: follow the external `theta_cmd` inputs.
-pub const MODE_EXTERNAL: i32 = 2;
-/// `drive`: prescribed motion.
-pub const DRIVE_PRESCRIBED: i32 = 1;
-/// `drive`: servo motor.
-pub const DRIVE_SERVO: i32 = 2;
 
 static UNITS: [UnitDef; 18] = [
     si::M,
@@ -208,638 +119,630 @@ pub fn default_stop_time() -> f64 {
     }
 }
 
-struct Row {
+/// How a parameter reads and writes its [`Config`] field.
+#[derive(Clone, Copy)]
+pub enum Access {
+    /// A Real.
+    Real {
+        /// The field's value.
+        get: fn(&Config) -> f64,
+        /// Store a value in the field.
+        set: fn(&mut Config, f64),
+    },
+    /// An Integer; the setter refuses values the field cannot hold.
+    Integer {
+        /// The field's value.
+        get: fn(&Config) -> i32,
+        /// Store a value in the field, or the rule it breaks.
+        set: fn(&mut Config, i32) -> Result<(), String>,
+    },
+    /// A Boolean.
+    Boolean {
+        /// The field's value.
+        get: fn(&Config) -> bool,
+        /// Store a value in the field.
+        set: fn(&mut Config, bool),
+    },
+    /// A String.
+    Text {
+        /// The field's value.
+        get: fn(&Config) -> String,
+        /// Store a value in the field.
+        set: fn(&mut Config, &str),
+    },
+}
+
+/// One parameter: the variable and the [`Config`] field it sets.
+pub struct Parameter {
+    /// Variable name.
+    pub name: &'static str,
+    /// The field's path in [`Config`], e.g. `rod.stiffness` (the names
+    /// [`crate::dynamics::DynamicsError`] reports).
+    pub field: &'static str,
+    /// Unit (Reals).
+    pub unit: Option<&'static str>,
+    /// Accepted range (Reals and Integers).
+    pub bounds: Option<(f64, f64)>,
+    /// Description.
+    pub description: &'static str,
+    /// Accessor pair.
+    pub access: Access,
+}
+
+/// The values of the model's inputs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Inputs {
+    /// `theta_cmd[1..3]` (rad).
+    pub theta_cmd: Joints,
+    /// `magnet`.
+    pub magnet: bool,
+}
+
+/// What the outputs are computed from.
+pub struct Observed<'a> {
+    /// The simulator's outputs.
+    pub sim: &'a Outputs,
+    /// The commanded (planned) joint angles.
+    pub theta_ref: Joints,
+    /// The program segment (1-based; 0 before the first move).
+    pub segment: i32,
+    /// The program has finished.
+    pub done: bool,
+}
+
+/// How a variable with several components is named.
+#[derive(Clone, Copy)]
+enum Shape {
+    /// One value, named as declared.
+    Scalar,
+    /// `name.x`, `name.y`, `name.z`.
+    Xyz,
+    /// `name[1]` .. `name[n]`.
+    Indexed(usize),
+}
+
+impl Shape {
+    fn len(self) -> usize {
+        match self {
+            Shape::Scalar => 1,
+            Shape::Xyz => 3,
+            Shape::Indexed(n) => n,
+        }
+    }
+
+    fn name(self, base: &'static str, i: usize) -> &'static str {
+        match self {
+            Shape::Scalar => base,
+            Shape::Xyz => leak(format!("{base}.{}", ["x", "y", "z"][i])),
+            Shape::Indexed(_) => leak(format!("{base}[{}]", i + 1)),
+        }
+    }
+}
+
+#[derive(Clone, Copy)]
+enum InputAccess {
+    Real {
+        get: fn(&Inputs, usize) -> f64,
+        set: fn(&mut Inputs, usize, f64),
+    },
+    Boolean {
+        get: fn(&Inputs) -> bool,
+        set: fn(&mut Inputs, bool),
+    },
+}
+
+struct Input {
     name: &'static str,
-    vr: u32,
-    causality: Causality,
-    variability: Variability,
-    ty: VarType,
+    shape: Shape,
     unit: Option<&'static str>,
-    display: Option<&'static str>,
-    min: Option<f64>,
-    max: Option<f64>,
+    bounds: Option<(f64, f64)>,
     description: &'static str,
+    access: InputAccess,
 }
 
-fn param(
+#[derive(Clone, Copy)]
+enum OutputAccess {
+    Real(fn(&Observed, usize) -> f64),
+    Integer(fn(&Observed) -> i32),
+    Boolean(fn(&Observed) -> bool),
+}
+
+struct Output {
     name: &'static str,
-    vr: u32,
-    start: f64,
-    unit: &'static str,
-    min: f64,
-    max: f64,
+    shape: Shape,
+    unit: Option<&'static str>,
     description: &'static str,
-) -> Row {
-    let display = UNITS
-        .iter()
-        .find(|u| u.name == unit)
-        .and_then(|u| u.display.first())
-        .map(|d| d.name);
-    Row {
-        name,
-        vr,
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        ty: VarType::Real(Some(start)),
-        unit: if unit.is_empty() { None } else { Some(unit) },
-        display,
-        min: Some(min),
-        max: Some(max),
-        description,
-    }
-}
-
-fn output(name: &'static str, vr: u32, unit: &'static str, description: &'static str) -> Row {
-    let mut r = param(name, vr, 0.0, unit, f64::NAN, f64::NAN, description);
-    r.causality = Causality::Output;
-    r.variability = Variability::Continuous;
-    r.ty = VarType::Real(None);
-    r.min = None;
-    r.max = None;
-    r
-}
-
-fn finish(r: Row) -> Variable {
-    let (initial, dependencies) = match r.causality {
-        Causality::Output => (Some(Initial::Calculated), Some(&[][..])),
-        _ => (None, None),
-    };
-    Variable {
-        name: r.name,
-        vr: r.vr,
-        causality: r.causality,
-        variability: r.variability,
-        initial,
-        ty: r.ty,
-        unit: r.unit,
-        display_unit: r.display,
-        min: r.min,
-        max: r.max,
-        description: r.description,
-        dependencies,
-    }
+    /// A fixed first value reference (see the module docs).
+    at: Option<u32>,
+    access: OutputAccess,
 }
 
 const BIG: f64 = 1e9;
 
-/// A name built once for the static table (the table lives for the whole
-/// process, so leaking its few dozen names is intended).
+/// A text built once for the static table (the table lives for the whole
+/// process, so leaking its few dozen names and descriptions is intended).
 fn leak(s: String) -> &'static str {
     Box::leak(s.into_boxed_str())
 }
 
-fn build() -> Vec<Variable> {
-    use real as v;
-    let g = Geometry::default();
-    let p = Parameters::default();
-    let servo = ServoParams::default();
-    let s = PlannerSettings::default();
-    let mut rows = vec![
-        param(
-            "R",
-            v::R,
-            g.base_radius(),
-            "m",
-            1e-4,
-            9.99,
-            "Base (static platform) circumradius R",
-        ),
-        param(
-            "r",
-            v::R_PLATFORM,
-            g.platform_radius(),
-            "m",
-            1e-4,
-            9.99,
-            "Moving-platform circumradius r",
-        ),
-        param(
-            "L1",
-            v::L1,
-            g.active_arm(),
-            "m",
-            1e-4,
-            9.99,
-            "Active arm length L1",
-        ),
-        param(
-            "L2",
-            v::L2,
-            g.passive_arm(),
-            "m",
-            1e-4,
-            9.99,
-            "Passive arm (parallelogram) length L2",
-        ),
-        param(
-            "D",
-            v::D,
-            g.motor_drop(),
-            "m",
-            0.0,
-            9.99,
-            "Motor axis below the base plane D",
-        ),
-        param(
-            "d",
-            v::D_TOOL,
-            g.tool_offset(),
-            "m",
-            0.0,
-            9.99,
-            "Tool point below the platform centre d",
-        ),
-        param(
-            "m_platform",
-            v::M_PLATFORM,
-            p.platform.plate_mass,
-            "kg",
-            0.0,
-            1e3,
-            "Platform plate mass",
-        ),
-        param(
-            "m_tool",
-            v::M_TOOL,
-            p.platform.tool_mass,
-            "kg",
-            0.0,
-            1e3,
-            "Tool (electromagnet) mass",
-        ),
-        param(
-            "tool_com_depth",
-            v::TOOL_COM_DEPTH,
-            p.platform.tool_com_depth,
-            "m",
-            0.0,
-            9.99,
-            "Tool centre of mass below the platform centre",
-        ),
-        param(
-            "m_payload",
-            v::M_PAYLOAD,
-            p.platform.payload_mass,
-            "kg",
-            0.0,
-            1e3,
-            "Payload mass, attached while the magnet is on",
-        ),
-        param(
-            "m_rod",
-            v::M_ROD,
-            p.rod.mass,
-            "kg",
-            0.0,
-            1e3,
-            "Mass of one parallelogram rod (lumped half at each end)",
-        ),
-        param(
-            "rod_width",
-            v::ROD_WIDTH,
-            p.rod.width,
-            "m",
-            1e-4,
-            9.99,
-            "Parallelogram width (distance between its two rods)",
-        ),
-        param(
-            "m_arm",
-            v::M_ARM,
-            p.arm.mass,
-            "kg",
-            0.0,
-            1e3,
-            "Active arm mass",
-        ),
-        param(
-            "arm_com",
-            v::ARM_COM,
-            p.arm.com_distance,
-            "m",
-            1e-6,
-            9.99,
-            "Active arm centre of mass from the motor axis",
-        ),
-        param(
-            "I_arm",
-            v::I_ARM,
-            p.arm.inertia,
-            "kg.m2",
-            0.0,
-            BIG,
-            "Active arm inertia about the motor axis",
-        ),
-        param(
-            "I_rotor",
-            v::I_ROTOR,
-            p.arm.rotor_inertia,
-            "kg.m2",
-            0.0,
-            BIG,
-            "Motor rotor inertia (motor side)",
-        ),
-        param(
-            "gear_ratio",
-            v::GEAR_RATIO,
-            p.arm.gear_ratio,
-            "",
-            1.0,
-            1e4,
-            "Gear ratio (motor turns per arm turn)",
-        ),
-        param(
-            "I_gear",
-            v::I_GEAR,
-            p.arm.gear_inertia,
-            "kg.m2",
-            0.0,
-            BIG,
-            "Gearbox inertia referred to the arm",
-        ),
-        param(
-            "k_rod",
-            v::K_ROD,
-            p.rod.stiffness,
-            "N/m",
-            1.0,
-            1e12,
-            "Axial stiffness of one rod (incl. pre-load-spring ball joints)",
-        ),
-        param(
-            "c_rod",
-            v::C_ROD,
-            p.rod.damping,
-            "N.s/m",
-            0.0,
-            1e9,
-            "Axial damping of one rod",
-        ),
-        param(
-            "preload",
-            v::PRELOAD,
-            p.rod.preload,
-            "N",
-            0.0,
-            1e6,
-            "Pre-load of the springs holding each parallelogram's ball cups",
-        ),
-        param(
-            "friction_viscous",
-            v::FRICTION_VISCOUS,
-            p.arm.viscous,
-            "N.m.s/rad",
-            0.0,
-            1e6,
-            "Viscous joint friction",
-        ),
-        param(
-            "friction_coulomb",
-            v::FRICTION_COULOMB,
-            p.arm.coulomb,
-            "N.m",
-            0.0,
-            1e6,
-            "Coulomb joint friction (smoothed)",
-        ),
-        param(
-            "coulomb_smoothing",
-            v::COULOMB_SMOOTHING,
-            p.arm.coulomb_smoothing,
-            "rad/s",
-            1e-9,
-            1e6,
-            "Rate at which the smoothed Coulomb term reaches tanh(1)",
-        ),
-        param("g", v::G, p.gravity, "m/s2", 0.0, 100.0, "Gravity along -Z"),
-        param(
-            "kp",
-            v::KP,
-            servo.kp,
-            "N.m/rad",
-            0.0,
-            1e9,
-            "Servo position gain (drive = 2)",
-        ),
-        param(
-            "kv",
-            v::KV,
-            servo.kv,
-            "N.m.s/rad",
-            0.0,
-            1e9,
-            "Servo velocity gain (drive = 2)",
-        ),
-        param(
-            "ki",
-            v::KI,
-            servo.ki,
-            "N.m/(rad.s)",
-            0.0,
-            1e9,
-            "Servo integral gain (drive = 2)",
-        ),
-        param(
-            "tau_max",
-            v::TAU_MAX,
-            servo.tau_max,
-            "N.m",
-            1e-9,
-            1e6,
-            "Servo peak torque (drive = 2)",
-        ),
-        param(
-            "omega_max",
-            v::OMEGA_MAX,
-            servo.omega_max,
-            "rad/s",
-            1e-9,
-            1e6,
-            "Servo no-load speed (drive = 2)",
-        ),
-        param(
-            "v_max",
-            v::V_MAX,
-            s.v_max,
-            "rad/s",
-            1e-6,
-            1e3,
-            "Planner joint speed limit of the leading axis",
-        ),
-        param(
-            "T1",
-            v::T1,
-            s.t1.unwrap_or(0.0),
-            "s",
-            0.0,
-            100.0,
-            "Sine profile acceleration time T1; 0 = the smallest within a_max and j_max",
-        ),
-        param(
-            "a_max",
-            v::A_MAX,
-            s.a_max,
-            "rad/s2",
-            1e-6,
-            1e7,
-            "Planner joint acceleration limit",
-        ),
-        param(
-            "j_max",
-            v::J_MAX,
-            s.j_max,
-            "rad/s3",
-            1e-6,
-            1e9,
-            "Planner joint jerk limit",
-        ),
-        param(
-            "sample_interval",
-            v::SAMPLE_INTERVAL,
-            s.sample_interval,
-            "s",
-            1e-6,
-            10.0,
-            "Planner sampling interval (the paper's 0.01 s)",
-        ),
-        param(
-            "h_max",
-            v::H_MAX,
-            p.integration.max_step,
-            "s",
-            1e-7,
-            1e-3,
-            "Largest internal integration step",
-        ),
-    ];
-    for i in 0..3u32 {
-        let mut r = param(
-            leak(format!("theta_cmd[{}]", i + 1)),
-            v::THETA_CMD + i,
-            0.0,
-            "rad",
-            -std::f64::consts::PI,
-            std::f64::consts::PI,
-            "Commanded joint angle (mode = 2), positive downward",
-        );
-        r.causality = Causality::Input;
-        r.variability = Variability::Continuous;
-        rows.push(r);
+/// A description: a literal, or a text generated once (choices, conditions).
+trait Text {
+    fn text(self) -> &'static str;
+}
+
+impl Text for &'static str {
+    fn text(self) -> &'static str {
+        self
     }
-    let vectors: [(&str, u32, &str, &str); 8] = [
-        ("theta", v::THETA, "rad", "Joint angle (positive downward)"),
-        ("omega", v::OMEGA, "rad/s", "Joint rate"),
-        ("tau", v::TAU, "N.m", "Drive torque on the arm side"),
-        (
-            "theta_ref",
-            v::THETA_REF,
-            "rad",
-            "Commanded (planned) joint angle",
-        ),
-        (
-            "tool",
-            v::TOOL,
-            "m",
-            "Actual tool point from the platform state",
-        ),
-        (
-            "tool_ideal",
-            v::TOOL_IDEAL,
-            "m",
-            "Ideal tool point: forward kinematics of the joint angles",
-        ),
-        (
-            "deviation",
-            v::DEVIATION,
-            "m",
-            "Actual minus ideal tool point",
-        ),
-        (
-            "tool_velocity",
-            v::TOOL_VELOCITY,
-            "m/s",
-            "Actual tool velocity",
-        ),
-    ];
-    for (base, vr, unit, desc) in vectors {
-        let suffixes: [&str; 3] = if base.starts_with("tool") || base == "deviation" {
-            [".x", ".y", ".z"]
-        } else {
-            ["[1]", "[2]", "[3]"]
-        };
-        for (i, suffix) in suffixes.into_iter().enumerate() {
-            rows.push(output(
-                leak(format!("{base}{suffix}")),
-                vr + i as u32,
-                unit,
-                desc,
-            ));
+}
+
+impl Text for String {
+    fn text(self) -> &'static str {
+        leak(self)
+    }
+}
+
+/// A Real parameter bound to the [`Config`] field at `path`.
+macro_rules! real {
+    ($name:literal, $($path:ident).+, $unit:literal, [$min:expr, $max:expr], $desc:expr) => {
+        Parameter {
+            name: $name,
+            field: stringify!($($path).+),
+            unit: if $unit.is_empty() { None } else { Some($unit) },
+            bounds: Some(($min, $max)),
+            description: Text::text($desc),
+            access: Access::Real {
+                get: |c| c.$($path).+,
+                set: |c, v| c.$($path).+ = v,
+            },
+        }
+    };
+}
+
+/// An Integer parameter holding the [`Choice`] `$ty` at the [`Config`] field at `path`.
+macro_rules! choice_parameter {
+    ($ty:ty, $($path:ident).+) => {
+        Parameter {
+            name: <$ty as Choice>::VARIABLE,
+            field: stringify!($($path).+),
+            unit: None,
+            bounds: Some(<$ty as Choice>::bounds()),
+            description: Text::text(<$ty as Choice>::listing()),
+            access: Access::Integer {
+                get: |c| <$ty>::from(c.$($path).+).number(),
+                set: |c, n| {
+                    let v = <$ty>::try_from(n).map_err(|e| format!("must be {}", e.alternatives))?;
+                    c.$($path).+ = v.into();
+                    Ok(())
+                },
+            },
+        }
+    };
+}
+
+/// Every parameter, in declaration order.
+fn declarations() -> Vec<Parameter> {
+    let servo = Drive::Servo.condition();
+    let servo = |what: &str| format!("{what} ({servo})");
+    vec![
+        real! {"R", geometry.base_radius, "m", [1e-4, 9.99], "Base (static platform) circumradius R"},
+        real! {"r", geometry.platform_radius, "m", [1e-4, 9.99], "Moving-platform circumradius r"},
+        real! {"L1", geometry.active_arm, "m", [1e-4, 9.99], "Active arm length L1"},
+        real! {"L2", geometry.passive_arm, "m", [1e-4, 9.99], "Passive arm (parallelogram) length L2"},
+        real! {"D", geometry.motor_drop, "m", [0.0, 9.99], "Motor axis below the base plane D"},
+        real! {"d", geometry.tool_offset, "m", [0.0, 9.99], "Tool point below the platform centre d"},
+        real! {"m_platform", platform.plate_mass, "kg", [0.0, 1e3], "Platform plate mass"},
+        real! {"m_tool", platform.tool_mass, "kg", [0.0, 1e3], "Tool (electromagnet) mass"},
+        real! {"tool_com_depth", platform.tool_com_depth, "m", [0.0, 9.99], "Tool centre of mass below the platform centre"},
+        real! {"m_payload", platform.payload_mass, "kg", [0.0, 1e3], "Payload mass, attached while the magnet is on"},
+        real! {"m_rod", rod.mass, "kg", [0.0, 1e3], "Mass of one parallelogram rod (lumped half at each end)"},
+        real! {"rod_width", rod.width, "m", [1e-4, 9.99], "Parallelogram width (distance between its two rods)"},
+        real! {"m_arm", arm.mass, "kg", [0.0, 1e3], "Active arm mass"},
+        real! {"arm_com", arm.com_distance, "m", [1e-6, 9.99], "Active arm centre of mass from the motor axis"},
+        real! {"I_arm", arm.inertia, "kg.m2", [0.0, BIG], "Active arm inertia about the motor axis"},
+        real! {"I_rotor", arm.rotor_inertia, "kg.m2", [0.0, BIG], "Motor rotor inertia (motor side)"},
+        real! {"gear_ratio", arm.gear_ratio, "", [1.0, 1e4], "Gear ratio (motor turns per arm turn)"},
+        real! {"I_gear", arm.gear_inertia, "kg.m2", [0.0, BIG], "Gearbox inertia referred to the arm"},
+        real! {"k_rod", rod.stiffness, "N/m", [1.0, 1e12], "Axial stiffness of one rod (incl. pre-load-spring ball joints)"},
+        real! {"c_rod", rod.damping, "N.s/m", [0.0, 1e9], "Axial damping of one rod"},
+        real! {"preload", rod.preload, "N", [0.0, 1e6], "Pre-load of the springs holding each parallelogram's ball cups"},
+        real! {"friction_viscous", arm.viscous, "N.m.s/rad", [0.0, 1e6], "Viscous joint friction"},
+        real! {"friction_coulomb", arm.coulomb, "N.m", [0.0, 1e6], "Coulomb joint friction (smoothed)"},
+        real! {"coulomb_smoothing", arm.coulomb_smoothing, "rad/s", [1e-9, 1e6], "Rate at which the smoothed Coulomb term reaches tanh(1)"},
+        real! {"g", gravity, "m/s2", [0.0, 100.0], "Gravity along -Z"},
+        real! {"kp", drive.kp, "N.m/rad", [0.0, 1e9], servo("Servo position gain")},
+        real! {"kv", drive.kv, "N.m.s/rad", [0.0, 1e9], servo("Servo velocity gain")},
+        real! {"ki", drive.ki, "N.m/(rad.s)", [0.0, 1e9], servo("Servo integral gain")},
+        real! {"tau_max", drive.tau_max, "N.m", [1e-9, 1e6], servo("Servo peak torque")},
+        real! {"omega_max", drive.omega_max, "rad/s", [1e-9, 1e6], servo("Servo no-load speed")},
+        real! {"v_max", planner.v_max, "rad/s", [1e-6, 1e3], "Planner joint speed limit of the leading axis"},
+        Parameter {
+            name: "T1",
+            field: "planner.t1",
+            unit: Some("s"),
+            bounds: Some((0.0, 100.0)),
+            description: "Sine profile acceleration time T1; 0 = the smallest within a_max and j_max",
+            access: Access::Real {
+                get: |c| c.planner.t1.unwrap_or(0.0),
+                set: |c, v| c.planner.t1 = (v > 0.0).then_some(v),
+            },
+        },
+        real! {"a_max", planner.a_max, "rad/s2", [1e-6, 1e7], "Planner joint acceleration limit"},
+        real! {"j_max", planner.j_max, "rad/s3", [1e-6, 1e9], "Planner joint jerk limit"},
+        real! {"sample_interval", planner.sample_interval, "s", [1e-6, 10.0], "Planner sampling interval (the paper's 0.01 s)"},
+        real! {"h_max", integration.max_step, "s", [1e-7, 1e-3], "Largest internal integration step"},
+        choice_parameter!(Mode, mode),
+        choice_parameter!(Drive, drive_kind),
+        choice_parameter!(Profile, planner.kind),
+        choice_parameter!(InputInterpolation, input_interpolation),
+        Parameter {
+            name: "substeps",
+            field: "planner.substeps",
+            unit: None,
+            bounds: Some((1.0, 1000.0)),
+            description: "Sub-moves per move (Cartesian interpolation points; the paper's co-sim 2)",
+            access: Access::Integer {
+                get: |c| i32::try_from(c.planner.substeps).unwrap_or(i32::MAX),
+                set: |c, n| {
+                    c.planner.substeps = usize::try_from(n).map_err(|_| "must be >= 1".to_string())?;
+                    Ok(())
+                },
+            },
+        },
+        Parameter {
+            name: "feedforward",
+            field: "drive.feedforward",
+            unit: None,
+            bounds: None,
+            description: Text::text(servo("Servo inertia/friction feed-forward")),
+            access: Access::Boolean {
+                get: |c| c.drive.feedforward,
+                set: |c, v| c.drive.feedforward = v,
+            },
+        },
+        Parameter {
+            name: "program",
+            field: "program",
+            unit: None,
+            bounds: None,
+            description: Text::text(format!(
+                "Program ({}): 'gate', a TOML/JSON file path (relative paths: resources/ first), or inline TOML/JSON text",
+                Mode::Program.condition()
+            )),
+            access: Access::Text {
+                get: |c| c.program.clone(),
+                set: |c, v| c.program = v.to_string(),
+            },
+        },
+    ]
+}
+
+fn inputs() -> Vec<Input> {
+    let external = Mode::External.condition();
+    vec![
+        Input {
+            name: "theta_cmd",
+            shape: Shape::Indexed(3),
+            unit: Some("rad"),
+            bounds: Some((-std::f64::consts::PI, std::f64::consts::PI)),
+            description: leak(format!(
+                "Commanded joint angle ({external}), positive downward"
+            )),
+            access: InputAccess::Real {
+                get: |u, i| u.theta_cmd[i],
+                set: |u, i, v| u.theta_cmd[i] = v,
+            },
+        },
+        Input {
+            name: "magnet",
+            shape: Shape::Scalar,
+            unit: None,
+            bounds: None,
+            description: leak(format!("Electromagnet command ({external})")),
+            access: InputAccess::Boolean {
+                get: |u| u.magnet,
+                set: |u, v| u.magnet = v,
+            },
+        },
+    ]
+}
+
+/// A Real output `$name` with `$shape` components, the `i`-th of which is `$get`.
+macro_rules! real_output {
+    ($name:literal, $shape:expr, $unit:literal, $desc:literal, $(at $vr:literal,)? |$o:ident, $i:ident| $get:expr) => {
+        Output {
+            name: $name,
+            shape: $shape,
+            unit: Some($unit),
+            description: $desc,
+            at: None $(.or(Some($vr)))?,
+            access: OutputAccess::Real(|$o, $i| $get),
+        }
+    };
+}
+
+fn outputs() -> Vec<Output> {
+    use Shape::{Indexed, Scalar, Xyz};
+    vec![
+        real_output! {"theta", Indexed(3), "rad", "Joint angle (positive downward)", |o, i| o.sim.q[i]},
+        real_output! {"omega", Indexed(3), "rad/s", "Joint rate", |o, i| o.sim.qd[i]},
+        real_output! {"tau", Indexed(3), "N.m", "Drive torque on the arm side", |o, i| o.sim.tau[i]},
+        real_output! {"theta_ref", Indexed(3), "rad", "Commanded (planned) joint angle", |o, i| o.theta_ref[i]},
+        real_output! {"tool", Xyz, "m", "Actual tool point from the platform state", |o, i| o.sim.tool[i]},
+        real_output! {"tool_ideal", Xyz, "m", "Ideal tool point: forward kinematics of the joint angles", |o, i| o.sim.tool_ideal[i]},
+        real_output! {"deviation", Xyz, "m", "Actual minus ideal tool point", |o, i| o.sim.deviation[i]},
+        real_output! {"tool_velocity", Xyz, "m/s", "Actual tool velocity", at 70, |o, i| o.sim.tool_velocity[i]},
+        real_output! {"deviation_norm", Scalar, "m", "Euclidean norm of the deviation", |o, _i| o.sim.deviation.norm()},
+        real_output! {"rod_force", Indexed(6), "N", "Rod tension: arm 1 rod +, arm 1 rod -, arm 2 rod +, ...", |o, i| o.sim.rod_forces[i]},
+        real_output! {"tilt", Scalar, "rad", "Platform tilt from horizontal", |o, _i| o.sim.tilt},
+        real_output! {"energy_kinetic", Scalar, "J", "Kinetic energy of arms and platform", |o, _i| o.sim.kinetic_energy},
+        real_output! {"energy_potential", Scalar, "J", "Gravity plus elastic potential energy", |o, _i| o.sim.potential_energy},
+        Output {
+            name: "segment",
+            shape: Scalar,
+            unit: None,
+            description: "Current program segment (1-based; 0 before the first move)",
+            at: None,
+            access: OutputAccess::Integer(|o| o.segment),
+        },
+        Output {
+            name: "magnet_on",
+            shape: Scalar,
+            unit: None,
+            description: "Payload attached",
+            at: None,
+            access: OutputAccess::Boolean(|o| o.sim.payload_attached),
+        },
+        Output {
+            name: "done",
+            shape: Scalar,
+            unit: None,
+            description: "The internal program has finished",
+            at: None,
+            access: OutputAccess::Boolean(|o| o.done),
+        },
+    ]
+}
+
+/// The table with the declarations it came from, value references assigned.
+struct Table {
+    variables: Vec<Variable>,
+    parameters: Vec<(u32, Parameter)>,
+    inputs: Vec<(u32, Input)>,
+    outputs: Vec<(u32, Output)>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+fn display_unit(unit: Option<&str>) -> Option<&'static str> {
+    UNITS
+        .iter()
+        .find(|u| Some(u.name) == unit)
+        .and_then(|u| u.display.first())
+        .map(|d| d.name)
+}
+
+fn table() -> &'static Table {
+    static TABLE: OnceLock<Table> = OnceLock::new();
+    TABLE.get_or_init(build)
+}
+
+fn build() -> Table {
+    let defaults = Config::default();
+    let start_inputs = Inputs::default();
+    let mut t = Table {
+        variables: Vec::new(),
+        parameters: Vec::new(),
+        inputs: Vec::new(),
+        outputs: Vec::new(),
+    };
+    let mut params: Vec<_> = declarations().into_iter().map(Some).collect();
+    let mut ins: Vec<_> = inputs().into_iter().map(Some).collect();
+    let mut outs: Vec<_> = outputs().into_iter().map(Some).collect();
+    for kind in [Kind::Real, Kind::Integer, Kind::Boolean, Kind::String] {
+        let mut next = 0u32;
+        for slot in params.iter_mut() {
+            let Some(p) = slot.take_if(|p| {
+                kind == match p.access {
+                    Access::Real { .. } => Kind::Real,
+                    Access::Integer { .. } => Kind::Integer,
+                    Access::Boolean { .. } => Kind::Boolean,
+                    Access::Text { .. } => Kind::String,
+                }
+            }) else {
+                continue;
+            };
+            let ty = match p.access {
+                Access::Real { get, .. } => VarType::Real(Some(get(&defaults))),
+                Access::Integer { get, .. } => VarType::Integer(Some(get(&defaults))),
+                Access::Boolean { get, .. } => VarType::Boolean(Some(get(&defaults))),
+                Access::Text { get, .. } => VarType::String(Some(leak(get(&defaults)))),
+            };
+            t.variables.push(Variable {
+                name: p.name,
+                vr: next,
+                causality: Causality::Parameter,
+                variability: Variability::Fixed,
+                initial: None,
+                ty,
+                unit: p.unit,
+                display_unit: display_unit(p.unit),
+                min: p.bounds.map(|b| b.0),
+                max: p.bounds.map(|b| b.1),
+                description: p.description,
+                dependencies: None,
+            });
+            t.parameters.push((next, p));
+            next += 1;
+        }
+        for slot in ins.iter_mut() {
+            let Some(u) = slot.take_if(|u| {
+                kind == match u.access {
+                    InputAccess::Real { .. } => Kind::Real,
+                    InputAccess::Boolean { .. } => Kind::Boolean,
+                }
+            }) else {
+                continue;
+            };
+            for i in 0..u.shape.len() {
+                let (ty, variability) = match u.access {
+                    InputAccess::Real { get, .. } => (
+                        VarType::Real(Some(get(&start_inputs, i))),
+                        Variability::Continuous,
+                    ),
+                    InputAccess::Boolean { get, .. } => (
+                        VarType::Boolean(Some(get(&start_inputs))),
+                        Variability::Discrete,
+                    ),
+                };
+                t.variables.push(Variable {
+                    name: u.shape.name(u.name, i),
+                    vr: next + i as u32,
+                    causality: Causality::Input,
+                    variability,
+                    initial: None,
+                    ty,
+                    unit: u.unit,
+                    display_unit: display_unit(u.unit),
+                    min: u.bounds.map(|b| b.0),
+                    max: u.bounds.map(|b| b.1),
+                    description: u.description,
+                    dependencies: None,
+                });
+            }
+            let n = u.shape.len() as u32;
+            t.inputs.push((next, u));
+            next += n;
+        }
+        for slot in outs.iter_mut() {
+            let Some(o) = slot.take_if(|o| {
+                kind == match o.access {
+                    OutputAccess::Real(_) => Kind::Real,
+                    OutputAccess::Integer(_) => Kind::Integer,
+                    OutputAccess::Boolean(_) => Kind::Boolean,
+                }
+            }) else {
+                continue;
+            };
+            let first = o.at.unwrap_or(next);
+            let (ty, variability) = match o.access {
+                OutputAccess::Real(_) => (VarType::Real(None), Variability::Continuous),
+                OutputAccess::Integer(_) => (VarType::Integer(None), Variability::Discrete),
+                OutputAccess::Boolean(_) => (VarType::Boolean(None), Variability::Discrete),
+            };
+            for i in 0..o.shape.len() {
+                t.variables.push(Variable {
+                    name: o.shape.name(o.name, i),
+                    vr: first + i as u32,
+                    causality: Causality::Output,
+                    variability,
+                    initial: Some(Initial::Calculated),
+                    ty,
+                    unit: o.unit,
+                    display_unit: display_unit(o.unit),
+                    min: None,
+                    max: None,
+                    description: o.description,
+                    dependencies: Some(&[]),
+                });
+            }
+            if o.at.is_none() {
+                next += o.shape.len() as u32;
+            }
+            t.outputs.push((first, o));
         }
     }
-    rows.push(output(
-        "deviation",
-        v::DEVIATION_NORM,
-        "m",
-        "Euclidean norm of the deviation",
-    ));
-    for i in 0..6u32 {
-        rows.push(output(
-            leak(format!("rod_force[{}]", i + 1)),
-            v::ROD_FORCE + i,
-            "N",
-            "Rod tension: arm 1 rod +, arm 1 rod -, arm 2 rod +, ...",
-        ));
-    }
-    rows.push(output(
-        "tilt",
-        v::TILT,
-        "rad",
-        "Platform tilt from horizontal",
-    ));
-    rows.push(output(
-        "energy_kinetic",
-        v::ENERGY_KINETIC,
-        "J",
-        "Kinetic energy of arms and platform",
-    ));
-    rows.push(output(
-        "energy_potential",
-        v::ENERGY_POTENTIAL,
-        "J",
-        "Gravity plus elastic potential energy",
-    ));
-
-    let int_param = |name, vr, start: i32, min: f64, max: f64, description| Row {
-        name,
-        vr,
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        ty: VarType::Integer(Some(start)),
-        unit: None,
-        display: None,
-        min: Some(min),
-        max: Some(max),
-        description,
-    };
-    rows.push(int_param(
-        "mode",
-        integer::MODE,
-        MODE_PROGRAM,
-        1.0,
-        2.0,
-        "1 = run the internal program, 2 = follow the theta_cmd inputs",
-    ));
-    rows.push(int_param(
-        "drive",
-        integer::DRIVE,
-        DRIVE_PRESCRIBED,
-        1.0,
-        2.0,
-        "1 = prescribed motion (Adams motion drive), 2 = servo motor",
-    ));
-    rows.push(int_param(
-        "profile",
-        integer::PROFILE,
-        1,
-        1.0,
-        4.0,
-        "1 = sine, 2 = trapezoid, 3 = quintic, 4 = adams-step",
-    ));
-    rows.push(int_param(
-        "substeps",
-        integer::SUBSTEPS,
-        s.substeps as i32,
-        1.0,
-        1000.0,
-        "Sub-moves per move (Cartesian interpolation points; the paper's co-sim 2)",
-    ));
-    rows.push(Row {
-        name: "segment",
-        vr: integer::SEGMENT,
-        causality: Causality::Output,
-        variability: Variability::Discrete,
-        ty: VarType::Integer(None),
-        unit: None,
-        display: None,
-        min: None,
-        max: None,
-        description: "Current program segment (1-based; 0 before the first move)",
-    });
-    let boolean = |name, vr, causality, variability, start: Option<bool>, description| Row {
-        name,
-        vr,
-        causality,
-        variability,
-        ty: VarType::Boolean(start),
-        unit: None,
-        display: None,
-        min: None,
-        max: None,
-        description,
-    };
-    rows.push(boolean(
-        "feedforward",
-        boolean::FEEDFORWARD,
-        Causality::Parameter,
-        Variability::Fixed,
-        Some(servo.feedforward),
-        "Servo inertia/friction feed-forward (drive = 2)",
-    ));
-    rows.push(boolean(
-        "magnet",
-        boolean::MAGNET,
-        Causality::Input,
-        Variability::Discrete,
-        Some(false),
-        "Electromagnet command (mode = 2)",
-    ));
-    rows.push(boolean(
-        "magnet_on",
-        boolean::MAGNET_ON,
-        Causality::Output,
-        Variability::Discrete,
-        None,
-        "Payload attached",
-    ));
-    rows.push(boolean(
-        "done",
-        boolean::DONE,
-        Causality::Output,
-        Variability::Discrete,
-        None,
-        "The internal program has finished",
-    ));
-    rows.push(Row {
-        name: "program",
-        vr: string::PROGRAM,
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        ty: VarType::String(Some("gate")),
-        unit: None,
-        display: None,
-        min: None,
-        max: None,
-        description: "Program (mode = 1): 'gate', a TOML/JSON file path (relative paths: resources/ first), or inline TOML/JSON text",
-    });
-    rows.into_iter().map(finish).collect()
+    t
 }
 
 /// The variable table.
 pub fn variables() -> &'static [Variable] {
-    static TABLE: OnceLock<Vec<Variable>> = OnceLock::new();
-    TABLE.get_or_init(build)
+    &table().variables
+}
+
+/// Every parameter declaration with its value reference (of its type).
+pub fn parameters() -> impl Iterator<Item = (u32, &'static Parameter)> {
+    table().parameters.iter().map(|(vr, p)| (*vr, p))
+}
+
+/// The parameter bound to the [`Config`] field at `field` (e.g.
+/// `rod.stiffness`, `drive.kp`).
+pub fn parameter_of_field(field: &str) -> Option<&'static Parameter> {
+    parameters().map(|(_, p)| p).find(|p| p.field == field)
+}
+
+/// The value reference of the variable `name` (any type).
+pub fn value_reference(name: &str) -> Option<u32> {
+    variables().iter().find(|v| v.name == name).map(|v| v.vr)
+}
+
+/// The input values in the store.
+pub fn read_inputs(store: &VariableStore) -> Result<Inputs, ModelError> {
+    let mut u = Inputs::default();
+    for (vr, input) in &table().inputs {
+        match input.access {
+            InputAccess::Real { set, .. } => {
+                for i in 0..input.shape.len() {
+                    set(&mut u, i, store.real(vr + i as u32)?);
+                }
+            }
+            InputAccess::Boolean { set, .. } => set(&mut u, store.boolean(*vr)?),
+        }
+    }
+    Ok(u)
+}
+
+/// Write input values into the store.
+pub fn write_inputs(store: &mut VariableStore, u: &Inputs) -> Result<(), ModelError> {
+    for (vr, input) in &table().inputs {
+        match input.access {
+            InputAccess::Real { get, .. } => {
+                for i in 0..input.shape.len() {
+                    *store.real_mut(vr + i as u32)? = get(u, i);
+                }
+            }
+            InputAccess::Boolean { get, .. } => *store.boolean_mut(*vr)? = get(u),
+        }
+    }
+    Ok(())
+}
+
+/// Compute every output into the store.
+pub fn write_outputs(store: &mut VariableStore, o: &Observed) -> Result<(), ModelError> {
+    for (vr, output) in &table().outputs {
+        match output.access {
+            OutputAccess::Real(get) => {
+                for i in 0..output.shape.len() {
+                    *store.real_mut(vr + i as u32)? = get(o, i);
+                }
+            }
+            OutputAccess::Integer(get) => *store.integer_mut(*vr)? = get(o),
+            OutputAccess::Boolean(get) => *store.boolean_mut(*vr)? = get(o),
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use fmu_model::VariableStore;
+    use crate::dynamics::Parameters;
+
+    fn vr(name: &str) -> u32 {
+        value_reference(name).unwrap()
+    }
 
     #[test]
     fn table_is_dense_unique_and_named_uniquely() {
         let t = variables();
         let store = VariableStore::new(t).unwrap();
-        assert_eq!(store.reals.len() as u32, real::COUNT);
+        assert_eq!(store.reals.len(), 73);
         let mut names: Vec<_> = t.iter().map(|v| v.name).collect();
         names.sort_unstable();
         let n = names.len();
@@ -867,15 +770,63 @@ mod tests {
     fn start_values_are_the_library_defaults() {
         let store = VariableStore::new(variables()).unwrap();
         let g = Geometry::default();
-        assert_eq!(store.real(real::L2).unwrap(), g.passive_arm());
+        assert_eq!(store.real(vr("L2")).unwrap(), g.passive_arm());
         assert_eq!(
-            store.real(real::K_ROD).unwrap(),
+            store.real(vr("k_rod")).unwrap(),
             Parameters::default().rod.stiffness
         );
         assert_eq!(
-            store.real(real::V_MAX).unwrap(),
+            store.real(vr("v_max")).unwrap(),
             PlannerSettings::default().v_max
         );
-        assert_eq!(store.string(string::PROGRAM).unwrap(), "gate");
+        assert_eq!(store.string(vr("program")).unwrap(), "gate");
+        assert_eq!(Config::from_store(&store).unwrap(), Config::default());
+    }
+
+    #[test]
+    fn every_field_names_one_parameter_and_dynamics_fields_resolve() {
+        let mut fields: Vec<_> = parameters().map(|(_, p)| p.field).collect();
+        fields.sort_unstable();
+        let n = fields.len();
+        fields.dedup();
+        assert_eq!(n, fields.len(), "two parameters bind one field");
+        for (field, name) in [
+            ("rod.stiffness", "k_rod"),
+            ("drive.kp", "kp"),
+            ("drive.omega_max", "omega_max"),
+            ("integration.max_step", "h_max"),
+            ("gravity", "g"),
+        ] {
+            assert_eq!(parameter_of_field(field).map(|p| p.name), Some(name));
+        }
+    }
+
+    #[test]
+    fn each_setter_writes_what_its_getter_reads() {
+        for (_, p) in parameters() {
+            let mut c = Config::default();
+            match p.access {
+                Access::Real { get, set } => {
+                    let v = p.bounds.unwrap().1 * 0.5 + 0.25;
+                    set(&mut c, v);
+                    assert_eq!(get(&c), v, "{}", p.name);
+                }
+                Access::Integer { get, set } => {
+                    let v = p.bounds.unwrap().1 as i32;
+                    set(&mut c, v).unwrap();
+                    assert_eq!(get(&c), v, "{}", p.name);
+                }
+                Access::Boolean { get, set } => {
+                    let v = !get(&c);
+                    set(&mut c, v);
+                    assert_eq!(get(&c), v, "{}", p.name);
+                }
+                Access::Text { get, set } => {
+                    set(&mut c, "x");
+                    assert_eq!(get(&c), "x", "{}", p.name);
+                }
+            }
+            assert_ne!(c, Config::default(), "{} changes nothing", p.name);
+        }
     }
 }

@@ -26,7 +26,7 @@ use std::sync::{PoisonError, RwLock};
 
 use sha2::{Digest, Sha256};
 
-use crate::instance::{effective_initial, Kind};
+use crate::instance::effective_initial;
 use crate::logging::all_categories;
 use fmu_model::{Causality, CoSimModel, Initial, VarType, Variability, Variable};
 
@@ -80,7 +80,7 @@ pub fn guid<M: CoSimModel>() -> String {
             "{}|{}|{}|{}|{}|{:?}|{:?}|{:?}|{:?}",
             v.name,
             v.vr,
-            Kind::of(&v.ty).name(),
+            v.ty.base_type().name(),
             v.causality.name(),
             v.variability.name(),
             effective_initial(v),
@@ -137,12 +137,12 @@ pub fn check_table<M: CoSimModel>() -> Vec<String> {
             if w.name == v.name {
                 errs.push(format!("duplicate variable name {}", v.name));
             }
-            if w.vr == v.vr && Kind::of(&w.ty) == Kind::of(&v.ty) {
+            if w.vr == v.vr && w.ty.base_type() == v.ty.base_type() {
                 errs.push(format!(
                     "{} and {} share {} value reference {}",
                     w.name,
                     v.name,
-                    Kind::of(&v.ty).name(),
+                    v.ty.base_type().name(),
                     v.vr
                 ));
             }
