@@ -62,6 +62,10 @@ pub struct Args {
     pub out: PathBuf,
 }
 
+/// The most rows `deltafmu run` writes: 1e7 rows are about 3 GB of CSV and, at 1000 times
+/// real time with the default 10 ms rows, about 30 hours of simulated time.
+pub const MAX_RUN_ROWS: f64 = 1e7;
+
 /// The CSV header written by `run`.
 pub fn csv_header() -> String {
     let mut h = String::from("time_s");
@@ -154,7 +158,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let t_end = plan.duration() + args.settle;
     let follower = PlanFollower::new(plan);
     let plan = follower.plan();
-    let n = (t_end / dt).ceil() as u64;
+    let rows_needed = (t_end / dt).ceil();
+    if rows_needed.is_nan() || rows_needed > MAX_RUN_ROWS {
+        anyhow::bail!(
+            "the run of {} s (cycle {} s + --settle {} s) at --dt {} s would write {} rows, more \
+             than the limit of {MAX_RUN_ROWS:e} (MAX_RUN_ROWS, bounded time and output): use a \
+             shorter --settle or a larger --dt",
+            crate::cosim::Num(t_end),
+            crate::cosim::Num(plan.duration()),
+            crate::cosim::Num(args.settle),
+            crate::cosim::Num(dt),
+            crate::cosim::Num(rows_needed)
+        );
+    }
+    let n = rows_needed as u64;
     let mut rows = 1usize;
     let mut worst = [0.0f64; 3];
     let mut peak_tau = 0.0f64;

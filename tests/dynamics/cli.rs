@@ -82,3 +82,18 @@ fn run_reports_bad_parameter_files() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("rod.stiffness") && err.contains("-1"), "{err}");
 }
+
+/// `run --settle 1e9` used to run for ever (no bound): now refused at once, naming the rows it
+/// would write and the limit.
+#[test]
+fn a_run_without_bound_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run.csv");
+    let o = deltafmu(&["run", "--settle", "1e9", "--out", out.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("MAX_RUN_ROWS") && err.contains("--settle 1000000000 s"),
+        "{err}"
+    );
+}

@@ -204,3 +204,30 @@ fn servo_tracks_a_smooth_move_and_respects_its_limits() {
         assert!(o.tau.amax() <= servo.tau_max + 1e-12);
     }
 }
+
+/// In-range but extreme parameters used to pick internal steps of 1e-11 s (one communication
+/// step then ran for hours); a fixed step of 1e-300 s was accepted. Both are refused now,
+/// naming the step and the floor `MIN_INTERNAL_STEP`.
+#[test]
+fn steps_below_the_floor_are_refused() {
+    let g = Geometry::default();
+    let q0 = inverse(&g, &Point::new(0.0, 0.0, -0.3)).unwrap();
+    let mut p = Parameters::default();
+    p.rod.damping = 1e9;
+    let err = Simulator::new(g, p, q0).unwrap_err().to_string();
+    assert!(
+        err.contains("internal integration step") && err.contains("MIN_INTERNAL_STEP"),
+        "{err}"
+    );
+    let mut p = Parameters::default();
+    p.integration.fixed_step = Some(1e-300);
+    let err = Simulator::new(g, p, q0).unwrap_err().to_string();
+    assert!(
+        err.contains("integration.fixed_step") && err.contains("1e-7"),
+        "{err}"
+    );
+    // The floor itself is accepted.
+    let mut p = Parameters::default();
+    p.integration.fixed_step = Some(deltafmu::dynamics::MIN_INTERNAL_STEP);
+    assert!(Simulator::new(g, p, q0).is_ok());
+}

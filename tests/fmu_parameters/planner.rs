@@ -481,3 +481,19 @@ pub fn input_interpolation_selects_the_setpoint_rule() {
         }
     }
 }
+
+#[test]
+pub fn a_huge_communication_step_is_refused() {
+    // fmi2DoStep(h = 1e300) without a stop time used to loop for ever; one call now does
+    // bounded work (MAX_INTERNAL_STEPS_PER_CALL internal steps) and says so.
+    let mut m = model(&[]);
+    init(&mut m);
+    let mut log = super::Capture::default();
+    let err = m.do_step(0.0, 1e300, &mut log).unwrap_err().to_string();
+    assert!(
+        err.contains("MAX_INTERNAL_STEPS_PER_CALL") && err.contains("1e300"),
+        "{err}"
+    );
+    // A long but bounded step is fine.
+    assert!(m.do_step(0.0, 0.5, &mut log).is_ok());
+}

@@ -231,6 +231,35 @@ fn an_unreachable_sample_is_reported_not_a_panic() {
     assert!(cal.worst_rad.is_finite() && cal.rms_rad.is_finite());
 }
 
+/// Useless data (every point far outside the workspace, e.g. 5000 mm or 1e300 mm) must not
+/// "succeed" with an RMS of 0: the fit is refused, naming the counts and a sample.
+#[test]
+fn all_unreachable_samples_are_refused() {
+    for (x, shown) in [(5.0, "5000"), (1e297, "1e300")] {
+        let samples: Vec<Sample> = (0..5)
+            .map(|k| Sample {
+                label: format!("s{k}"),
+                point: Point::new(x, 0.01 * k as f64, -0.3),
+                joints: Joints::new(0.1, 0.2, 0.3),
+            })
+            .collect();
+        let err = calibrate(
+            &Geometry::default(),
+            &samples,
+            &CalibrationOptions::default(),
+        )
+        .unwrap_err();
+        let text = err.to_string();
+        assert!(
+            text.contains("only 0 of the 15 measured angles are reachable")
+                && text.contains("4 parameters")
+                && text.contains("s0 at (")
+                && text.contains(shown),
+            "{text}"
+        );
+    }
+}
+
 #[test]
 fn csv_round_trip_of_synthetic_pairs() {
     let samples = synthetic(&truth(), 5, Joints::zeros(), 0.0, 3);

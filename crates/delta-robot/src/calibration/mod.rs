@@ -93,6 +93,20 @@ pub enum CalibrationError {
         /// Free parameters.
         parameters: usize,
     },
+    /// Too few measured angles are reachable, before or after the fit, to determine the
+    /// parameters: the data say nothing about the geometry (points far outside the
+    /// workspace, or a unit error such as metres given as millimetres).
+    #[error("only {reachable} of the {residuals} measured angles are reachable with the fitted geometry, fewer than the {parameters} parameters to fit (e.g. sample {example}): check the points' units (mm) and that they lie in the workspace")]
+    TooFewReachable {
+        /// Reachable angle residuals.
+        reachable: usize,
+        /// All angle residuals (3 per sample).
+        residuals: usize,
+        /// Free parameters.
+        parameters: usize,
+        /// An unreachable sample: its label and point (mm).
+        example: String,
+    },
     /// The fitted combinations do not form a valid geometry.
     #[error("the fitted parameters do not form a valid geometry: {0}")]
     Geometry(#[from] GeometryError),
@@ -263,6 +277,29 @@ pub fn calibrate(
         ));
     }
     let (e, j, reachable) = solved.evaluate();
+    let reachable_count = reachable.iter().filter(|&&ok| ok).count();
+    if reachable_count < n {
+        let example = reachable
+            .iter()
+            .position(|&ok| !ok)
+            .map(|i| &samples[i / 3])
+            .map(|s| {
+                format!(
+                    "{} at ({}, {}, {}) mm",
+                    s.label,
+                    fmu_model::Num(s.point.x * 1e3),
+                    fmu_model::Num(s.point.y * 1e3),
+                    fmu_model::Num(s.point.z * 1e3)
+                )
+            })
+            .unwrap_or_default();
+        return Err(CalibrationError::TooFewReachable {
+            reachable: reachable_count,
+            residuals: m,
+            parameters: n,
+            example,
+        });
+    }
     let x = solved.x.clone();
     let offsets = solved.offsets();
     let dims = solved.dims();

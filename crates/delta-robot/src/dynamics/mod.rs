@@ -47,7 +47,7 @@ pub use outputs::Outputs;
 pub use parameters::{
     ArmParams, DriveMode, IntegrationParams, Parameters, PlatformParams, RodParams, ServoParams,
 };
-pub use simulator::Simulator;
+pub use simulator::{Simulator, MIN_INTERNAL_STEP};
 
 use crate::kinematics::KinematicsError;
 

@@ -310,8 +310,12 @@ impl Parameters {
             ));
         }
         if let Some(h) = i.fixed_step {
-            if !(h.is_finite() && h > 0.0 && h <= 1e-2) {
-                return Err(invalid("integration.fixed_step", h, "in (0, 0.01] s"));
+            if !(super::MIN_INTERNAL_STEP..=1e-2).contains(&h) {
+                return Err(invalid(
+                    "integration.fixed_step",
+                    h,
+                    "in [1e-7, 0.01] s (MIN_INTERNAL_STEP: bounded work per step)",
+                ));
             }
         }
         if self.arm_inertia_total() <= 0.0 {

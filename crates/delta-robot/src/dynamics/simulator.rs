@@ -31,6 +31,12 @@ use crate::kinematics::{forward, Joints};
 
 /// Largest relative rod stretch before the run is declared diverged.
 pub const MAX_ROD_STRAIN: f64 = 0.05;
+/// The smallest internal step (s) a simulator accepts. The automatic step follows the
+/// stiffest mode, so in-range but extreme parameters (a rod damping of 1e9 N s/m, servo gains
+/// of 1e9) would otherwise ask for steps of 1e-11 s and make one communication step run for
+/// hours; below this floor the parameters are refused, naming the step. At 1e-7 s one second
+/// of simulated time is 1e7 RK4 steps, about ten seconds of computing.
+pub const MIN_INTERNAL_STEP: f64 = 1e-7;
 /// Largest platform tilt (rad) before the run is declared diverged.
 pub const MAX_TILT: f64 = 0.35;
 /// Rod strain and tilt are checked every this many grid steps (finiteness
@@ -142,6 +148,15 @@ impl Simulator {
                 )
             }
         };
+        if step.is_nan() || step < MIN_INTERNAL_STEP {
+            return Err(DynamicsError::InvalidParameter {
+                field: "internal integration step (from the stiffest mode of the rods, damping and servo gains)".into(),
+                value: step,
+                limit: format!(
+                    ">= {MIN_INTERNAL_STEP:e} s (MIN_INTERNAL_STEP): the parameters make the model too stiff to integrate in bounded time; lower the rod stiffness/damping or the servo gains"
+                ),
+            });
+        }
         Ok(Simulator {
             model,
             step,

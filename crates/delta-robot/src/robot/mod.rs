@@ -37,6 +37,11 @@ use fmu_model::{
 use setpoints::SetpointHistory;
 use variables::{Inputs, Observed};
 
+/// The most internal steps one communication step may take (one `fmi2DoStep` does bounded
+/// work, so a master can never wait for ever: at about 1 µs per internal step this is about
+/// ten seconds). A longer communication step is refused, naming the limit.
+pub const MAX_INTERNAL_STEPS_PER_CALL: f64 = 1e7;
+
 /// Version of the serialised state layout ([`CoSimModel::serialize`]).
 pub const STATE_FORMAT: u32 = 2;
 
@@ -466,6 +471,18 @@ impl CoSimModel for DeltaRobot {
     fn do_step(&mut self, t: f64, h: f64, log: &mut dyn Logger) -> Result<StepOutcome, ModelError> {
         if self.run.is_none() {
             return Err(ModelError::Step("the model is not initialized".into()));
+        }
+        let internal = self.run.as_ref().map_or(1.0, |r| r.sim.step());
+        let steps = h / internal;
+        if !h.is_finite() || steps.is_nan() || steps > MAX_INTERNAL_STEPS_PER_CALL {
+            return Err(ModelError::Step(format!(
+                "communication step h = {} s is {} internal steps of {} s, more than \
+                 MAX_INTERNAL_STEPS_PER_CALL = {:e} (bounded work per step): use shorter steps",
+                fmu_model::Num(h),
+                fmu_model::Num(steps.ceil()),
+                fmu_model::Num(internal),
+                MAX_INTERNAL_STEPS_PER_CALL
+            )));
         }
         let t_end = t + h - self.start_time;
         let external = self
