@@ -88,6 +88,7 @@ fn writes_every_file_and_readable_figures() {
         "gate_cosim2.csv",
         "gate_cosim3.csv",
         "report.md",
+        "gate.html",
     ] {
         let p = dir.join(f);
         assert!(
