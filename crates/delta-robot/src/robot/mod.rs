@@ -34,7 +34,7 @@ use fmu_model::{
     CoSimModel, InstanceContext, Logger, ModelError, ModelInfo, Severity, StepOutcome, UnitDef,
     Variable, VariableStore,
 };
-use setpoints::SetpointHistory;
+use setpoints::{InputRule, SetpointHistory};
 use variables::{Inputs, Observed};
 
 /// The most internal steps one communication step may take (one `fmi2DoStep` does bounded
@@ -64,6 +64,8 @@ impl Schedule {
 struct Run {
     schedule: Schedule,
     sim: Simulator,
+    /// `input_interpolation` (a fixed parameter: read once, not at every step).
+    input_rule: InputRule,
 }
 
 /// The Delta robot as a co-simulation model.
@@ -182,7 +184,11 @@ impl DeltaRobot {
         params.platform.payload_attached = payload;
         let sim =
             Simulator::new(geometry, params, q0).map_err(|e| ModelError::Init(e.to_string()))?;
-        Ok(Run { schedule, sim })
+        Ok(Run {
+            schedule,
+            sim,
+            input_rule: config.input_interpolation,
+        })
     }
 
     /// The plan, program and magnet events of the current mode (none in
@@ -278,9 +284,11 @@ impl DeltaRobot {
     }
 
     fn step_external(&mut self, t_end: f64, log: &mut dyn Logger) -> Result<(), ModelError> {
-        let t0 = self.run.as_ref().expect("checked by the caller").sim.time();
+        let (t0, rule) = {
+            let run = self.run.as_ref().expect("checked by the caller");
+            (run.sim.time(), run.input_rule)
+        };
         let mut inputs = self.inputs();
-        let rule = self.config()?.input_interpolation;
         let history = self
             .setpoints
             .get_or_insert_with(|| SetpointHistory::at_rest(inputs.theta_cmd, t0));
@@ -549,7 +557,12 @@ impl CoSimModel for DeltaRobot {
         if let Some(sim) = snap.sim {
             // The plan is a deterministic function of the parameters and the program.
             let schedule = model.schedule(snap.program)?;
-            model.run = Some(Run { schedule, sim });
+            let input_rule = model.config()?.input_interpolation;
+            model.run = Some(Run {
+                schedule,
+                sim,
+                input_rule,
+            });
         }
         Ok(model)
     }
