@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DevOscillator" guid="{85b92c06-c2a8-0eea-5f86-bf1f72e4629d}" description="Development model of the deltafmu FMI layer: a damped spring-mass system driven through its spring anchor u." author="deltafmu" version="1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DevOscillator" guid="{cce8fac6-9756-ab98-3c53-a7d666bf6c62}" description="Development model of the deltafmu FMI layer: a damped spring-mass system driven through its spring anchor u." author="deltafmu" version="1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DevOscillator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" />
   <UnitDefinitions>
     <Unit name="kg">
@@ -63,19 +63,19 @@
     <ScalarVariable name="a" valueReference="8" description="Acceleration" causality="output" variability="continuous">
       <Real unit="m/s2" />
     </ScalarVariable>
-    <ScalarVariable name="substeps" valueReference="0" description="RK4 sub-steps per communication step" causality="parameter" variability="fixed">
+    <ScalarVariable name="substeps" valueReference="10" description="RK4 sub-steps per communication step" causality="parameter" variability="fixed">
       <Integer min="1" max="100000" start="10" />
     </ScalarVariable>
-    <ScalarVariable name="steps" valueReference="1" description="Completed communication steps" causality="output" variability="discrete">
+    <ScalarVariable name="steps" valueReference="11" description="Completed communication steps" causality="output" variability="discrete">
       <Integer />
     </ScalarVariable>
-    <ScalarVariable name="frozen" valueReference="0" description="Hold the state still (tunable)" causality="parameter" variability="tunable">
+    <ScalarVariable name="frozen" valueReference="12" description="Hold the state still (tunable)" causality="parameter" variability="tunable">
       <Boolean start="false" />
     </ScalarVariable>
-    <ScalarVariable name="moving" valueReference="1" description="|v| &gt; 1e-9 m/s" causality="output" variability="discrete">
+    <ScalarVariable name="moving" valueReference="13" description="|v| &gt; 1e-9 m/s" causality="output" variability="discrete">
       <Boolean />
     </ScalarVariable>
-    <ScalarVariable name="label" valueReference="0" description="Free text, echoed back" causality="parameter" variability="fixed">
+    <ScalarVariable name="label" valueReference="14" description="Free text, echoed back" causality="parameter" variability="fixed">
       <String start="dev" />
     </ScalarVariable>
     <ScalarVariable name="time_constant" valueReference="9" description="Decay time 2m/c of the free oscillation (inf if c = 0)" causality="calculatedParameter" variability="fixed">

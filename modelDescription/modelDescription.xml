@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DeltaRobot" guid="{8e4c9664-4ff5-28fc-a4ce-c50e9f73de2a}" description="Delta parallel robot: joint trajectory planner (sine-modified, trapezoid, quintic, Adams STEP profiles) and lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction), SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DeltaRobot" guid="{21d4afcd-52ac-241b-3a20-86ae8d256ea7}" description="Delta parallel robot: joint trajectory planner (sine-modified, trapezoid, quintic, Adams STEP profiles) and lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction), SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DeltaRobot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" />
   <UnitDefinitions>
     <Unit name="m">
@@ -292,37 +292,37 @@
     <ScalarVariable name="energy_potential" valueReference="69" description="Gravity plus elastic potential energy" causality="output" variability="continuous" initial="calculated">
       <Real unit="J" />
     </ScalarVariable>
-    <ScalarVariable name="mode" valueReference="0" description="1 = run the internal program, 2 = follow the theta_cmd inputs" causality="parameter" variability="fixed">
+    <ScalarVariable name="mode" valueReference="73" description="1 = run the internal program, 2 = follow the theta_cmd inputs" causality="parameter" variability="fixed">
       <Integer min="1" max="2" start="1" />
     </ScalarVariable>
-    <ScalarVariable name="drive" valueReference="1" description="1 = prescribed motion (Adams motion drive), 2 = servo motor" causality="parameter" variability="fixed">
+    <ScalarVariable name="drive" valueReference="74" description="1 = prescribed motion (Adams motion drive), 2 = servo motor" causality="parameter" variability="fixed">
       <Integer min="1" max="2" start="1" />
     </ScalarVariable>
-    <ScalarVariable name="profile" valueReference="2" description="1 = sine, 2 = trapezoid, 3 = quintic, 4 = adams-step" causality="parameter" variability="fixed">
+    <ScalarVariable name="profile" valueReference="75" description="1 = sine, 2 = trapezoid, 3 = quintic, 4 = adams-step" causality="parameter" variability="fixed">
       <Integer min="1" max="4" start="1" />
     </ScalarVariable>
-    <ScalarVariable name="input_interpolation" valueReference="3" description="1 = C1 cubic through the setpoints, two communication steps late, 2 = linear between the setpoints, one communication step late, 3 = each setpoint held over its step (the joints jump)" causality="parameter" variability="fixed">
+    <ScalarVariable name="input_interpolation" valueReference="76" description="1 = C1 cubic through the setpoints, two communication steps late, 2 = linear between the setpoints, one communication step late, 3 = each setpoint held over its step (the joints jump)" causality="parameter" variability="fixed">
       <Integer min="1" max="3" start="1" />
     </ScalarVariable>
-    <ScalarVariable name="substeps" valueReference="4" description="Sub-moves per move (Cartesian interpolation points; the paper&apos;s co-sim 2)" causality="parameter" variability="fixed">
+    <ScalarVariable name="substeps" valueReference="77" description="Sub-moves per move (Cartesian interpolation points; the paper&apos;s co-sim 2)" causality="parameter" variability="fixed">
       <Integer min="1" max="1000" start="1" />
     </ScalarVariable>
-    <ScalarVariable name="segment" valueReference="5" description="Current program segment (1-based; 0 before the first move)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="segment" valueReference="78" description="Current program segment (1-based; 0 before the first move)" causality="output" variability="discrete" initial="calculated">
       <Integer />
     </ScalarVariable>
-    <ScalarVariable name="feedforward" valueReference="0" description="Servo inertia/friction feed-forward (drive = 2)" causality="parameter" variability="fixed">
+    <ScalarVariable name="feedforward" valueReference="79" description="Servo inertia/friction feed-forward (drive = 2)" causality="parameter" variability="fixed">
       <Boolean start="true" />
     </ScalarVariable>
-    <ScalarVariable name="magnet" valueReference="1" description="Electromagnet command (mode = 2)" causality="input" variability="discrete">
+    <ScalarVariable name="magnet" valueReference="80" description="Electromagnet command (mode = 2)" causality="input" variability="discrete">
       <Boolean start="false" />
     </ScalarVariable>
-    <ScalarVariable name="magnet_on" valueReference="2" description="Payload attached" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="magnet_on" valueReference="81" description="Payload attached" causality="output" variability="discrete" initial="calculated">
       <Boolean />
     </ScalarVariable>
-    <ScalarVariable name="done" valueReference="3" description="The internal program has finished" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="done" valueReference="82" description="The internal program has finished" causality="output" variability="discrete" initial="calculated">
       <Boolean />
     </ScalarVariable>
-    <ScalarVariable name="program" valueReference="0" description="Program (mode = 1): &apos;gate&apos;, a TOML/JSON file path (relative paths: resources/ first), or inline TOML/JSON text" causality="parameter" variability="fixed">
+    <ScalarVariable name="program" valueReference="83" description="Program (mode = 1): &apos;gate&apos;, a TOML/JSON file path (relative paths: resources/ first), or inline TOML/JSON text" causality="parameter" variability="fixed">
       <String start="gate" />
     </ScalarVariable>
   </ModelVariables>

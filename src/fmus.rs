@@ -13,7 +13,7 @@ use anyhow::{bail, Context};
 
 use crate::cosim::CoSimModel;
 use crate::dev_model::DevModel;
-use crate::{model_description, packaging, DeltaRobot};
+use crate::{model_description, packaging, DeltaPlanner, DeltaPlant, DeltaRobot};
 
 /// One of the FMUs of this workspace.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -21,10 +21,20 @@ pub enum FmuKind {
     /// `DeltaRobot.fmu`: the robot's planner and dynamics (crate `fmus/delta-robot`).
     #[value(name = "DeltaRobot")]
     DeltaRobot,
+    /// `DeltaPlant.fmu`: the robot's dynamics driven by joint commands (crate `fmus/delta-plant`).
+    #[value(name = "DeltaPlant")]
+    DeltaPlant,
+    /// `DeltaPlanner.fmu`: the robot's joint trajectory planner (crate `fmus/delta-planner`).
+    #[value(name = "DeltaPlanner")]
+    DeltaPlanner,
     /// `DevOscillator.fmu`: the damped oscillator that exercises the FMI layer (crate `fmus/dev-model`).
     #[value(name = "DevModel")]
     DevModel,
 }
+
+/// Package a model: its binary, template, `generationDateAndTime` and output path.
+type PackageFn =
+    fn(&Path, Option<&Path>, Option<&str>, &Path) -> Result<(), packaging::PackagingError>;
 
 /// What differs between the FMUs, as functions of the model type.
 struct Spec {
@@ -35,7 +45,7 @@ struct Spec {
     check_table: fn() -> Vec<String>,
     guid: fn() -> String,
     model_identifier: fn() -> &'static str,
-    package_fmu: fn(&Path, Option<&Path>, &Path) -> Result<(), packaging::PackagingError>,
+    package_fmu: PackageFn,
 }
 
 fn spec_of<M: CoSimModel>(
@@ -57,7 +67,12 @@ fn spec_of<M: CoSimModel>(
 
 impl FmuKind {
     /// Every FMU of the workspace.
-    pub const ALL: [FmuKind; 2] = [FmuKind::DeltaRobot, FmuKind::DevModel];
+    pub const ALL: [FmuKind; 4] = [
+        FmuKind::DeltaRobot,
+        FmuKind::DeltaPlant,
+        FmuKind::DeltaPlanner,
+        FmuKind::DevModel,
+    ];
 
     fn spec(self) -> Spec {
         match self {
@@ -65,6 +80,16 @@ impl FmuKind {
                 "deltarobot-fmu",
                 "deltarobot_fmu",
                 "modelDescription/modelDescription.xml",
+            ),
+            FmuKind::DeltaPlant => spec_of::<DeltaPlant>(
+                "deltaplant-fmu",
+                "deltaplant_fmu",
+                "modelDescription/DeltaPlant.xml",
+            ),
+            FmuKind::DeltaPlanner => spec_of::<DeltaPlanner>(
+                "deltaplanner-fmu",
+                "deltaplanner_fmu",
+                "modelDescription/DeltaPlanner.xml",
             ),
             FmuKind::DevModel => spec_of::<DevModel>(
                 "dev-model-fmu",
@@ -169,7 +194,8 @@ pub fn build(kind: FmuKind, options: &BuildOptions) -> anyhow::Result<PathBuf> {
         let default = source_dir().join("fmu-template");
         default.is_dir().then_some(default)
     });
-    (kind.spec().package_fmu)(&binary, template.as_deref(), &output)?;
+    let stamp = generation_time()?;
+    (kind.spec().package_fmu)(&binary, template.as_deref(), stamp.as_deref(), &output)?;
     Ok(output)
 }
 
@@ -195,4 +221,164 @@ fn cargo_build(kind: FmuKind) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// The packaged model description's `generationDateAndTime`, reproducible: the time
+/// `SOURCE_DATE_EPOCH` gives (seconds since 1970, the reproducible-builds convention), else the
+/// time of the source tree's last commit, else none (a tree without git: the attribute is
+/// optional). Never the wall clock, so that one commit always packages the same bytes.
+pub fn generation_time() -> anyhow::Result<Option<String>> {
+    generation_time_from(std::env::var("SOURCE_DATE_EPOCH").ok().as_deref())
+}
+
+/// [`generation_time`] with `SOURCE_DATE_EPOCH` given (`None`: unset).
+pub fn generation_time_from(source_date_epoch: Option<&str>) -> anyhow::Result<Option<String>> {
+    let seconds = match source_date_epoch {
+        Some(text) => Some(text.trim().parse::<u64>().map_err(|_| {
+            anyhow::anyhow!(
+                "SOURCE_DATE_EPOCH = {:?} is not a whole number of seconds since 1970",
+                fmu_model::elide(text)
+            )
+        })?),
+        None => Command::new("git")
+            .arg("-C")
+            .arg(source_dir())
+            .args(["log", "-1", "--format=%ct"])
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .and_then(|o| {
+                String::from_utf8_lossy(&o.stdout)
+                    .trim()
+                    .parse::<u64>()
+                    .ok()
+            }),
+    };
+    Ok(seconds.map(|s| {
+        let time = std::time::UNIX_EPOCH + std::time::Duration::from_secs(s);
+        humantime::format_rfc3339_seconds(time).to_string()
+    }))
+}
+
+/// The SSP system of the paper's split: `DeltaPlanner.fmu` (the part Simulink plays) driving
+/// `DeltaPlant.fmu` (the part Adams plays) through `theta_cmd[1..3]` and `magnet`, with the
+/// parameter set `resources/DeltaGate.ssv` that starts the plant at the program's start pose
+/// (so that a master which does not pass initial outputs on, as fmpy's SSP engine, still
+/// starts at rest). Builds both FMUs (unless `options.no_build`) and writes the archive
+/// [default: `out/DeltaGate.ssp`].
+pub fn build_gate_ssp(options: &BuildOptions) -> anyhow::Result<PathBuf> {
+    use crate::cosim::{Causality, InstanceContext};
+    use crate::master::ssp::{
+        Component, Connection, Connector, ConnectorKind, ConnectorType, ParameterSet,
+        ParameterSource, ParameterValue, SystemExperiment, SystemStructure,
+    };
+    let scratch = tempfile::tempdir().context("cannot create a temporary directory")?;
+    let mut fmus = Vec::new();
+    for kind in [FmuKind::DeltaPlanner, FmuKind::DeltaPlant] {
+        let path = scratch
+            .path()
+            .join(format!("{}.fmu", kind.model_identifier()));
+        build(
+            kind,
+            &BuildOptions {
+                output: Some(path.clone()),
+                no_build: options.no_build,
+                binary: None,
+                template: options.template.clone(),
+            },
+        )?;
+        fmus.push((kind, path));
+    }
+    fn connectors<M: CoSimModel>() -> Vec<Connector> {
+        M::variables()
+            .iter()
+            .filter_map(|v| {
+                let kind = match v.causality {
+                    Causality::Input => ConnectorKind::Input,
+                    Causality::Output => ConnectorKind::Output,
+                    _ => return None,
+                };
+                let ty = match v.ty.base_type() {
+                    crate::cosim::BaseType::Real => ConnectorType::Real,
+                    crate::cosim::BaseType::Integer => ConnectorType::Integer,
+                    crate::cosim::BaseType::Boolean => ConnectorType::Boolean,
+                    crate::cosim::BaseType::String => ConnectorType::String,
+                };
+                Some(Connector {
+                    name: v.name.to_string(),
+                    kind,
+                    ty: Some(ty),
+                })
+            })
+            .collect()
+    }
+    let start = DeltaPlanner::new(&InstanceContext::default())
+        .planned()
+        .map_err(|e| anyhow::anyhow!("the default program does not plan: {e}"))?
+        .state_at(0.0);
+    let mut connections: Vec<Connection> = (1..=3)
+        .map(|i| format!("theta_cmd[{i}]"))
+        .chain(["magnet".to_string()])
+        .map(|name| Connection {
+            start_element: "Planner".into(),
+            start_connector: name.clone(),
+            end_element: "Plant".into(),
+            end_connector: name,
+        })
+        .collect();
+    connections.sort_by(|a, b| a.end_connector.cmp(&b.end_connector));
+    let structure = SystemStructure {
+        name: "DeltaGate".into(),
+        system: "DeltaGate".into(),
+        components: vec![
+            Component {
+                name: "Planner".into(),
+                source: "resources/DeltaPlanner.fmu".into(),
+                connectors: connectors::<DeltaPlanner>(),
+            },
+            Component {
+                name: "Plant".into(),
+                source: "resources/DeltaPlant.fmu".into(),
+                connectors: connectors::<DeltaPlant>(),
+            },
+        ],
+        connections,
+        parameter_bindings: vec![ParameterSource::File("resources/DeltaGate.ssv".into())],
+        default_experiment: SystemExperiment {
+            start: Some(0.0),
+            stop: Some(DeltaRobot::info().default_experiment.1),
+        },
+    };
+    let parameters = ParameterSet {
+        name: "DeltaGate".into(),
+        parameters: (0..3)
+            .map(|i| ParameterValue {
+                name: format!("Plant.theta_cmd[{}]", i + 1),
+                value: format!("{:?}", start.q[i]),
+                ty: ConnectorType::Real,
+            })
+            .collect(),
+    };
+    let mut entries = vec![
+        packaging::Entry {
+            name: "SystemStructure.ssd".into(),
+            data: structure.to_xml().into_bytes(),
+        },
+        packaging::Entry {
+            name: "resources/DeltaGate.ssv".into(),
+            data: parameters.to_xml().into_bytes(),
+        },
+    ];
+    for (kind, path) in &fmus {
+        entries.push(packaging::Entry {
+            name: format!("resources/{}.fmu", kind.model_identifier()),
+            data: std::fs::read(path).with_context(|| format!("reading {}", path.display()))?,
+        });
+    }
+    let output = options
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join("DeltaGate.ssp"));
+    packaging::write_zip(&entries, &output)?;
+    Ok(output)
 }

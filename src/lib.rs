@@ -23,7 +23,8 @@
 // The workspace's crates, under the names the CLI, the experiment, the tests and the benches
 // use (see docs/architecture.md for the crate graph).
 pub use delta_robot::{
-    calibration, dynamics, follower, geometry, kinematics, planner, robot, workspace, DeltaRobot,
+    calibration, dynamics, follower, geometry, kinematics, planner, robot, workspace, DeltaPlanner,
+    DeltaPlant, DeltaRobot,
 };
 pub use dev_model_fmu as dev_model;
 pub use fmi2_export as fmi;

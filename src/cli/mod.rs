@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 pub mod animate;
 pub mod args;
 pub mod build_fmu;
+pub mod build_ssp;
 pub mod calibrate;
 pub mod fk;
 pub mod gate;
@@ -51,9 +52,11 @@ pub enum Command {
     Profiles(profiles::Args),
     /// Run planner + dynamics in-process and write the simulated trajectory.
     Run(run::Args),
-    /// Build DeltaRobot.fmu (FMI 2.0 Co-Simulation).
+    /// Build DeltaRobot.fmu, DeltaPlant.fmu or DeltaPlanner.fmu (FMI 2.0 Co-Simulation).
     BuildFmu(build_fmu::Args),
-    /// Co-simulate any FMI 2.0 CS FMU with the built-in master.
+    /// Build DeltaGate.ssp: DeltaPlanner.fmu driving DeltaPlant.fmu as an SSP 1.0 system.
+    BuildSsp(build_ssp::Args),
+    /// Co-simulate any FMI 2.0 CS FMU, or an SSP system of them, with the built-in master.
     Simulate(simulate::Args),
     /// Print an FMU's model description in readable form.
     Inspect(inspect::Args),
@@ -74,6 +77,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Profiles(a) => profiles::run(a),
         Command::Run(a) => run::run(a),
         Command::BuildFmu(a) => build_fmu::run(a),
+        Command::BuildSsp(a) => build_ssp::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Inspect(a) => inspect::run(a),
         Command::Gate(a) => gate::run(a),

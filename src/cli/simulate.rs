@@ -26,7 +26,9 @@ use crate::master::{
                   (SI for DeltaRobot.fmu: m, rad, s), not converted to mm/deg as elsewhere in deltafmu."
 )]
 pub struct Args {
-    /// The FMU archive (.fmu), FMI 2.0 Co-Simulation, linux64 binary.
+    /// The FMU archive (.fmu), FMI 2.0 Co-Simulation, linux64 binary; or an SSP 1.0 system
+    /// of such FMUs (.ssp, e.g. out/DeltaGate.ssp), run by a fixed-step master that forwards
+    /// output derivatives to input derivatives (parameters then as Component.variable=VALUE).
     pub fmu: PathBuf,
     /// Start time, s (default: the FMU's DefaultExperiment, else 0).
     #[arg(long, allow_negative_numbers = true)]
@@ -99,6 +101,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .tempdir()
         .context("cannot create a temporary directory")?;
     remove_on_signal(scratch.path().to_path_buf());
+    if args
+        .fmu
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ssp"))
+    {
+        return run_system(&args, scratch.path());
+    }
     let fmu = Fmu::open_in(&args.fmu, &ExtractLimits::default(), scratch.path())
         .with_context(|| format!("cannot open {}", args.fmu.display()))?;
     let md = fmu.description();
@@ -131,6 +140,34 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     // Rows are written as they are produced (nothing per row is kept), to the
     // file or to standard output; a failed run removes its partial file.
+    let summary = stream(&args, |sink, progress| {
+        simulate_to(&fmu, &options, sink, progress)
+    });
+    let summary = match summary {
+        Ok(summary) => summary,
+        Err(e) => {
+            if let Some(path) = &args.out {
+                let _ = std::fs::remove_file(path);
+            }
+            return Err(e.context(format!("simulation of {} failed", args.fmu.display())));
+        }
+    };
+    if let Some(t) = summary.terminated_at {
+        eprintln!("deltafmu: note: the FMU ended the simulation at t = {t} s");
+    }
+    Ok(())
+}
+
+/// Run `run` with the output CSV (file or standard output) as its sink and a progress bar;
+/// rows are written as they are produced (nothing per row is kept), and a failed run removes
+/// its partial file.
+fn stream(
+    args: &Args,
+    run: impl FnOnce(
+        &mut dyn RowSink,
+        &mut dyn FnMut(f64, f64),
+    ) -> Result<crate::master::SimulationSummary, crate::master::MasterError>,
+) -> anyhow::Result<crate::master::SimulationSummary> {
     let mut out: Box<dyn std::io::Write> = match &args.out {
         Some(path) => Box::new(std::io::BufWriter::new(
             std::fs::File::create(path)
@@ -145,18 +182,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     // Per mille of the run; the FMU time follows the percentage.
     let progress = super::progress::bar(1000, "simulating", !args.no_progress);
     let mut sink = CsvSink(&mut out);
-    let result = simulate_to(
-        &fmu,
-        &options,
-        &mut sink as &mut dyn RowSink,
-        &mut |t, fraction| {
-            let position = (fraction.clamp(0.0, 1.0) * 1000.0) as u64;
-            if position != progress.position() {
-                progress.set_position(position);
-                progress.set_message(format!("t = {t:.4} s"));
-            }
-        },
-    );
+    let result = run(&mut sink, &mut |t, fraction| {
+        let position = (fraction.clamp(0.0, 1.0) * 1000.0) as u64;
+        if position != progress.position() {
+            progress.set_position(position);
+            progress.set_message(format!("t = {t:.4} s"));
+        }
+    });
     progress.finish_and_clear();
     let result = result.map_err(anyhow::Error::from).and_then(|summary| {
         out.flush()
@@ -164,18 +196,57 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Ok(summary)
     });
     drop(out);
-    let summary = match result {
-        Ok(summary) => summary,
-        Err(e) => {
-            if let Some(path) = &args.out {
-                let _ = std::fs::remove_file(path);
-            }
-            return Err(e.context(format!("simulation of {} failed", args.fmu.display())));
+    if result.is_err() {
+        if let Some(path) = &args.out {
+            let _ = std::fs::remove_file(path);
         }
-    };
-    if let Some(t) = summary.terminated_at {
-        eprintln!("deltafmu: note: the FMU ended the simulation at t = {t} s");
     }
+    result
+}
+
+/// `deltafmu simulate X.ssp`: the system's fixed-step master ([`crate::master::system`]).
+fn run_system(args: &Args, scratch: &std::path::Path) -> anyhow::Result<()> {
+    use crate::master::{simulate_system, SystemArchive, SystemOptions};
+    for (given, flag) in [
+        (args.input.is_some(), "--input"),
+        (
+            args.fixed_grid,
+            "--fixed-grid (a system always runs on the fixed grid)",
+        ),
+        (
+            !args.outputs.is_empty(),
+            "--outputs (every connector of the SSD is recorded)",
+        ),
+    ] {
+        if given {
+            anyhow::bail!("{flag} is not supported for an SSP system");
+        }
+    }
+    let system = SystemArchive::open_in(&args.fmu, scratch)
+        .with_context(|| format!("cannot open {}", args.fmu.display()))?;
+    let params = args
+        .params
+        .iter()
+        .map(|p| system.parse_param(p))
+        .collect::<Result<Vec<_>, _>>()
+        .context("bad --param")?;
+    let options = SystemOptions {
+        start: args.start,
+        stop: args.stop,
+        step: args.step,
+        tolerance: args.tolerance,
+        params,
+        input_derivatives: if args.no_input_derivatives {
+            InputDerivatives::Off
+        } else {
+            InputDerivatives::Auto
+        },
+        debug_logging: args.verbose,
+    };
+    stream(args, |sink, progress| {
+        simulate_system(&system, &options, sink, progress)
+    })
+    .with_context(|| format!("simulation of {} failed", args.fmu.display()))?;
     Ok(())
 }
 

@@ -380,7 +380,12 @@ fn build_fmu_then_inspect_lists_every_variable_with_its_unit() {
     let mut xml = String::new();
     std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml").unwrap(), &mut xml)
         .unwrap();
-    assert_eq!(xml, deltafmu::model_description::generate::<DeltaRobot>());
+    // Stamped with the sources' time (SOURCE_DATE_EPOCH or the last commit), not the clock.
+    let stamp = deltafmu::fmus::generation_time().unwrap();
+    assert!(
+        xml == deltafmu::model_description::generate_at::<DeltaRobot>(stamp.as_deref()),
+        "the packaged model description is not the generated one stamped {stamp:?}"
+    );
     assert!(zip.by_name("binaries/linux64/DeltaRobot.so").is_ok());
     assert!(zip.by_name("documentation/index.html").is_ok());
 

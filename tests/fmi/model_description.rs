@@ -33,6 +33,36 @@ fn tables_are_valid() {
         model_description::check_table::<deltafmu::DeltaRobot>(),
         Vec::<String>::new()
     );
+    assert_eq!(
+        model_description::check_table::<deltafmu::DeltaPlant>(),
+        Vec::<String>::new()
+    );
+    assert_eq!(
+        model_description::check_table::<deltafmu::DeltaPlanner>(),
+        Vec::<String>::new()
+    );
+}
+
+/// The packaged date comes from the sources, never the clock: `SOURCE_DATE_EPOCH` first (the
+/// reproducible-builds convention), else the last commit; a bad value is refused by name.
+#[test]
+fn generation_time_is_reproducible() {
+    use deltafmu::fmus::generation_time_from;
+    assert_eq!(
+        generation_time_from(Some("1765776000")).unwrap().as_deref(),
+        Some("2025-12-15T05:20:00Z")
+    );
+    let e = generation_time_from(Some("yesterday"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("SOURCE_DATE_EPOCH") && e.contains("yesterday"),
+        "{e}"
+    );
+    let from_git = generation_time_from(None).unwrap();
+    if let Some(t) = from_git {
+        assert!(t.ends_with('Z') && t.len() == 20, "{t}");
+    }
 }
 
 #[test]

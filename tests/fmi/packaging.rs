@@ -27,7 +27,8 @@ fn archive_has_the_fmi_layout_and_is_deflated() {
     std::fs::write(template.join("documentation/extra/notes.txt"), "notes").unwrap();
     std::fs::write(template.join("LICENSE.txt"), "licence").unwrap();
     let out = dir.path().join("sub/dir/Dev.fmu");
-    packaging::build_fmu::<DevModel>(&bin, Some(&template), &out).unwrap();
+    packaging::build_fmu::<DevModel>(&bin, Some(&template), Some("2026-12-15T05:17:50Z"), &out)
+        .unwrap();
 
     let mut zip = zip::ZipArchive::new(std::fs::File::open(&out).unwrap()).unwrap();
     let mut names: Vec<String> = zip.file_names().map(|n| n.unwrap().to_string()).collect();
@@ -57,7 +58,15 @@ fn archive_has_the_fmi_layout_and_is_deflated() {
         .unwrap()
         .read_to_string(&mut md)
         .unwrap();
-    assert_eq!(md, deltafmu::model_description::generate::<DevModel>());
+    // The packaged description is the generated one, stamped with the build's date.
+    assert_eq!(
+        md,
+        deltafmu::model_description::generate::<DevModel>().replacen(
+            " variableNamingConvention=",
+            " generationDateAndTime=\"2026-12-15T05:17:50Z\" variableNamingConvention=",
+            1
+        )
+    );
     let mut so = Vec::new();
     zip.by_name("binaries/linux64/DevOscillator.so")
         .unwrap()
@@ -70,14 +79,14 @@ fn archive_has_the_fmi_layout_and_is_deflated() {
 fn collisions_and_missing_binaries_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.fmu");
-    let err =
-        packaging::build_fmu::<DevModel>(&dir.path().join("nope.so"), None, &out).unwrap_err();
+    let err = packaging::build_fmu::<DevModel>(&dir.path().join("nope.so"), None, None, &out)
+        .unwrap_err();
     assert!(matches!(err, PackagingError::MissingBinary(_)), "{err}");
     let bin = dev_library();
     let tpl = dir.path().join("tpl");
     std::fs::create_dir_all(&tpl).unwrap();
     std::fs::write(tpl.join("modelDescription.xml"), "<x/>").unwrap();
-    let err = packaging::build_fmu::<DevModel>(&bin, Some(&tpl), &out).unwrap_err();
+    let err = packaging::build_fmu::<DevModel>(&bin, Some(&tpl), None, &out).unwrap_err();
     assert!(
         matches!(err, PackagingError::TemplateCollision(ref n) if n == "modelDescription.xml"),
         "{err}"
@@ -91,14 +100,14 @@ fn a_binary_that_is_not_an_fmi_shared_library_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.fmu");
     let readme = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md");
-    let err = packaging::build_fmu::<DevModel>(&readme, None, &out).unwrap_err();
+    let err = packaging::build_fmu::<DevModel>(&readme, None, None, &out).unwrap_err();
     assert!(
         matches!(err, PackagingError::BadBinary { .. }) && err.to_string().contains("not an ELF"),
         "{err}"
     );
     // An ELF executable (this test binary) is not a shared library.
     let exe = std::env::current_exe().unwrap();
-    let err = packaging::build_fmu::<DevModel>(&exe, None, &out).unwrap_err();
+    let err = packaging::build_fmu::<DevModel>(&exe, None, None, &out).unwrap_err();
     assert!(matches!(err, PackagingError::BadBinary { .. }), "{err}");
     assert!(!out.exists());
 }
@@ -111,11 +120,11 @@ fn missing_plain_and_linked_templates_are_refused() {
     let out = dir.path().join("x.fmu");
     let bin = dev_library();
     let missing = dir.path().join("no-such-template");
-    let err = packaging::build_fmu::<DevModel>(&bin, Some(&missing), &out).unwrap_err();
+    let err = packaging::build_fmu::<DevModel>(&bin, Some(&missing), None, &out).unwrap_err();
     assert!(matches!(err, PackagingError::TemplateNotDir(_)), "{err}");
     let plain = dir.path().join("plain.txt");
     std::fs::write(&plain, "x").unwrap();
-    let err = packaging::build_fmu::<DevModel>(&bin, Some(&plain), &out).unwrap_err();
+    let err = packaging::build_fmu::<DevModel>(&bin, Some(&plain), None, &out).unwrap_err();
     assert!(matches!(err, PackagingError::TemplateNotDir(_)), "{err}");
     let tpl = dir.path().join("tpl");
     std::fs::create_dir_all(tpl.join("sub")).unwrap();
@@ -123,7 +132,7 @@ fn missing_plain_and_linked_templates_are_refused() {
     let secret = dir.path().join("secret.txt");
     std::fs::write(&secret, "not for the archive").unwrap();
     std::os::unix::fs::symlink(&secret, tpl.join("sub/link.txt")).unwrap();
-    let err = packaging::build_fmu::<DevModel>(&bin, Some(&tpl), &out).unwrap_err();
+    let err = packaging::build_fmu::<DevModel>(&bin, Some(&tpl), None, &out).unwrap_err();
     assert!(
         matches!(err, PackagingError::TemplateNotRegular(ref p) if p.ends_with("sub/link.txt")),
         "{err}"

@@ -25,4 +25,4 @@ pub mod robot;
 pub mod workspace;
 
 pub use follower::PlanFollower;
-pub use robot::DeltaRobot;
+pub use robot::{DeltaPlanner, DeltaPlant, DeltaRobot};

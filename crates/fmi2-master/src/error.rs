@@ -16,6 +16,9 @@ pub enum MasterError {
     /// The model description was refused.
     #[error(transparent)]
     Description(#[from] DescriptionError),
+    /// An SSP system structure or parameter set was refused.
+    #[error(transparent)]
+    Ssp(#[from] super::ssp::SspError),
     /// The shared library was refused.
     #[error(transparent)]
     Library(#[from] LibraryError),

@@ -549,6 +549,36 @@ impl<'a> Instance<'a> {
         self.check("fmi2SetRealInputDerivatives", s)
     }
 
+    /// `fmi2GetRealOutputDerivatives`: the `orders[i]`-th time derivative of output `vrs[i]`
+    /// at the current communication point.
+    pub fn get_real_output_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+    ) -> Result<Vec<f64>, MasterError> {
+        same_len(vrs.len(), orders.len())?;
+        let f = self
+            .functions()
+            .get_real_output_derivatives
+            .ok_or(MasterError::Unsupported {
+                function: "fmi2GetRealOutputDerivatives",
+                what: "output derivatives",
+            })?;
+        let mut values = vec![0.0; vrs.len()];
+        // SAFETY: vrs and orders hold vrs.len() elements, values has room for as many.
+        let s = unsafe {
+            f(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                orders.as_ptr(),
+                values.as_mut_ptr(),
+            )
+        };
+        self.check("fmi2GetRealOutputDerivatives", s)?;
+        Ok(values)
+    }
+
     /// `fmi2DoStep` from `t` over `h`. Discard and Pending are statuses, Error
     /// and Fatal are errors.
     pub fn do_step(

@@ -15,6 +15,10 @@
 //! - [`input_table`]: CSV input signals (`time` + one column per input).
 //! - [`simulation`]: the fixed-step stepping loop used by `deltafmu simulate`
 //!   and the gate experiment.
+//! - [`ssp`]: SSP 1.0 system structures (`SystemStructure.ssd`) and parameter sets (`.ssv`),
+//!   read namespace-aware and written.
+//! - [`system`]: the fixed-step master for a system of connected FMUs (an `.ssp` archive),
+//!   forwarding output derivatives to input derivatives (`deltafmu simulate X.ssp`).
 //!
 //! The master never trusts the archive: every error names the offending entry,
 //! variable, function or status. FMUs that need a host runtime (pythonfmu
@@ -29,6 +33,8 @@ pub mod instance;
 pub mod library;
 pub mod logger;
 pub mod simulation;
+pub mod ssp;
+pub mod system;
 
 pub use archive::{ArchiveError, ExtractLimits};
 pub use description::{
@@ -41,3 +47,5 @@ pub use simulation::{
     simulate, simulate_to, CsvSink, InputDerivatives, RowSink, SimulationOptions, SimulationResult,
     SimulationSummary,
 };
+pub use ssp::{SspError, SystemStructure};
+pub use system::{simulate_system, SystemArchive, SystemOptions};

@@ -555,58 +555,58 @@ pub trait CoSimModel: Clone + Send + Sized + 'static {
 }
 
 /// The current values of every variable of a table, addressed by value
-/// reference. Value references must be dense per type (`0..n` for the Reals,
-/// `0..m` for the Integers, ...), which [`VariableStore::new`] checks; start
-/// values come from the table, variables without one start at 0 / false / "".
+/// reference. The value references of each type must form one contiguous range
+/// (`b..b + n`); the ranges of different types may start anywhere, so both the
+/// FMI 2.0 habit of numbering each type from 0 and value references unique
+/// across the four types (what several tools expect) are supported.
+/// [`VariableStore::new`] checks it; start values come from the table, variables
+/// without one start at 0 / false / "".
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct VariableStore {
-    /// Real values by value reference.
+    /// Real values, the first at value reference `bases[0]`.
     pub reals: Vec<f64>,
-    /// Integer values by value reference.
+    /// Integer values, the first at value reference `bases[1]`.
     pub integers: Vec<i32>,
-    /// Boolean values by value reference.
+    /// Boolean values, the first at value reference `bases[2]`.
     pub booleans: Vec<bool>,
-    /// String values by value reference.
+    /// String values, the first at value reference `bases[3]`.
     pub strings: Vec<String>,
+    /// The first value reference of each type (Real, Integer, Boolean, String).
+    pub bases: [u32; 4],
 }
 
 impl VariableStore {
-    /// Start values of `table`. Errors if value references are not dense
-    /// and unique per type.
+    /// Start values of `table`. Errors if the value references of a type are
+    /// not one contiguous range without repeats.
     pub fn new(table: &[Variable]) -> Result<Self, String> {
-        let mut s = VariableStore {
-            reals: Vec::new(),
-            integers: Vec::new(),
-            booleans: Vec::new(),
-            strings: Vec::new(),
-        };
         let mut seen: [Vec<u32>; 4] = Default::default();
         for v in table {
-            let k = match v.ty {
-                VarType::Real(_) => 0,
-                VarType::Integer(_) => 1,
-                VarType::Boolean(_) => 2,
-                VarType::String(_) => 3,
-            };
-            seen[k].push(v.vr);
+            seen[type_index(v.ty.base_type())].push(v.vr);
         }
+        let mut bases = [0u32; 4];
         for (k, vrs) in seen.iter_mut().enumerate() {
             vrs.sort_unstable();
+            let base = vrs.first().copied().unwrap_or(0);
+            bases[k] = base;
             for (i, vr) in vrs.iter().enumerate() {
-                if *vr as usize != i {
+                if u64::from(*vr) != u64::from(base) + i as u64 {
                     return Err(format!(
-                        "value references of type {} are not dense and unique: expected {i}, found {vr}",
-                        ["Real", "Integer", "Boolean", "String"][k]
+                        "value references of type {} are not contiguous and unique: expected {}, found {vr}",
+                        ["Real", "Integer", "Boolean", "String"][k],
+                        u64::from(base) + i as u64
                     ));
                 }
             }
         }
-        s.reals = vec![0.0; seen[0].len()];
-        s.integers = vec![0; seen[1].len()];
-        s.booleans = vec![false; seen[2].len()];
-        s.strings = vec![String::new(); seen[3].len()];
+        let mut s = VariableStore {
+            reals: vec![0.0; seen[0].len()],
+            integers: vec![0; seen[1].len()],
+            booleans: vec![false; seen[2].len()],
+            strings: vec![String::new(); seen[3].len()],
+            bases,
+        };
         for v in table {
-            let i = v.vr as usize;
+            let i = (v.vr - bases[type_index(v.ty.base_type())]) as usize;
             match v.ty {
                 VarType::Real(x) => s.reals[i] = x.unwrap_or(0.0),
                 VarType::Integer(x) => s.integers[i] = x.unwrap_or(0),
@@ -617,57 +617,81 @@ impl VariableStore {
         Ok(s)
     }
 
+    /// Whether `other` has this store's layout (the same types, counts and value
+    /// references): what a restored state must have.
+    pub fn same_layout(&self, other: &VariableStore) -> bool {
+        self.bases == other.bases
+            && self.reals.len() == other.reals.len()
+            && self.integers.len() == other.integers.len()
+            && self.booleans.len() == other.booleans.len()
+            && self.strings.len() == other.strings.len()
+    }
+
+    fn index(&self, ty: BaseType, vr: u32) -> Option<usize> {
+        vr.checked_sub(self.bases[type_index(ty)])
+            .map(|i| i as usize)
+    }
+
     /// A Real by value reference.
     pub fn real(&self, vr: u32) -> Result<f64, ModelError> {
-        self.reals
-            .get(vr as usize)
+        self.index(BaseType::Real, vr)
+            .and_then(|i| self.reals.get(i))
             .copied()
             .ok_or(ModelError::UnknownVariable { vr, ty: "Real" })
     }
     /// An Integer by value reference.
     pub fn integer(&self, vr: u32) -> Result<i32, ModelError> {
-        self.integers
-            .get(vr as usize)
+        self.index(BaseType::Integer, vr)
+            .and_then(|i| self.integers.get(i))
             .copied()
             .ok_or(ModelError::UnknownVariable { vr, ty: "Integer" })
     }
     /// A Boolean by value reference.
     pub fn boolean(&self, vr: u32) -> Result<bool, ModelError> {
-        self.booleans
-            .get(vr as usize)
+        self.index(BaseType::Boolean, vr)
+            .and_then(|i| self.booleans.get(i))
             .copied()
             .ok_or(ModelError::UnknownVariable { vr, ty: "Boolean" })
     }
     /// A String by value reference.
     pub fn string(&self, vr: u32) -> Result<&str, ModelError> {
-        self.strings
-            .get(vr as usize)
+        self.index(BaseType::String, vr)
+            .and_then(|i| self.strings.get(i))
             .map(String::as_str)
             .ok_or(ModelError::UnknownVariable { vr, ty: "String" })
     }
     /// Mutable access to a Real slot.
     pub fn real_mut(&mut self, vr: u32) -> Result<&mut f64, ModelError> {
-        self.reals
-            .get_mut(vr as usize)
+        let i = self.index(BaseType::Real, vr);
+        i.and_then(|i| self.reals.get_mut(i))
             .ok_or(ModelError::UnknownVariable { vr, ty: "Real" })
     }
     /// Mutable access to an Integer slot.
     pub fn integer_mut(&mut self, vr: u32) -> Result<&mut i32, ModelError> {
-        self.integers
-            .get_mut(vr as usize)
+        let i = self.index(BaseType::Integer, vr);
+        i.and_then(|i| self.integers.get_mut(i))
             .ok_or(ModelError::UnknownVariable { vr, ty: "Integer" })
     }
     /// Mutable access to a Boolean slot.
     pub fn boolean_mut(&mut self, vr: u32) -> Result<&mut bool, ModelError> {
-        self.booleans
-            .get_mut(vr as usize)
+        let i = self.index(BaseType::Boolean, vr);
+        i.and_then(|i| self.booleans.get_mut(i))
             .ok_or(ModelError::UnknownVariable { vr, ty: "Boolean" })
     }
     /// Mutable access to a String slot.
     pub fn string_mut(&mut self, vr: u32) -> Result<&mut String, ModelError> {
-        self.strings
-            .get_mut(vr as usize)
+        let i = self.index(BaseType::String, vr);
+        i.and_then(|i| self.strings.get_mut(i))
             .ok_or(ModelError::UnknownVariable { vr, ty: "String" })
+    }
+}
+
+fn type_index(ty: BaseType) -> usize {
+    match ty {
+        BaseType::Real => 0,
+        BaseType::Integer => 1,
+        BaseType::Boolean => 2,
+        BaseType::String => 3,
     }
 }
 
@@ -767,8 +791,18 @@ mod tests {
         ));
         assert_eq!(find_variable(&table, "Boolean", 0).unwrap().name, "flag");
         let gap = [real("a", 0, None), real("b", 2, None)];
-        assert!(VariableStore::new(&gap).unwrap_err().contains("dense"));
+        assert!(VariableStore::new(&gap).unwrap_err().contains("contiguous"));
         let dup = [real("a", 0, None), real("b", 0, None)];
         assert!(VariableStore::new(&dup).is_err());
+        // Value references unique across types: each type a contiguous range of its own.
+        let mut n = real("n", 2, None);
+        n.ty = VarType::Integer(Some(7));
+        let unique = [real("a", 0, Some(1.0)), real("b", 1, None), n];
+        let s = VariableStore::new(&unique).unwrap();
+        assert_eq!(s.integer(2).unwrap(), 7);
+        assert!(s.integer(0).is_err() && s.real(2).is_err());
+        *s.clone().integer_mut(2).unwrap() = 3;
+        assert!(s.same_layout(&VariableStore::new(&unique).unwrap()));
+        assert!(!s.same_layout(&VariableStore::new(&table).unwrap()));
     }
 }

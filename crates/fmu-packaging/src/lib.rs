@@ -105,10 +105,13 @@ pub struct Entry {
     pub data: Vec<u8>,
 }
 
-/// The entries of model `M`'s FMU: generated ones, the binary, the template.
+/// The entries of model `M`'s FMU: generated ones, the binary, the template;
+/// `generated_at` is the model description's `generationDateAndTime`
+/// ([`model_description::generate_at`]).
 pub fn entries<M: CoSimModel>(
     binary: &Path,
     template: Option<&Path>,
+    generated_at: Option<&str>,
 ) -> Result<Vec<Entry>, PackagingError> {
     if !binary.is_file() {
         return Err(PackagingError::MissingBinary(binary.to_path_buf()));
@@ -122,7 +125,7 @@ pub fn entries<M: CoSimModel>(
     let mut out = vec![
         Entry {
             name: "modelDescription.xml".into(),
-            data: model_description::generate::<M>().into_bytes(),
+            data: model_description::generate_at::<M>(generated_at).into_bytes(),
         },
         Entry {
             name: format!("binaries/{}/{id}.{}", platform(), library_extension()),
@@ -230,13 +233,14 @@ pub fn write_zip(entries: &[Entry], out: &Path) -> Result<(), PackagingError> {
 }
 
 /// Package model `M` with its shared library `binary` and the static files
-/// under `template` into the FMU `out`.
+/// under `template` into the FMU `out`, stamped `generated_at` (see [`entries`]).
 pub fn build_fmu<M: CoSimModel>(
     binary: &Path,
     template: Option<&Path>,
+    generated_at: Option<&str>,
     out: &Path,
 ) -> Result<(), PackagingError> {
-    write_zip(&entries::<M>(binary, template)?, out)
+    write_zip(&entries::<M>(binary, template, generated_at)?, out)
 }
 
 #[cfg(test)]

@@ -46,11 +46,12 @@ const R_U: u32 = 5;
 const R_X: u32 = 6;
 const R_V: u32 = 7;
 const R_A: u32 = 8;
-const I_SUB: u32 = 0;
-const I_STEPS: u32 = 1;
-const B_FROZEN: u32 = 0;
-const B_MOVING: u32 = 1;
-const S_LABEL: u32 = 0;
+const R_TAU: u32 = 9;
+const I_SUB: u32 = 10;
+const I_STEPS: u32 = 11;
+const B_FROZEN: u32 = 12;
+const B_MOVING: u32 = 13;
+const S_LABEL: u32 = 14;
 
 #[allow(clippy::too_many_arguments)]
 const fn row(
@@ -255,7 +256,7 @@ static VARIABLES: [Variable; 15] = [
     ),
     row(
         "time_constant",
-        9,
+        R_TAU,
         Causality::CalculatedParameter,
         Fixed,
         VarType::Real(None),
@@ -342,7 +343,7 @@ impl CoSimModel for DevModel {
             R_X => self.x,
             R_V => self.v,
             R_A => self.accel(self.x, self.v, self.u),
-            9 => {
+            R_TAU => {
                 if self.c > 0.0 {
                     2.0 * self.m / self.c
                 } else {

@@ -1,7 +1,7 @@
 //! From the FMU's variable values to the library's types: the geometry, the
 //! dynamics parameters, the planner settings and the program. The values
 //! reach a [`Config`] through the variable table's accessors
-//! ([`super::variables::parameters`]); nothing here lists variables. Errors
+//! ([`super::variables::Table::parameters`]); nothing here lists variables. Errors
 //! name the FMU variable, its value and the rule.
 
 use std::path::Path;
@@ -13,7 +13,7 @@ use crate::dynamics::{
     ServoParams,
 };
 use crate::geometry::{Geometry, GeometryError};
-use crate::planner::{PlannerSettings, Program};
+use crate::planner::{Plan, PlannerSettings, Program};
 use fmu_model::{ModelError, VariableStore};
 
 /// The raw geometry values (`R r L1 L2 D d`), before [`Geometry::new`]
@@ -105,10 +105,14 @@ impl Default for Config {
 }
 
 impl Config {
-    /// The configuration the store's parameter values give.
-    pub fn from_store(store: &VariableStore) -> Result<Config, ModelError> {
+    /// The configuration the store's parameter values give (the fields of parameters
+    /// `table` lacks keep their defaults).
+    pub fn from_store<O>(
+        table: &variables::Table<O>,
+        store: &VariableStore,
+    ) -> Result<Config, ModelError> {
         let mut c = Config::default();
-        for (vr, p) in variables::parameters() {
+        for (vr, p) in table.parameters() {
             match p.access {
                 variables::Access::Real { set, .. } => set(&mut c, store.real(vr)?),
                 variables::Access::Integer { set, .. } => {
@@ -183,6 +187,24 @@ impl Config {
         let s = self.planner;
         s.validate().map_err(|e| ModelError::Init(e.to_string()))?;
         Ok(s)
+    }
+
+    /// The program (`program`, unless one is given) planned with this geometry and these
+    /// planner settings.
+    pub fn plan(
+        &self,
+        resources: Option<&Path>,
+        program: Option<Program>,
+    ) -> Result<(Program, Plan), ModelError> {
+        let geometry = self.geometry()?;
+        let program = match program {
+            Some(p) => p,
+            None => self.program(resources)?,
+        };
+        let settings = self.planner_settings()?;
+        let plan = Plan::new(&geometry, &program, &settings)
+            .map_err(|e| ModelError::Init(e.to_string()))?;
+        Ok((program, plan))
     }
 
     /// The program named by `program`: `gate`, inline TOML/JSON text, or a

@@ -1,6 +1,16 @@
-//! The DeltaRobot co-simulation model: the planner and the rigid-flexible
-//! dynamics behind one variable table. Knows nothing of FMI; the FMI layer
-//! (crate `fmi2-export`, in the one-line FMU crate `fmus/delta-robot`) exports it.
+//! The co-simulation models of the robot, each behind its variable table. Knows nothing of
+//! FMI; the FMI layer (crate `fmi2-export`) exports each from a one-line FMU crate under
+//! `fmus/`:
+//!
+//! - [`DeltaRobot`]: the planner and the rigid-flexible dynamics in one (`DeltaRobot.fmu`);
+//! - [`DeltaPlant`]: the dynamics alone, always following its inputs as `DeltaRobot` does in
+//!   `mode = 2` (`DeltaPlant.fmu`, the part Adams plays in the paper);
+//! - [`DeltaPlanner`]: the planner alone, joint commands with their derivatives out
+//!   (`DeltaPlanner.fmu`, the part Simulink plays in the paper).
+//!
+//! `DeltaRobot` and `DeltaPlant` are one type, [`RobotModel`], over the table of their
+//! [`Variant`]; all three take their variables from the one set of declarations in
+//! [`variables`].
 //!
 //! - `mode = 1`: the model runs its own program (String `program`, default
 //!   the built-in `gate`) planned with the `profile` and its limits; the
@@ -17,9 +27,11 @@
 
 pub mod choices;
 pub mod configuration;
+mod planner_model;
 pub mod setpoints;
 pub mod variables;
 
+use std::marker::PhantomData;
 use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
@@ -35,7 +47,47 @@ use fmu_model::{
     Variable, VariableStore,
 };
 use setpoints::{InputRule, SetpointHistory};
-use variables::{Inputs, Observed};
+use variables::{Inputs, ModelKind, Observed, Table};
+
+pub use planner_model::DeltaPlanner;
+
+/// Which of the two dynamics models a [`RobotModel`] is.
+pub trait Variant: Clone + std::fmt::Debug + Send + 'static {
+    /// The model.
+    const KIND: ModelKind;
+    /// Its variable table.
+    fn table() -> &'static Table<Observed>;
+}
+
+/// The planner and the dynamics in one ([`DeltaRobot`]).
+#[derive(Clone, Debug)]
+pub struct Whole;
+
+impl Variant for Whole {
+    const KIND: ModelKind = ModelKind::Robot;
+    fn table() -> &'static Table<Observed> {
+        variables::robot()
+    }
+}
+
+/// The dynamics alone ([`DeltaPlant`]).
+#[derive(Clone, Debug)]
+pub struct PlantOnly;
+
+impl Variant for PlantOnly {
+    const KIND: ModelKind = ModelKind::Plant;
+    fn table() -> &'static Table<Observed> {
+        variables::plant()
+    }
+}
+
+/// `DeltaRobot.fmu`'s model: the planner and the dynamics, `mode` choosing what the joints
+/// follow.
+pub type DeltaRobot = RobotModel<Whole>;
+
+/// `DeltaPlant.fmu`'s model: the dynamics following the inputs `theta_cmd[1..3]` and `magnet`
+/// (what [`DeltaRobot`] does in `mode = 2`), without the planner's parameters and outputs.
+pub type DeltaPlant = RobotModel<PlantOnly>;
 
 /// The most internal steps one communication step may take (one `fmi2DoStep` does bounded
 /// work, so a master can never wait for ever: at about 1 µs per internal step this is about
@@ -43,7 +95,7 @@ use variables::{Inputs, Observed};
 pub const MAX_INTERNAL_STEPS_PER_CALL: f64 = 1e7;
 
 /// Version of the serialised state layout ([`CoSimModel::serialize`]).
-pub const STATE_FORMAT: u32 = 2;
+pub const STATE_FORMAT: u32 = 3;
 
 /// What program mode follows; empty in external mode.
 #[derive(Clone, Debug, Default)]
@@ -68,9 +120,11 @@ struct Run {
     input_rule: InputRule,
 }
 
-/// The Delta robot as a co-simulation model.
+/// The Delta robot's dynamics as a co-simulation model, with the planner when the variant
+/// has one ([`DeltaRobot`], [`DeltaPlant`]).
 #[derive(Clone, Debug)]
-pub struct DeltaRobot {
+pub struct RobotModel<V: Variant> {
+    variant: PhantomData<V>,
     store: VariableStore,
     resource_dir: Option<PathBuf>,
     start_time: f64,
@@ -98,11 +152,7 @@ struct Snapshot {
     setpoints: Option<SetpointHistory>,
 }
 
-fn start_store() -> VariableStore {
-    VariableStore::new(variables::variables()).expect("the DeltaRobot table is dense (tested)")
-}
-
-impl DeltaRobot {
+impl<V: Variant> RobotModel<V> {
     /// The plan the current parameter values give (what `mode = 1` runs,
     /// with its geometry in [`Plan::geometry`]): lets a master build the very
     /// joint table the model would follow, e.g. to feed it back in `mode = 2`.
@@ -113,23 +163,15 @@ impl DeltaRobot {
     /// The program (`program`, unless one is given) planned with the current
     /// geometry and planner parameters.
     fn plan_program(&self, program: Option<Program>) -> Result<(Program, Plan), ModelError> {
-        let config = self.config()?;
-        let geometry = config.geometry()?;
-        let program = match program {
-            Some(p) => p,
-            None => config.program(self.resource_dir.as_deref())?,
-        };
-        let settings = config.planner_settings()?;
-        let plan = Plan::new(&geometry, &program, &settings)
-            .map_err(|e| ModelError::Init(e.to_string()))?;
-        Ok((program, plan))
+        self.config()?.plan(self.resource_dir.as_deref(), program)
     }
 
     /// Set a parameter by its variable name from text (as `--param NAME=VALUE`), parsed by
     /// the workspace's one text-to-value parser ([`fmu_model::Value::parse`]).
     pub fn set_by_name(&mut self, name: &str, text: &str) -> Result<(), ModelError> {
         use fmu_model::Value;
-        let v = variables::variables()
+        let v = V::table()
+            .variables()
             .iter()
             .find(|v| v.name == name)
             .ok_or_else(|| ModelError::BadValue {
@@ -151,14 +193,20 @@ impl DeltaRobot {
         }
     }
 
-    /// The configuration the parameter values give.
+    /// The configuration the parameter values give (the plant always follows its inputs).
     fn config(&self) -> Result<Config, ModelError> {
-        Config::from_store(&self.store)
+        let mut config = Config::from_store(V::table(), &self.store)?;
+        if V::KIND == ModelKind::Plant {
+            config.mode = Mode::External;
+        }
+        Ok(config)
     }
 
     /// The current input values.
     fn inputs(&self) -> Inputs {
-        variables::read_inputs(&self.store).expect("the store holds the table's inputs")
+        V::table()
+            .read_inputs(&self.store)
+            .expect("the store holds the table's inputs")
     }
 
     fn external_start(&self) -> Joints {
@@ -232,12 +280,13 @@ impl DeltaRobot {
             None => (self.external_start(), 0, false),
         };
         let observed = Observed {
-            sim: &o,
+            sim: o,
             theta_ref: q_ref,
             segment,
             done,
         };
-        variables::write_outputs(&mut self.store, &observed)
+        V::table()
+            .write_outputs(&mut self.store, &observed)
             .expect("the store holds the table's outputs");
     }
 
@@ -327,7 +376,8 @@ impl DeltaRobot {
                     .map_err(|e| ModelError::Step(e.to_string()))?;
                 // The ramp's end becomes the held value until the master sets new inputs.
                 inputs.theta_cmd = command(t_end).q;
-                variables::write_inputs(&mut self.store, &inputs)
+                V::table()
+                    .write_inputs(&mut self.store, &inputs)
                     .expect("the store holds the table's inputs");
             }
             None => {
@@ -344,13 +394,13 @@ impl DeltaRobot {
     }
 }
 
-impl CoSimModel for DeltaRobot {
+impl<V: Variant> CoSimModel for RobotModel<V> {
     fn info() -> &'static ModelInfo {
-        variables::info()
+        variables::info(V::KIND)
     }
 
     fn variables() -> &'static [Variable] {
-        variables::variables()
+        V::table().variables()
     }
 
     fn units() -> &'static [UnitDef] {
@@ -358,8 +408,9 @@ impl CoSimModel for DeltaRobot {
     }
 
     fn new(ctx: &InstanceContext) -> Self {
-        DeltaRobot {
-            store: start_store(),
+        RobotModel {
+            variant: PhantomData,
+            store: V::table().start_store(),
             resource_dir: ctx.resource_dir.clone(),
             start_time: 0.0,
             run: None,
@@ -385,7 +436,7 @@ impl CoSimModel for DeltaRobot {
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), ModelError> {
         if !value.is_finite() {
-            let name = fmu_model::find_variable(variables::variables(), "Real", vr)
+            let name = fmu_model::find_variable(V::table().variables(), "Real", vr)
                 .map_or("Real", |v| v.name);
             return Err(ModelError::BadValue {
                 name,
@@ -446,7 +497,9 @@ impl CoSimModel for DeltaRobot {
     }
 
     fn set_input_derivative(&mut self, vr: u32, order: u32, value: f64) -> Result<(), ModelError> {
-        let theta_cmd = variables::value_reference("theta_cmd[1]").expect("declared");
+        let theta_cmd = V::table()
+            .value_reference("theta_cmd[1]")
+            .expect("declared");
         let k = vr.wrapping_sub(theta_cmd);
         if k >= 3 {
             return Err(ModelError::BadValue {
@@ -534,17 +587,13 @@ impl CoSimModel for DeltaRobot {
                 snap.format
             )));
         }
-        let expected = start_store();
-        if snap.store.reals.len() != expected.reals.len()
-            || snap.store.integers.len() != expected.integers.len()
-            || snap.store.booleans.len() != expected.booleans.len()
-            || snap.store.strings.len() != expected.strings.len()
-        {
+        if !snap.store.same_layout(&V::table().start_store()) {
             return Err(ModelError::State(
                 "the variable table does not match this model".into(),
             ));
         }
-        let mut model = DeltaRobot {
+        let mut model = RobotModel {
+            variant: PhantomData,
             store: snap.store,
             resource_dir: snap.resource_dir,
             start_time: snap.start_time,

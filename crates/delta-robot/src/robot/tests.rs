@@ -9,7 +9,9 @@ use fmu_model::NullLogger;
 
 /// The value reference of the variable `name`.
 fn vr(name: &str) -> u32 {
-    variables::value_reference(name).unwrap_or_else(|| panic!("no variable {name}"))
+    variables::robot()
+        .value_reference(name)
+        .unwrap_or_else(|| panic!("no variable {name}"))
 }
 
 fn robot() -> DeltaRobot {

@@ -21,8 +21,8 @@ use super::choices::{Choice, Drive, InputInterpolation, Mode, Profile};
 use super::configuration::Config;
 use crate::dynamics::Outputs;
 use crate::geometry::Geometry;
-use crate::kinematics::Joints;
-use crate::planner::PlannerSettings;
+use crate::kinematics::{Joints, Point};
+use crate::planner::{JointState, PlannerSettings};
 use fmu_model::{
     si, Causality, Initial, LogCategory, ModelError, ModelInfo, UnitDef, VarType, Variability,
     Variable, VariableStore,
@@ -74,22 +74,48 @@ pub static LOG_CATEGORIES: [LogCategory; 4] = [
     },
 ];
 
-/// Static facts of the model; the default stop time covers the default
+/// Static facts of each model; the default stop time covers the default
 /// program with any profile ([`default_stop_time`]).
-pub fn info() -> &'static ModelInfo {
-    static INFO: OnceLock<ModelInfo> = OnceLock::new();
-    INFO.get_or_init(|| ModelInfo {
-        model_name: "DeltaRobot",
-        model_identifier: "DeltaRobot",
-        description: "Delta parallel robot: joint trajectory planner (sine-modified, trapezoid, quintic, Adams STEP profiles) \
-                      and lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, \
-                      6-DOF platform with tool and payload, gravity, friction), SI units.",
-        version: env!("CARGO_PKG_VERSION"),
-        author: "deltafmu",
-        default_experiment: (0.0, default_stop_time(), 1e-6, 0.01),
-        log_categories: &LOG_CATEGORIES,
-        can_interpolate_inputs: true,
-        max_output_derivative_order: 0,
+pub fn info(kind: ModelKind) -> &'static ModelInfo {
+    static INFO: [OnceLock<ModelInfo>; 3] = [OnceLock::new(), OnceLock::new(), OnceLock::new()];
+    INFO[kind as usize].get_or_init(|| {
+        let (model_name, description, can_interpolate_inputs, max_output_derivative_order) = match kind {
+            ModelKind::Robot => (
+                "DeltaRobot",
+                "Delta parallel robot: joint trajectory planner (sine-modified, trapezoid, quintic, Adams STEP profiles) \
+                 and lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, \
+                 6-DOF platform with tool and payload, gravity, friction), SI units.",
+                true,
+                0,
+            ),
+            ModelKind::Plant => (
+                "DeltaPlant",
+                "Delta parallel robot plant (the part Adams plays in the paper): lumped rigid-flexible dynamics \
+                 (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, \
+                 gravity, friction) driven by joint commands and the electromagnet, SI units.",
+                true,
+                0,
+            ),
+            ModelKind::Planner => (
+                "DeltaPlanner",
+                "Delta parallel robot joint trajectory planner (the part Simulink plays in the paper): a Cartesian \
+                 program planned in joint space with the sine-modified, trapezoid, quintic or Adams STEP profile; joint \
+                 commands with their first and second derivatives, and the electromagnet, SI units.",
+                false,
+                2,
+            ),
+        };
+        ModelInfo {
+            model_name,
+            model_identifier: model_name,
+            description,
+            version: env!("CARGO_PKG_VERSION"),
+            author: "deltafmu",
+            default_experiment: (0.0, default_stop_time(), 1e-6, 0.01),
+            log_categories: &LOG_CATEGORIES,
+            can_interpolate_inputs,
+            max_output_derivative_order,
+        }
     })
 }
 
@@ -178,16 +204,62 @@ pub struct Inputs {
     pub magnet: bool,
 }
 
-/// What the outputs are computed from.
-pub struct Observed<'a> {
+/// What the outputs of `DeltaRobot` and `DeltaPlant` are computed from.
+pub struct Observed {
     /// The simulator's outputs.
-    pub sim: &'a Outputs,
+    pub sim: Outputs,
     /// The commanded (planned) joint angles.
     pub theta_ref: Joints,
     /// The program segment (1-based; 0 before the first move).
     pub segment: i32,
     /// The program has finished.
     pub done: bool,
+}
+
+/// What the outputs of `DeltaPlanner` are computed from.
+pub struct PlanObserved {
+    /// The plan's joint state now.
+    pub state: JointState,
+    /// The tool point of the plan (forward kinematics of `state.q`).
+    pub tool_ref: Point,
+}
+
+/// The co-simulation models of this crate; they share the declarations of this module, each
+/// taking the variables it has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModelKind {
+    /// `DeltaRobot`: the planner and the dynamics in one.
+    Robot = 0,
+    /// `DeltaPlant`: the dynamics, driven by joint commands and the magnet.
+    Plant = 1,
+    /// `DeltaPlanner`: the program and profile; joint commands and the magnet out.
+    Planner = 2,
+}
+
+impl ModelKind {
+    /// Whether the parameter bound to the [`Config`] field `field` belongs to this model. By
+    /// the field's section: the geometry to all three; the planner settings and the program to
+    /// the models that plan; `mode` to the robot alone (the plant always follows its inputs,
+    /// the planner has no plant); the dynamics, the drive and the input rule to the models that
+    /// simulate.
+    pub fn has_parameter(self, field: &str) -> bool {
+        let section = field.split('.').next().unwrap_or(field);
+        match section {
+            "geometry" => true,
+            "planner" | "program" => self != ModelKind::Plant,
+            "mode" => self == ModelKind::Robot,
+            _ => self != ModelKind::Planner,
+        }
+    }
+
+    /// The condition under which an input takes effect, for its description (`mode = 2` in
+    /// the robot; always in the plant).
+    fn input_condition(self) -> String {
+        match self {
+            ModelKind::Robot => format!(" ({})", Mode::External.condition()),
+            _ => String::new(),
+        }
+    }
 }
 
 /// How a variable with several components is named.
@@ -240,21 +312,29 @@ struct Input {
     access: InputAccess,
 }
 
-#[derive(Clone, Copy)]
-enum OutputAccess {
-    Real(fn(&Observed, usize) -> f64),
-    Integer(fn(&Observed) -> i32),
-    Boolean(fn(&Observed) -> bool),
+enum OutputAccess<O> {
+    Real(fn(&O, usize) -> f64),
+    Integer(fn(&O) -> i32),
+    Boolean(fn(&O) -> bool),
 }
 
-struct Output {
+impl<O> Clone for OutputAccess<O> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<O> Copy for OutputAccess<O> {}
+
+struct Output<O> {
     name: &'static str,
     shape: Shape,
     unit: Option<&'static str>,
     description: &'static str,
     /// A fixed first value reference (see the module docs).
     at: Option<u32>,
-    access: OutputAccess,
+    /// Also an output of `DeltaPlant` (not only of `DeltaRobot`).
+    in_plant: bool,
+    access: OutputAccess<O>,
 }
 
 const BIG: f64 = 1e9;
@@ -321,7 +401,7 @@ macro_rules! choice_parameter {
 }
 
 /// Every parameter, in declaration order.
-fn declarations() -> Vec<Parameter> {
+fn declarations(kind: ModelKind) -> Vec<Parameter> {
     let servo = Drive::Servo.condition();
     let servo = |what: &str| format!("{what} ({servo})");
     vec![
@@ -406,8 +486,11 @@ fn declarations() -> Vec<Parameter> {
             unit: None,
             bounds: None,
             description: Text::text(format!(
-                "Program ({}): 'gate', a TOML/JSON file path (relative paths: resources/ first), or inline TOML/JSON text",
-                Mode::Program.condition()
+                "Program{}: 'gate', a TOML/JSON file path (relative paths: resources/ first), or inline TOML/JSON text",
+                match kind {
+                    ModelKind::Robot => format!(" ({})", Mode::Program.condition()),
+                    _ => String::new(),
+                }
             )),
             access: Access::Text {
                 get: |c| c.program.clone(),
@@ -417,8 +500,11 @@ fn declarations() -> Vec<Parameter> {
     ]
 }
 
-fn inputs() -> Vec<Input> {
-    let external = Mode::External.condition();
+fn inputs(kind: ModelKind) -> Vec<Input> {
+    if kind == ModelKind::Planner {
+        return Vec::new();
+    }
+    let external = kind.input_condition();
     vec![
         Input {
             name: "theta_cmd",
@@ -426,7 +512,7 @@ fn inputs() -> Vec<Input> {
             unit: Some("rad"),
             bounds: Some((-std::f64::consts::PI, std::f64::consts::PI)),
             description: leak(format!(
-                "Commanded joint angle ({external}), positive downward"
+                "Commanded joint angle{external}, positive downward"
             )),
             access: InputAccess::Real {
                 get: |u, i| u.theta_cmd[i],
@@ -438,7 +524,7 @@ fn inputs() -> Vec<Input> {
             shape: Shape::Scalar,
             unit: None,
             bounds: None,
-            description: leak(format!("Electromagnet command ({external})")),
+            description: leak(format!("Electromagnet command{external}")),
             access: InputAccess::Boolean {
                 get: |u| u.magnet,
                 set: |u, v| u.magnet = v,
@@ -456,18 +542,21 @@ macro_rules! real_output {
             unit: Some($unit),
             description: $desc,
             at: None $(.or(Some($vr)))?,
+            in_plant: true,
             access: OutputAccess::Real(|$o, $i| $get),
         }
     };
 }
 
-fn outputs() -> Vec<Output> {
+fn outputs() -> Vec<Output<Observed>> {
     use Shape::{Indexed, Scalar, Xyz};
+    let mut theta_ref: Output<Observed> = real_output! {"theta_ref", Indexed(3), "rad", "Commanded (planned) joint angle", |o, i| o.theta_ref[i]};
+    theta_ref.in_plant = false;
     vec![
         real_output! {"theta", Indexed(3), "rad", "Joint angle (positive downward)", |o, i| o.sim.q[i]},
         real_output! {"omega", Indexed(3), "rad/s", "Joint rate", |o, i| o.sim.qd[i]},
         real_output! {"tau", Indexed(3), "N.m", "Drive torque on the arm side", |o, i| o.sim.tau[i]},
-        real_output! {"theta_ref", Indexed(3), "rad", "Commanded (planned) joint angle", |o, i| o.theta_ref[i]},
+        theta_ref,
         real_output! {"tool", Xyz, "m", "Actual tool point from the platform state", |o, i| o.sim.tool[i]},
         real_output! {"tool_ideal", Xyz, "m", "Ideal tool point: forward kinematics of the joint angles", |o, i| o.sim.tool_ideal[i]},
         real_output! {"deviation", Xyz, "m", "Actual minus ideal tool point", |o, i| o.sim.deviation[i]},
@@ -483,6 +572,7 @@ fn outputs() -> Vec<Output> {
             unit: None,
             description: "Current program segment (1-based; 0 before the first move)",
             at: None,
+            in_plant: false,
             access: OutputAccess::Integer(|o| o.segment),
         },
         Output {
@@ -491,6 +581,7 @@ fn outputs() -> Vec<Output> {
             unit: None,
             description: "Payload attached",
             at: None,
+            in_plant: true,
             access: OutputAccess::Boolean(|o| o.sim.payload_attached),
         },
         Output {
@@ -499,17 +590,72 @@ fn outputs() -> Vec<Output> {
             unit: None,
             description: "The internal program has finished",
             at: None,
+            in_plant: false,
             access: OutputAccess::Boolean(|o| o.done),
         },
     ]
 }
 
-/// The table with the declarations it came from, value references assigned.
-struct Table {
+/// The outputs of `DeltaPlanner`.
+fn plan_outputs() -> Vec<Output<PlanObserved>> {
+    use Shape::{Indexed, Scalar, Xyz};
+    let fixed = |name, shape, unit, description, access: OutputAccess<PlanObserved>| Output {
+        name,
+        shape,
+        unit,
+        description,
+        at: None,
+        in_plant: false,
+        access,
+    };
+    vec![
+        fixed(
+            "theta_cmd",
+            Indexed(3),
+            Some("rad"),
+            "Commanded joint angle of the plan (positive downward); its first and second time derivatives \
+             are given by fmi2GetRealOutputDerivatives",
+            OutputAccess::Real(|o: &PlanObserved, i| o.state.q[i]),
+        ),
+        fixed(
+            "tool_ref",
+            Xyz,
+            Some("m"),
+            "Tool point of the plan: forward kinematics of theta_cmd",
+            OutputAccess::Real(|o: &PlanObserved, i| o.tool_ref[i]),
+        ),
+        fixed(
+            "segment",
+            Scalar,
+            None,
+            "Current program segment (1-based; 0 before the first move)",
+            OutputAccess::Integer(|o: &PlanObserved| o.state.segment as i32),
+        ),
+        fixed(
+            "magnet",
+            Scalar,
+            None,
+            "Electromagnet command of the plan (on from a pick node's arrival to the place node's)",
+            OutputAccess::Boolean(|o: &PlanObserved| o.state.magnet),
+        ),
+        fixed(
+            "done",
+            Scalar,
+            None,
+            "The program has finished",
+            OutputAccess::Boolean(|o: &PlanObserved| o.state.done),
+        ),
+    ]
+}
+
+/// A model's variable table with the declarations it came from, value references assigned
+/// (unique across the four types, see the module docs); `O` is what its outputs are computed
+/// from.
+pub struct Table<O: 'static> {
     variables: Vec<Variable>,
     parameters: Vec<(u32, Parameter)>,
     inputs: Vec<(u32, Input)>,
-    outputs: Vec<(u32, Output)>,
+    outputs: Vec<(u32, Output<O>)>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -528,12 +674,29 @@ fn display_unit(unit: Option<&str>) -> Option<&'static str> {
         .map(|d| d.name)
 }
 
-fn table() -> &'static Table {
-    static TABLE: OnceLock<Table> = OnceLock::new();
-    TABLE.get_or_init(build)
+/// The table of `DeltaRobot`.
+pub fn robot() -> &'static Table<Observed> {
+    static TABLE: OnceLock<Table<Observed>> = OnceLock::new();
+    TABLE.get_or_init(|| build(ModelKind::Robot, outputs()))
 }
 
-fn build() -> Table {
+/// The table of `DeltaPlant`: the robot's without the planner's parameters and outputs.
+pub fn plant() -> &'static Table<Observed> {
+    static TABLE: OnceLock<Table<Observed>> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let outs = outputs().into_iter().filter(|o| o.in_plant).collect();
+        build(ModelKind::Plant, outs)
+    })
+}
+
+/// The table of `DeltaPlanner`.
+pub fn planner() -> &'static Table<PlanObserved> {
+    static TABLE: OnceLock<Table<PlanObserved>> = OnceLock::new();
+    TABLE.get_or_init(|| build(ModelKind::Planner, plan_outputs()))
+}
+
+fn build<O>(kind: ModelKind, outputs: Vec<Output<O>>) -> Table<O> {
+    let kind_of_model = kind;
     let defaults = Config::default();
     let start_inputs = Inputs::default();
     let mut t = Table {
@@ -542,11 +705,17 @@ fn build() -> Table {
         inputs: Vec::new(),
         outputs: Vec::new(),
     };
-    let mut params: Vec<_> = declarations().into_iter().map(Some).collect();
-    let mut ins: Vec<_> = inputs().into_iter().map(Some).collect();
-    let mut outs: Vec<_> = outputs().into_iter().map(Some).collect();
+    let mut params: Vec<_> = declarations(kind)
+        .into_iter()
+        .filter(|p| kind.has_parameter(p.field))
+        .map(Some)
+        .collect();
+    let mut ins: Vec<_> = inputs(kind).into_iter().map(Some).collect();
+    let mut outs: Vec<_> = outputs.into_iter().map(Some).collect();
+    // One counter over the four types, so that value references are unique across them.
+    let mut top = 0u32;
     for kind in [Kind::Real, Kind::Integer, Kind::Boolean, Kind::String] {
-        let mut next = 0u32;
+        let mut next = top;
         for slot in params.iter_mut() {
             let Some(p) = slot.take_if(|p| {
                 kind == match p.access {
@@ -620,6 +789,7 @@ fn build() -> Table {
             t.inputs.push((next, u));
             next += n;
         }
+        top = top.max(next);
         for slot in outs.iter_mut() {
             let Some(o) = slot.take_if(|o| {
                 kind == match o.access {
@@ -630,7 +800,10 @@ fn build() -> Table {
             }) else {
                 continue;
             };
-            let first = o.at.unwrap_or(next);
+            // A fixed value reference is the robot's (kept for its existing masters); the
+            // other tables number every output in order.
+            let at = o.at.filter(|_| kind_of_model == ModelKind::Robot);
+            let first = at.unwrap_or(next);
             let (ty, variability) = match o.access {
                 OutputAccess::Real(_) => (VarType::Real(None), Variability::Continuous),
                 OutputAccess::Integer(_) => (VarType::Integer(None), Variability::Discrete),
@@ -652,81 +825,93 @@ fn build() -> Table {
                     dependencies: Some(&[]),
                 });
             }
-            if o.at.is_none() {
+            if at.is_none() {
                 next += o.shape.len() as u32;
             }
+            top = top.max(next).max(first + o.shape.len() as u32);
             t.outputs.push((first, o));
         }
     }
     t
 }
 
-/// The variable table.
-pub fn variables() -> &'static [Variable] {
-    &table().variables
+impl<O> Table<O> {
+    /// The variable table.
+    pub fn variables(&self) -> &[Variable] {
+        &self.variables
+    }
+
+    /// The store at the table's start values.
+    pub fn start_store(&self) -> VariableStore {
+        VariableStore::new(&self.variables).expect("the tables are contiguous per type (tested)")
+    }
+
+    /// Every parameter declaration with its value reference.
+    pub fn parameters(&self) -> impl Iterator<Item = (u32, &Parameter)> {
+        self.parameters.iter().map(|(vr, p)| (*vr, p))
+    }
+
+    /// The value reference of the variable `name` (any type).
+    pub fn value_reference(&self, name: &str) -> Option<u32> {
+        self.variables.iter().find(|v| v.name == name).map(|v| v.vr)
+    }
+
+    /// The input values in the store.
+    pub fn read_inputs(&self, store: &VariableStore) -> Result<Inputs, ModelError> {
+        let mut u = Inputs::default();
+        for (vr, input) in &self.inputs {
+            match input.access {
+                InputAccess::Real { set, .. } => {
+                    for i in 0..input.shape.len() {
+                        set(&mut u, i, store.real(vr + i as u32)?);
+                    }
+                }
+                InputAccess::Boolean { set, .. } => set(&mut u, store.boolean(*vr)?),
+            }
+        }
+        Ok(u)
+    }
+
+    /// Write input values into the store.
+    pub fn write_inputs(&self, store: &mut VariableStore, u: &Inputs) -> Result<(), ModelError> {
+        for (vr, input) in &self.inputs {
+            match input.access {
+                InputAccess::Real { get, .. } => {
+                    for i in 0..input.shape.len() {
+                        *store.real_mut(vr + i as u32)? = get(u, i);
+                    }
+                }
+                InputAccess::Boolean { get, .. } => *store.boolean_mut(*vr)? = get(u),
+            }
+        }
+        Ok(())
+    }
+
+    /// Compute every output into the store.
+    pub fn write_outputs(&self, store: &mut VariableStore, o: &O) -> Result<(), ModelError> {
+        for (vr, output) in &self.outputs {
+            match output.access {
+                OutputAccess::Real(get) => {
+                    for i in 0..output.shape.len() {
+                        *store.real_mut(vr + i as u32)? = get(o, i);
+                    }
+                }
+                OutputAccess::Integer(get) => *store.integer_mut(*vr)? = get(o),
+                OutputAccess::Boolean(get) => *store.boolean_mut(*vr)? = get(o),
+            }
+        }
+        Ok(())
+    }
 }
 
-/// Every parameter declaration with its value reference (of its type).
-pub fn parameters() -> impl Iterator<Item = (u32, &'static Parameter)> {
-    table().parameters.iter().map(|(vr, p)| (*vr, p))
-}
-
-/// The parameter bound to the [`Config`] field at `field` (e.g.
-/// `rod.stiffness`, `drive.kp`).
+/// The parameter bound to the [`Config`] field at `field` (e.g. `rod.stiffness`,
+/// `drive.kp`): the same in every model (the robot's table holds them all).
 pub fn parameter_of_field(field: &str) -> Option<&'static Parameter> {
-    parameters().map(|(_, p)| p).find(|p| p.field == field)
-}
-
-/// The value reference of the variable `name` (any type).
-pub fn value_reference(name: &str) -> Option<u32> {
-    variables().iter().find(|v| v.name == name).map(|v| v.vr)
-}
-
-/// The input values in the store.
-pub fn read_inputs(store: &VariableStore) -> Result<Inputs, ModelError> {
-    let mut u = Inputs::default();
-    for (vr, input) in &table().inputs {
-        match input.access {
-            InputAccess::Real { set, .. } => {
-                for i in 0..input.shape.len() {
-                    set(&mut u, i, store.real(vr + i as u32)?);
-                }
-            }
-            InputAccess::Boolean { set, .. } => set(&mut u, store.boolean(*vr)?),
-        }
-    }
-    Ok(u)
-}
-
-/// Write input values into the store.
-pub fn write_inputs(store: &mut VariableStore, u: &Inputs) -> Result<(), ModelError> {
-    for (vr, input) in &table().inputs {
-        match input.access {
-            InputAccess::Real { get, .. } => {
-                for i in 0..input.shape.len() {
-                    *store.real_mut(vr + i as u32)? = get(u, i);
-                }
-            }
-            InputAccess::Boolean { get, .. } => *store.boolean_mut(*vr)? = get(u),
-        }
-    }
-    Ok(())
-}
-
-/// Compute every output into the store.
-pub fn write_outputs(store: &mut VariableStore, o: &Observed) -> Result<(), ModelError> {
-    for (vr, output) in &table().outputs {
-        match output.access {
-            OutputAccess::Real(get) => {
-                for i in 0..output.shape.len() {
-                    *store.real_mut(vr + i as u32)? = get(o, i);
-                }
-            }
-            OutputAccess::Integer(get) => *store.integer_mut(*vr)? = get(o),
-            OutputAccess::Boolean(get) => *store.boolean_mut(*vr)? = get(o),
-        }
-    }
-    Ok(())
+    robot()
+        .parameters
+        .iter()
+        .map(|(_, p)| p)
+        .find(|p| p.field == field)
 }
 
 #[cfg(test)]
@@ -735,12 +920,12 @@ mod tests {
     use crate::dynamics::Parameters;
 
     fn vr(name: &str) -> u32 {
-        value_reference(name).unwrap()
+        robot().value_reference(name).unwrap()
     }
 
     #[test]
     fn table_is_dense_unique_and_named_uniquely() {
-        let t = variables();
+        let t = robot().variables();
         let store = VariableStore::new(t).unwrap();
         assert_eq!(store.reals.len(), 73);
         let mut names: Vec<_> = t.iter().map(|v| v.name).collect();
@@ -766,9 +951,73 @@ mod tests {
         }
     }
 
+    /// Every model's table: value references unique across the four types (one tool warned
+    /// of "multiple definitions of value reference" when each type counted from 0) and
+    /// contiguous per type (what the store needs), names unique; the plant has no planner
+    /// parameter or output, the planner no dynamics parameter and no input.
+    #[test]
+    fn every_table_has_unique_contiguous_value_references() {
+        fn check<O>(name: &str, t: &Table<O>) {
+            let mut vrs: Vec<u32> = t.variables().iter().map(|v| v.vr).collect();
+            vrs.sort_unstable();
+            let n = vrs.len();
+            vrs.dedup();
+            assert_eq!(n, vrs.len(), "{name}: a value reference is used twice");
+            VariableStore::new(t.variables()).unwrap_or_else(|e| panic!("{name}: {e}"));
+            let mut names: Vec<_> = t.variables().iter().map(|v| v.name).collect();
+            names.sort_unstable();
+            names.dedup();
+            assert_eq!(n, names.len(), "{name}: duplicate names");
+        }
+        check("DeltaRobot", robot());
+        check("DeltaPlant", plant());
+        check("DeltaPlanner", planner());
+        let has = |t: &[Variable], n: &str| t.iter().any(|v| v.name == n);
+        for n in [
+            "v_max",
+            "program",
+            "mode",
+            "theta_ref[1]",
+            "segment",
+            "done",
+        ] {
+            assert!(!has(plant().variables(), n), "DeltaPlant has {n}");
+        }
+        for n in ["k_rod", "mode", "drive", "tool.x", "input_interpolation"] {
+            assert!(!has(planner().variables(), n), "DeltaPlanner has {n}");
+        }
+        for n in [
+            "L2",
+            "theta_cmd[3]",
+            "magnet",
+            "tool.x",
+            "tau[1]",
+            "k_rod",
+            "drive",
+        ] {
+            assert!(has(plant().variables(), n), "DeltaPlant lacks {n}");
+        }
+        for n in [
+            "L2",
+            "v_max",
+            "profile",
+            "program",
+            "theta_cmd[1]",
+            "magnet",
+            "tool_ref.z",
+        ] {
+            assert!(has(planner().variables(), n), "DeltaPlanner lacks {n}");
+        }
+        // The robot's Real value references are those of the per-type layout (existing masters
+        // address them), and tool_velocity keeps its place.
+        assert_eq!(vr("tool.x"), 51);
+        assert_eq!(vr("tool_velocity.x"), 70);
+        assert_eq!(vr("mode"), 73);
+    }
+
     #[test]
     fn start_values_are_the_library_defaults() {
-        let store = VariableStore::new(variables()).unwrap();
+        let store = robot().start_store();
         let g = Geometry::default();
         assert_eq!(store.real(vr("L2")).unwrap(), g.passive_arm());
         assert_eq!(
@@ -780,12 +1029,15 @@ mod tests {
             PlannerSettings::default().v_max
         );
         assert_eq!(store.string(vr("program")).unwrap(), "gate");
-        assert_eq!(Config::from_store(&store).unwrap(), Config::default());
+        assert_eq!(
+            Config::from_store(robot(), &store).unwrap(),
+            Config::default()
+        );
     }
 
     #[test]
     fn every_field_names_one_parameter_and_dynamics_fields_resolve() {
-        let mut fields: Vec<_> = parameters().map(|(_, p)| p.field).collect();
+        let mut fields: Vec<_> = robot().parameters().map(|(_, p)| p.field).collect();
         fields.sort_unstable();
         let n = fields.len();
         fields.dedup();
@@ -803,7 +1055,7 @@ mod tests {
 
     #[test]
     fn each_setter_writes_what_its_getter_reads() {
-        for (_, p) in parameters() {
+        for (_, p) in robot().parameters() {
             let mut c = Config::default();
             match p.access {
                 Access::Real { get, set } => {

@@ -137,10 +137,14 @@ pub fn check_table<M: CoSimModel>() -> Vec<String> {
             if w.name == v.name {
                 errs.push(format!("duplicate variable name {}", v.name));
             }
-            if w.vr == v.vr && w.ty.base_type() == v.ty.base_type() {
+            // FMI 2.0 allows one value reference per type, but several tools warn of
+            // "multiple definitions of value reference": the FMUs of this workspace keep
+            // them unique across the four types.
+            if w.vr == v.vr {
                 errs.push(format!(
-                    "{} and {} share {} value reference {}",
+                    "{} ({}) and {} ({}) share value reference {} (value references are unique across types)",
                     w.name,
+                    w.ty.base_type().name(),
                     v.name,
                     v.ty.base_type().name(),
                     v.vr
@@ -319,6 +323,7 @@ pub fn description<M: CoSimModel>() -> FmiModelDescription {
         author: Some(info.author.to_string()),
         version: Some(info.version.to_string()),
         generation_tool: Some(format!("deltafmu {}", env!("CARGO_PKG_VERSION"))),
+        generation_date_and_time: None,
         variable_naming_convention: "structured".to_string(),
         number_of_event_indicators: 0,
         co_simulation: capabilities::<M>(),
@@ -381,8 +386,18 @@ pub fn description<M: CoSimModel>() -> FmiModelDescription {
 
 /// modelDescription.xml for model `M`, indented, ending with a newline.
 pub fn generate<M: CoSimModel>() -> String {
-    let xml = serde_xml_rs::to_string(&description::<M>())
-        .expect("the model description structs always serialise");
+    generate_at::<M>(None)
+}
+
+/// [`generate`] with the attribute `generationDateAndTime` (an `xs:dateTime` such as
+/// `2026-12-15T05:17:50Z`) when `generated_at` is given: what goes into a packaged FMU, whose
+/// builder takes the time from the sources (`SOURCE_DATE_EPOCH` or the commit), so that the
+/// archive stays reproducible. The committed copies under `modelDescription/` have no date.
+/// The GUID does not depend on it.
+pub fn generate_at<M: CoSimModel>(generated_at: Option<&str>) -> String {
+    let mut d = description::<M>();
+    d.generation_date_and_time = generated_at.map(str::to_string);
+    let xml = serde_xml_rs::to_string(&d).expect("the model description structs always serialise");
     indent(&xml)
 }
 

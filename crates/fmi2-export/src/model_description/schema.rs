@@ -28,6 +28,12 @@ pub struct FmiModelDescription {
     pub version: Option<String>,
     #[serde(rename = "@generationTool", skip_serializing_if = "none", default)]
     pub generation_tool: Option<String>,
+    #[serde(
+        rename = "@generationDateAndTime",
+        skip_serializing_if = "none",
+        default
+    )]
+    pub generation_date_and_time: Option<String>,
     #[serde(rename = "@variableNamingConvention")]
     pub variable_naming_convention: String,
     #[serde(rename = "@numberOfEventIndicators")]
