@@ -16,7 +16,7 @@ use fmi_sys::fmi2::{
 use fmu_model::{Causality, CoSimModel, InstanceContext, StepOutcome, Variable};
 
 use crate::error::Fmi2Error;
-use crate::instance::{check_range, check_settable, BaseType, Instance};
+use crate::instance::{check_range, check_settable, BaseType, Experiment, Instance};
 use crate::logging::{to_cstring, CallbackLogger};
 use crate::model_description::cached_guid;
 use crate::serialization::Snapshot;
@@ -93,26 +93,13 @@ impl<M: CoSimModel> Instance<M> {
         start: f64,
         stop: Option<f64>,
     ) -> Result<(), Fmi2Error> {
-        if !start.is_finite() {
-            return Err(Fmi2Error::refused(format!(
-                "startTime = {start} is not finite"
-            )));
-        }
-        if let Some(stop) = stop {
-            if stop.is_nan() || stop < start {
-                return Err(Fmi2Error::refused(format!(
-                    "stopTime = {stop} is before startTime = {start}"
-                )));
-            }
-        }
-        if let Some(tol) = tolerance {
-            if tol.is_nan() || tol <= 0.0 {
-                return Err(Fmi2Error::refused(format!("tolerance = {tol} must be > 0")));
-            }
-        }
-        self.experiment.tolerance = tolerance;
-        self.experiment.start = start;
-        self.experiment.stop = stop;
+        let experiment = Experiment {
+            tolerance,
+            start,
+            stop,
+        };
+        experiment.check()?;
+        self.experiment = experiment;
         Ok(())
     }
 

@@ -37,6 +37,39 @@ pub struct Experiment {
     pub stop: Option<f64>,
 }
 
+impl Experiment {
+    /// The rules of `fmi2SetupExperiment`, also applied to a restored FMU state: a finite
+    /// start time, a stop time not before it, a tolerance > 0.
+    pub fn check(&self) -> Result<(), Fmi2Error> {
+        use fmu_model::Num;
+        let start = self.start;
+        if !start.is_finite() {
+            return Err(Fmi2Error::refused(format!(
+                "startTime = {} is not finite",
+                Num(start)
+            )));
+        }
+        if let Some(stop) = self.stop {
+            if stop.is_nan() || stop < start {
+                return Err(Fmi2Error::refused(format!(
+                    "stopTime = {} is before startTime = {}",
+                    Num(stop),
+                    Num(start)
+                )));
+            }
+        }
+        if let Some(tol) = self.tolerance {
+            if tol.is_nan() || tol <= 0.0 {
+                return Err(Fmi2Error::refused(format!(
+                    "tolerance = {} must be > 0",
+                    Num(tol)
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Default for Experiment {
     fn default() -> Self {
         Experiment {
@@ -99,29 +132,16 @@ pub fn check_settable(v: &Variable, state: State) -> Result<(), Fmi2Error> {
     }
 }
 
-/// Check a numeric value against the variable's bounds.
+/// Check a numeric value against the variable's bounds
+/// ([`fmu_model::check_bounds`], the rule a restored state is checked by too).
 pub fn check_range(v: &Variable, value: f64) -> Result<(), Fmi2Error> {
-    if !value.is_finite() {
-        return Err(Fmi2Error::refused(format!(
-            "{} = {value} rejected: not a finite number",
-            v.name
-        )));
-    }
-    let lo = v.min.unwrap_or(f64::NEG_INFINITY);
-    let hi = v.max.unwrap_or(f64::INFINITY);
-    if value < lo || value > hi {
-        return Err(Fmi2Error::refused(format!(
-            "{} = {value} rejected: outside [{}, {}]",
+    fmu_model::check_bounds(v, value).map_err(|rule| {
+        Fmi2Error::refused(format!(
+            "{} = {} rejected: {rule}",
             v.name,
-            fmt_bound(v.min, "-inf"),
-            fmt_bound(v.max, "inf")
-        )));
-    }
-    Ok(())
-}
-
-fn fmt_bound(b: Option<f64>, none: &str) -> String {
-    b.map(|x| x.to_string()).unwrap_or_else(|| none.to_string())
+            fmu_model::Num(value)
+        ))
+    })
 }
 
 /// One FMU instance of model `M`.

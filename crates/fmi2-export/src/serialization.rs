@@ -18,7 +18,11 @@
 //! | model bytes ([`CoSimModel::serialize`]) | u64 length + bytes |
 //!
 //! Restoring refuses a wrong magic, version, identifier or GUID, a truncated
-//! buffer and trailing bytes, each with a message.
+//! buffer and trailing bytes, each with a message; an FMI state this layer never
+//! saves ([`RESTORABLE`]: not `StartAndEnd`, `StepInProgress`, `StepCanceled` or
+//! `Fatal`); an experiment `fmi2SetupExperiment` would refuse
+//! ([`Experiment::check`]); a non-finite last successful time; and whatever the
+//! model's own [`CoSimModel::deserialize`] refuses.
 //!
 //! The `fmi2FMUstate` handles an instance hands out are the addresses of the
 //! snapshots it keeps in its [`FmuStates`]; a handle is looked up there, so
@@ -39,6 +43,20 @@ use crate::state_machine::State;
 pub const MAGIC: &[u8; 8] = b"DFMUSTAT";
 /// Version of the layout above.
 pub const FORMAT_VERSION: u32 = 1;
+
+/// The FMI states a restored snapshot may be in: the states the FMU-state functions may be
+/// called in ([`crate::state_machine::Function::mask`]) that this layer ever enters.
+/// `StepCanceled` (calls are synchronous, `fmi2CancelStep` is always illegal) and
+/// `StepInProgress` are never entered, `Fatal` and `StartAndEnd` allow no FMU-state call;
+/// restoring any of them would put the instance where it can never be.
+pub const RESTORABLE: [State; 6] = [
+    State::Instantiated,
+    State::InitializationMode,
+    State::StepComplete,
+    State::StepFailed,
+    State::Terminated,
+    State::Error,
+];
 
 /// The layer's part of a snapshot.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -120,23 +138,43 @@ impl<M: CoSimModel> Snapshot<M> {
         let id = r.string()?;
         if id != M::info().model_identifier {
             return Err(Fmi2Error::refused(format!(
-                "serialised state is of model {id:?}, not {:?}",
+                "serialised state is of model {:?}, not {:?}",
+                fmu_model::elide(&id),
                 M::info().model_identifier
             )));
         }
         let g = r.string()?;
         if g != guid {
             return Err(Fmi2Error::refused(format!(
-                "serialised state has GUID {g}, this FMU is {guid}"
+                "serialised state has GUID {}, this FMU is {guid}",
+                fmu_model::elide(&g)
             )));
         }
         let s = r.take(1)?[0];
         let state = State::from_u8(s)
             .ok_or_else(|| Fmi2Error::refused(format!("bad FMI state byte {s}")))?;
+        if !RESTORABLE.contains(&state) {
+            return Err(Fmi2Error::refused(format!(
+                "serialised state is in FMI state {state:?}, which this FMU never saves \
+                 (restorable: {RESTORABLE:?})"
+            )));
+        }
         let start = r.f64()?;
         let stop = r.opt()?;
         let tolerance = r.opt()?;
+        let experiment = Experiment {
+            tolerance,
+            start,
+            stop,
+        };
+        experiment.check()?;
         let last_successful_time = r.f64()?;
+        if !last_successful_time.is_finite() {
+            return Err(Fmi2Error::refused(format!(
+                "serialised last successful time {} is not finite",
+                fmu_model::Num(last_successful_time)
+            )));
+        }
         let terminate_requested = r.take(1)?[0] != 0;
         let n = r.u64()?;
         let n = usize::try_from(n)
@@ -151,11 +189,7 @@ impl<M: CoSimModel> Snapshot<M> {
         Ok(Snapshot {
             layer: LayerState {
                 state,
-                experiment: Experiment {
-                    tolerance,
-                    start,
-                    stop,
-                },
+                experiment,
                 last_successful_time,
                 terminate_requested,
             },
@@ -312,5 +346,121 @@ impl<M> FmuStates<M> {
         } else {
             Ok(())
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model_description::cached_guid;
+    use crate::state_machine::Function;
+    use crate::test_model::{instance, Tank};
+
+    /// A serialised state of a running `Tank` and the offset of its FMI state byte.
+    fn bytes() -> (Vec<u8>, usize) {
+        let mut inst = instance("bytes");
+        inst.setup_experiment(Some(1e-6), 0.0, Some(10.0)).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        inst.exit_initialization_mode().unwrap();
+        inst.do_step(0.0, 0.5).unwrap();
+        let guid = cached_guid::<Tank>();
+        let at = 8 + 4 + 4 + Tank::info().model_identifier.len() + 4 + guid.len();
+        (Snapshot::of(&inst).to_bytes(guid), at)
+    }
+
+    fn restore(b: &[u8]) -> Result<Snapshot<Tank>, Fmi2Error> {
+        Snapshot::<Tank>::from_bytes(b, cached_guid::<Tank>())
+    }
+
+    #[test]
+    fn only_states_the_layer_saves_are_restored() {
+        let (b, at) = bytes();
+        assert_eq!(b[at], State::StepComplete as u8);
+        for state in State::ALL {
+            let mut b = b.clone();
+            b[at] = state as u8;
+            let r = restore(&b);
+            if RESTORABLE.contains(&state) {
+                assert_eq!(r.unwrap().layer.state, state);
+                // Every restorable state is one a snapshot can be taken in.
+                assert!(Function::GetFmuState.allowed_in(state), "{state:?}");
+            } else {
+                let e = r.unwrap_err();
+                assert!(
+                    e.message()
+                        .contains(&format!("FMI state {state:?}, which this FMU never saves")),
+                    "{state:?}: {e}"
+                );
+            }
+        }
+        for state in [
+            State::StartAndEnd,
+            State::StepInProgress,
+            State::StepCanceled,
+            State::Fatal,
+        ] {
+            assert!(!RESTORABLE.contains(&state), "{state:?}");
+        }
+    }
+
+    #[test]
+    fn experiments_setup_would_refuse_are_not_restored() {
+        let (b, at) = bytes();
+        let start = at + 1;
+        let (stop, tol, last) = (start + 8, start + 17, start + 26);
+        let with = |offset: usize, bytes: &[u8]| {
+            let mut c = b.clone();
+            c[offset..offset + bytes.len()].copy_from_slice(bytes);
+            restore(&c)
+        };
+        assert!(with(start, &0.0f64.to_le_bytes()).is_ok());
+        for (offset, bytes, expected) in [
+            (
+                start,
+                f64::NAN.to_le_bytes().to_vec(),
+                "startTime = NaN is not finite",
+            ),
+            (
+                start,
+                f64::INFINITY.to_le_bytes().to_vec(),
+                "startTime = inf",
+            ),
+            (
+                start,
+                11.0f64.to_le_bytes().to_vec(),
+                "stopTime = 10 is before startTime = 11",
+            ),
+            (stop + 1, f64::NAN.to_le_bytes().to_vec(), "stopTime = NaN"),
+            (
+                tol + 1,
+                (-1.0f64).to_le_bytes().to_vec(),
+                "tolerance = -1 must be > 0",
+            ),
+            (
+                last,
+                f64::NAN.to_le_bytes().to_vec(),
+                "last successful time NaN",
+            ),
+        ] {
+            let e = with(offset, &bytes).unwrap_err();
+            assert!(e.message().contains(expected), "{expected}: {e}");
+        }
+    }
+
+    #[test]
+    fn a_huge_guid_or_identifier_is_quoted_bounded() {
+        let (b, _) = bytes();
+        let id = Tank::info().model_identifier;
+        let mut c = b[..12].to_vec();
+        let huge = "x".repeat(100_000);
+        c.extend_from_slice(&(huge.len() as u32).to_le_bytes());
+        c.extend_from_slice(huge.as_bytes());
+        let e = restore(&c).unwrap_err();
+        assert!(e.message().len() < 300, "{} bytes", e.message().len());
+        let mut c = b[..12 + 4 + id.len()].to_vec();
+        c.extend_from_slice(&(huge.len() as u32).to_le_bytes());
+        c.extend_from_slice(huge.as_bytes());
+        let e = restore(&c).unwrap_err();
+        assert!(e.message().len() < 300, "{} bytes", e.message().len());
     }
 }

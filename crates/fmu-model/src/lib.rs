@@ -29,8 +29,11 @@ pub fn elide(text: &str) -> std::borrow::Cow<'_, str> {
 
 /// Read the UTF-8 text file `path`, refusing one of more than `max_bytes`
 /// bytes (`limit_name` names the limit in the error) before reading it whole:
-/// the size is checked up front and the bytes actually read are counted, so a
-/// FIFO or `/dev/zero` cannot exhaust memory either.
+/// the size is checked up front and the bytes actually read are counted.
+/// Only regular files are read: a directory, FIFO, socket or device (such as
+/// `/dev/zero`) is refused by its kind before it is opened, and the file is
+/// opened non-blocking and checked again (a FIFO swapped in between cannot
+/// block the open). Symbolic links are followed to what they name.
 pub fn read_text_bounded(
     path: &std::path::Path,
     max_bytes: u64,
@@ -45,8 +48,19 @@ pub fn read_text_bounded(
             ),
         )
     };
-    let file = std::fs::File::open(path)?;
-    let declared = file.metadata()?.len();
+    check_regular(&std::fs::metadata(path)?)?;
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        // O_NONBLOCK: opening a FIFO for reading would otherwise wait for a writer.
+        options.custom_flags(O_NONBLOCK);
+    }
+    let file = options.open(path)?;
+    let meta = file.metadata()?;
+    check_regular(&meta)?;
+    let declared = meta.len();
     if declared > max_bytes {
         return Err(too_big(declared.to_string()));
     }
@@ -56,6 +70,72 @@ pub fn read_text_bounded(
         return Err(too_big("at least ".to_string() + &text.len().to_string()));
     }
     Ok(text)
+}
+
+/// `O_NONBLOCK` of `<fcntl.h>` (the same value on Linux for every architecture
+/// but Alpha, SPARC, PA-RISC and MIPS, which this project does not build for;
+/// `04` on the BSDs and macOS).
+#[cfg(unix)]
+const O_NONBLOCK: i32 = if cfg!(any(target_os = "linux", target_os = "android")) {
+    0o4000
+} else {
+    0x0004
+};
+
+/// Refuse anything but a regular file, naming its kind.
+fn check_regular(meta: &std::fs::Metadata) -> std::io::Result<()> {
+    let t = meta.file_type();
+    if t.is_file() {
+        return Ok(());
+    }
+    let kind = if t.is_dir() {
+        "a directory"
+    } else {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::FileTypeExt;
+            if t.is_fifo() {
+                "a FIFO (named pipe)"
+            } else if t.is_socket() {
+                "a socket"
+            } else if t.is_char_device() {
+                "a character device"
+            } else if t.is_block_device() {
+                "a block device"
+            } else {
+                "not a regular file"
+            }
+        }
+        #[cfg(not(unix))]
+        {
+            "not a regular file"
+        }
+    };
+    Err(std::io::Error::new(
+        std::io::ErrorKind::InvalidInput,
+        format!("it is {kind}, not a regular file (only regular files are read)"),
+    ))
+}
+
+/// Whether `value` lies in the variable's declared `[min, max]` (and is
+/// finite): the one rule for values from outside, used by the FMI setters
+/// (`fmi2SetReal`, `fmi2SetInteger`) and by the check of a restored FMU state.
+/// `Err` is the rule broken, e.g. `outside [1, 1000000000000]`.
+pub fn check_bounds(v: &Variable, value: f64) -> Result<(), String> {
+    if !value.is_finite() {
+        return Err("not a finite number".to_string());
+    }
+    let lo = v.min.unwrap_or(f64::NEG_INFINITY);
+    let hi = v.max.unwrap_or(f64::INFINITY);
+    if value < lo || value > hi {
+        let bound = |b: Option<f64>, none: &str| b.map_or(none.to_string(), |x| Num(x).to_string());
+        return Err(format!(
+            "outside [{}, {}]",
+            bound(v.min, "-inf"),
+            bound(v.max, "inf")
+        ));
+    }
+    Ok(())
 }
 
 /// A number as quoted in a message: as `{}` in the usual range, in `e`

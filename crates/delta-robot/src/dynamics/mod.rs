@@ -47,7 +47,7 @@ pub use outputs::Outputs;
 pub use parameters::{
     ArmParams, DriveMode, IntegrationParams, Parameters, PlatformParams, RodParams, ServoParams,
 };
-pub use simulator::{Simulator, MIN_INTERNAL_STEP};
+pub use simulator::{Simulator, MAX_SIMULATED_TIME, MIN_INTERNAL_STEP};
 
 use crate::kinematics::KinematicsError;
 
@@ -55,7 +55,7 @@ use crate::kinematics::KinematicsError;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DynamicsError {
     /// A parameter violates its rule.
-    #[error("dynamics parameter {field} = {value} is invalid: must be {limit}")]
+    #[error("dynamics parameter {field} = {} is invalid: must be {limit}", fmu_model::Num(*value))]
     InvalidParameter {
         /// Field path, e.g. `rod.stiffness`.
         field: String,
@@ -82,7 +82,7 @@ pub enum DynamicsError {
         reason: String,
     },
     /// A value became non-finite.
-    #[error("{what} is not finite at t = {time} s")]
+    #[error("{what} is not finite at t = {} s", fmu_model::Num(*time))]
     NonFinite {
         /// What.
         what: String,
@@ -104,7 +104,11 @@ pub enum DynamicsError {
         time: f64,
     },
     /// `advance` was asked to go back in time.
-    #[error("cannot advance to t = {t_end} s: the simulator is already at t = {time} s")]
+    #[error(
+        "cannot advance to t = {} s: the simulator is already at t = {} s",
+        fmu_model::Num(*t_end),
+        fmu_model::Num(*time)
+    )]
     TimeBackwards {
         /// Requested end time (s).
         t_end: f64,

@@ -37,6 +37,11 @@ pub const MAX_ROD_STRAIN: f64 = 0.05;
 /// hours; below this floor the parameters are refused, naming the step. At 1e-7 s one second
 /// of simulated time is 1e7 RK4 steps, about ten seconds of computing.
 pub const MIN_INTERNAL_STEP: f64 = 1e-7;
+/// The latest time (s) a simulator may be at. Beyond it the spacing of doubles
+/// (1.5e-8 s at 1e8 s) is no longer small against [`MIN_INTERNAL_STEP`], so grid times
+/// would lose the model's finest step; no run reaches it in practice (1e8 s is at least
+/// 1e11 internal steps). A restored simulator later than this is refused.
+pub const MAX_SIMULATED_TIME: f64 = 1e8;
 /// Largest platform tilt (rad) before the run is declared diverged.
 pub const MAX_TILT: f64 = 0.35;
 /// Rod strain and tilt are checked every this many grid steps (finiteness
@@ -92,15 +97,7 @@ impl From<Simulator> for Snapshot {
 impl TryFrom<Snapshot> for Simulator {
     type Error = DynamicsError;
     fn try_from(s: Snapshot) -> Result<Self, DynamicsError> {
-        s.params.validate()?;
-        if !(s.step > 0.0 && s.step.is_finite()) {
-            return Err(DynamicsError::InvalidParameter {
-                field: "step".into(),
-                value: s.step,
-                limit: "> 0".into(),
-            });
-        }
-        Ok(Simulator {
+        let sim = Simulator {
             model: Model::new(&s.geometry, &s.params, s.payload),
             step: s.step,
             grid_origin: s.grid_origin,
@@ -113,7 +110,9 @@ impl TryFrom<Snapshot> for Simulator {
                 qd: s.target[1].into(),
                 qdd: s.target[2].into(),
             },
-        })
+        };
+        sim.validate()?;
+        Ok(sim)
     }
 }
 
@@ -167,6 +166,91 @@ impl Simulator {
             state,
             target,
         })
+    }
+
+    /// Check what a simulator built by [`Simulator::new`] and moved by [`Simulator::advance`]
+    /// always satisfies, so that a deserialised one (serde runs this) does bounded work and
+    /// computes no NaN: valid parameters; the internal step in
+    /// `[MIN_INTERNAL_STEP, h]`, `h` the fixed step if one is set, else the largest step
+    /// (`integration.max_step`, at most 1 ms); the time in `[0, MAX_SIMULATED_TIME]`; the grid
+    /// origin in `[0, time]` with the grid point of `grid_index` at or before the time and the
+    /// next one after it; every state and target component finite. The error names the field,
+    /// its value and the rule.
+    pub fn validate(&self) -> Result<(), DynamicsError> {
+        let bad = |field: &str, value: f64, limit: String| {
+            Err(DynamicsError::InvalidParameter {
+                field: field.to_string(),
+                value,
+                limit,
+            })
+        };
+        let params = &self.model.params;
+        params.validate()?;
+        let largest = params
+            .integration
+            .fixed_step
+            .unwrap_or(params.integration.max_step.min(1e-3));
+        // `choose_step` divides 1 ms evenly, which may round up by an ulp.
+        if !(MIN_INTERNAL_STEP..=largest * (1.0 + 1e-12)).contains(&self.step) {
+            return bad(
+                "step (internal integration step)",
+                self.step,
+                format!(
+                    "in [{MIN_INTERNAL_STEP:e}, {}] s (MIN_INTERNAL_STEP and the fixed or largest step)",
+                    fmu_model::Num(largest)
+                ),
+            );
+        }
+        if !(0.0..=MAX_SIMULATED_TIME).contains(&self.time) {
+            return bad(
+                "time",
+                self.time,
+                format!("in [0, {MAX_SIMULATED_TIME:e}] s (MAX_SIMULATED_TIME)"),
+            );
+        }
+        if !(0.0..=self.time).contains(&self.grid_origin) {
+            return bad(
+                "grid_origin",
+                self.grid_origin,
+                format!("in [0, time = {}] s", fmu_model::Num(self.time)),
+            );
+        }
+        let tol = 1e-9 * self.step;
+        let (at, next) = (
+            self.grid_time(self.grid_index),
+            self.grid_time(self.grid_index.saturating_add(1)),
+        );
+        if !(at <= self.time + tol && next > self.time - tol) {
+            return bad(
+                "grid_index",
+                self.grid_index as f64,
+                format!(
+                    "such that grid_origin + grid_index * step <= time < the next grid point \
+                     (time = {} s)",
+                    fmu_model::Num(self.time)
+                ),
+            );
+        }
+        let target = &self.target;
+        let finite = |x: &[f64]| x.iter().all(|v| v.is_finite());
+        for (what, ok) in [
+            ("grid_state", self.grid_state.is_finite()),
+            ("state", self.state.is_finite()),
+            (
+                "target",
+                finite(target.q.as_slice())
+                    && finite(target.qd.as_slice())
+                    && finite(target.qdd.as_slice()),
+            ),
+        ] {
+            if !ok {
+                return Err(DynamicsError::NonFinite {
+                    what: format!("restored simulator {what}"),
+                    time: self.time,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// Back to rest in static equilibrium at `q0`, time 0, the payload state

@@ -18,6 +18,7 @@
 pub mod choices;
 pub mod configuration;
 pub mod setpoints;
+pub mod validation;
 pub mod variables;
 
 use std::path::PathBuf;
@@ -415,11 +416,7 @@ impl CoSimModel for DeltaRobot {
         _stop_time: Option<f64>,
         _log: &mut dyn Logger,
     ) -> Result<(), ModelError> {
-        if !start_time.is_finite() {
-            return Err(ModelError::Init(format!(
-                "start time {start_time} is not finite"
-            )));
-        }
+        validation::check_start_time(start_time)?;
         self.start_time = start_time;
         Ok(())
     }
@@ -492,7 +489,9 @@ impl CoSimModel for DeltaRobot {
                 MAX_INTERNAL_STEPS_PER_CALL
             )));
         }
-        let t_end = t + h - self.start_time;
+        // Relative to the start: `t + h - start` loses h at a large start time.
+        validation::check_step_representable(t, h)?;
+        let t_end = (t - self.start_time) + h;
         let external = self
             .run
             .as_ref()
@@ -544,6 +543,7 @@ impl CoSimModel for DeltaRobot {
                 "the variable table does not match this model".into(),
             ));
         }
+        validation::check_snapshot(&snap)?;
         let mut model = DeltaRobot {
             store: snap.store,
             resource_dir: snap.resource_dir,

@@ -74,6 +74,23 @@ impl SetpointHistory {
         }
     }
 
+    /// What every history built by [`SetpointHistory::at_rest`] and
+    /// [`SetpointHistory::push`] satisfies (a restored one is checked): finite setpoints and
+    /// finite, strictly increasing times. `Err` says what is broken.
+    pub fn check(&self) -> Result<(), String> {
+        if self.last.iter().flatten().any(|x| !x.is_finite()) {
+            return Err("a setpoint in the history is not finite".into());
+        }
+        if self.times.iter().any(|t| !t.is_finite()) || self.times.windows(2).any(|w| w[0] >= w[1])
+        {
+            return Err(format!(
+                "the setpoint times {:?} are not finite and strictly increasing",
+                self.times.map(fmu_model::Num)
+            ));
+        }
+        Ok(())
+    }
+
     /// Enter the setpoint `u` set at `t` for the coming step; a setpoint at the time of the
     /// previous one replaces it.
     pub fn push(&mut self, t: f64, u: Joints) {
