@@ -135,3 +135,65 @@ fn profiles_compares_every_profile() {
         assert!(dir.path().join(format!("plan_{k}.csv")).exists());
     }
 }
+
+/// Regression (issue 17, item 3): a FIFO given as `--program`, `--geometry`, `--params` or the
+/// calibration pairs file blocked for ever, `/dev/zero` was read until memory ran out, a
+/// directory gave an obscure error. Each is now refused at once, naming what it is.
+#[cfg(unix)]
+#[test]
+fn input_files_that_are_not_regular_files_are_refused_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("input.toml");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    if !made.is_ok_and(|s| s.success()) {
+        assert!(
+            std::env::var_os("DELTAFMU_REQUIRE_ALL").is_none(),
+            "mkfifo is needed (DELTAFMU_REQUIRE_ALL is set)"
+        );
+        return;
+    }
+    let out = dir.path().join("out.csv");
+    let (f, d, o) = (
+        fifo.to_str().unwrap(),
+        dir.path().to_str().unwrap(),
+        out.to_str().unwrap(),
+    );
+    for (input, kind) in [
+        (f, "a FIFO (named pipe), not a regular file"),
+        ("/dev/zero", "a character device, not a regular file"),
+        (d, "a directory, not a regular file"),
+    ] {
+        if input == "/dev/zero" && !std::path::Path::new(input).exists() {
+            continue;
+        }
+        for args in [
+            vec!["plan", "--program", input, "--out", o],
+            vec!["ik", "--geometry", input, "0", "0", "-300"],
+            vec!["run", "--params", input, "--out", o],
+            vec!["calibrate", input],
+        ] {
+            let mut child = deltafmu()
+                .args(&args)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap();
+            let start = std::time::Instant::now();
+            let status = loop {
+                if let Some(s) = child.try_wait().unwrap() {
+                    break s;
+                }
+                if start.elapsed() > std::time::Duration::from_secs(30) {
+                    child.kill().unwrap();
+                    panic!("{args:?}: still running after 30 s");
+                }
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            };
+            let mut err = String::new();
+            std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+            assert!(!status.success(), "{args:?}");
+            assert!(err.contains(kind), "{args:?}: {err}");
+            assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        }
+    }
+}

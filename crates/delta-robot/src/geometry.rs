@@ -33,6 +33,10 @@
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+/// The largest geometry file read (bytes): a geometry is six numbers and two limits, a few
+/// hundred bytes; anything larger, or not a regular file, is refused before it is read.
+pub const MAX_GEOMETRY_FILE_BYTES: u64 = 64 << 10;
+
 /// Optional joint-angle limits (rad), applied equally to all three arms.
 /// Angles are positive downward (docs/method.md §2).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -267,19 +271,23 @@ impl Geometry {
     }
 
     /// Load from a `.toml` or `.json` file (chosen by extension; anything
-    /// else is tried as TOML). Validates.
+    /// else is tried as TOML). Validates. Only a regular file of at most
+    /// [`MAX_GEOMETRY_FILE_BYTES`] is read.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, GeometryError> {
         let path = path.as_ref();
         let load = |reason: String| GeometryError::Load {
-            path: path.display().to_string(),
+            path: fmu_model::elide(&path.display().to_string()).into_owned(),
             reason,
         };
-        let text = std::fs::read_to_string(path).map_err(|e| load(e.to_string()))?;
+        let text =
+            fmu_model::read_text_bounded(path, MAX_GEOMETRY_FILE_BYTES, "MAX_GEOMETRY_FILE_BYTES")
+                .map_err(|e| load(e.to_string()))?;
         let is_json = path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("json"));
         if is_json {
-            serde_json::from_str(&text).map_err(|e| load(e.to_string()))
+            serde_json::from_str(&text)
+                .map_err(|e| load(fmu_model::elide(&e.to_string()).into_owned()))
         } else {
             toml::from_str(&text).map_err(|e| load(one_line_toml_error(&text, &e)))
         }
@@ -309,6 +317,7 @@ impl Geometry {
 /// breaks one-line CLI error messages.
 fn one_line_toml_error(text: &str, e: &toml::de::Error) -> String {
     let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+    let message = fmu_model::elide(&message).into_owned();
     match e.span() {
         Some(span) => {
             let before = &text[..span.start.min(text.len())];

@@ -781,11 +781,46 @@ mod tests {
             e,
             "the file is 100 bytes, more than the limit of 99 bytes (MAX_X)"
         );
+        // A directory is refused by its kind, with a clear reason.
+        let e = read_text_bounded(&dir, 1000, "L").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "it is a directory, not a regular file (only regular files are read)"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
         if std::path::Path::new("/dev/zero").exists() {
             let e = read_text_bounded(std::path::Path::new("/dev/zero"), 1000, "L").unwrap_err();
-            assert!(e.to_string().contains("at least 1001 bytes"), "{e}");
+            assert!(e.to_string().contains("a character device"), "{e}");
         }
+    }
+
+    /// Regression: a FIFO blocked the read for ever (no writer ever came).
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_is_refused_at_once_not_waited_on() {
+        let dir = std::env::temp_dir().join(format!("fmu-model-fifo-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let fifo = dir.join("program.toml");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if !made.is_ok_and(|s| s.success()) {
+            std::fs::remove_dir_all(&dir).unwrap();
+            assert!(
+                std::env::var_os("DELTAFMU_REQUIRE_ALL").is_none(),
+                "mkfifo is needed (DELTAFMU_REQUIRE_ALL is set)"
+            );
+            return;
+        }
+        let (tx, rx) = std::sync::mpsc::channel();
+        let path = fifo.clone();
+        std::thread::spawn(move || {
+            let _ = tx.send(read_text_bounded(&path, 1000, "L").map_err(|e| e.to_string()));
+        });
+        let r = rx.recv_timeout(std::time::Duration::from_secs(10));
+        std::fs::remove_dir_all(&dir).unwrap();
+        let e = r
+            .expect("the read of a FIFO returned within 10 s")
+            .unwrap_err();
+        assert!(e.contains("a FIFO (named pipe), not a regular file"), "{e}");
     }
 
     /// Regression: 1e300 was printed as 301 digits.

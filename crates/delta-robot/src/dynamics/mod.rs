@@ -46,6 +46,7 @@ pub use inverse_dynamics::rigid_inverse_dynamics;
 pub use outputs::Outputs;
 pub use parameters::{
     ArmParams, DriveMode, IntegrationParams, Parameters, PlatformParams, RodParams, ServoParams,
+    MAX_PARAMETERS_FILE_BYTES,
 };
 pub use simulator::{Simulator, MAX_SIMULATED_TIME, MIN_INTERNAL_STEP};
 

@@ -236,17 +236,28 @@ impl Default for Parameters {
     }
 }
 
+/// The largest dynamics parameters file read (bytes): some forty numbers, a few kB; anything
+/// larger, or not a regular file, is refused before it is read.
+pub const MAX_PARAMETERS_FILE_BYTES: u64 = 64 << 10;
+
 impl Parameters {
     /// Load from a TOML (`.toml`) or JSON (anything else) file; missing
-    /// fields take their defaults; the result is validated.
+    /// fields take their defaults; the result is validated. Only a regular file of at most
+    /// [`MAX_PARAMETERS_FILE_BYTES`] is read; errors are one line of bounded length.
     pub fn from_file(path: &Path) -> Result<Self, DynamicsError> {
         let load = |reason: String| DynamicsError::Load {
-            path: path.display().to_string(),
-            reason,
+            path: fmu_model::elide(&path.display().to_string()).into_owned(),
+            reason: fmu_model::elide(&reason.split_whitespace().collect::<Vec<_>>().join(" "))
+                .into_owned(),
         };
-        let text = std::fs::read_to_string(path).map_err(|e| load(e.to_string()))?;
+        let text = fmu_model::read_text_bounded(
+            path,
+            MAX_PARAMETERS_FILE_BYTES,
+            "MAX_PARAMETERS_FILE_BYTES",
+        )
+        .map_err(|e| load(e.to_string()))?;
         let p: Parameters = if path.extension().is_some_and(|e| e == "toml") {
-            toml::from_str(&text).map_err(|e| load(e.to_string()))?
+            toml::from_str(&text).map_err(|e| load(e.message().to_string()))?
         } else {
             serde_json::from_str(&text).map_err(|e| load(e.to_string()))?
         };

@@ -62,6 +62,73 @@ pub struct Program {
     pub waypoints: Vec<Waypoint>,
 }
 
+/// The largest program file read (bytes): a program has tens to thousands of waypoints, about
+/// 60 bytes each; 4 MiB is some 70 000. Larger files, and anything not a regular file (a FIFO,
+/// `/dev/zero`, a directory), are refused before they are read.
+pub const MAX_PROGRAM_FILE_BYTES: u64 = 4 << 20;
+
+/// The words of the program format, which a parse error may quote; any other quoted text in a
+/// parser's message is the input's and is left out ([`redact`]).
+const FORMAT_WORDS: [&str; 7] = [
+    "name",
+    "waypoint",
+    "position_mm",
+    "dwell_s",
+    "magnet",
+    "on",
+    "off",
+];
+
+/// A parser's message without the input it quotes: text between backticks or double quotes
+/// is kept only if it is one of the format's own words ([`FORMAT_WORDS`]), otherwise it
+/// becomes `...`; the result is one line of bounded length. A program path may name any file
+/// (`/etc/passwd`), and its content must not reach a log.
+fn redact(message: &str) -> String {
+    let one_line = message.split_whitespace().collect::<Vec<_>>().join(" ");
+    let mut out = String::with_capacity(one_line.len().min(400));
+    let mut rest = one_line.as_str();
+    while let Some(open) = rest.find(['`', '"']) {
+        let quote = rest[open..].chars().next().unwrap_or('`');
+        out.push_str(&rest[..open]);
+        let after = &rest[open + 1..];
+        match after.find(quote) {
+            Some(close) => {
+                let inner = &after[..close];
+                out.push(quote);
+                out.push_str(if FORMAT_WORDS.contains(&inner) {
+                    inner
+                } else {
+                    "..."
+                });
+                out.push(quote);
+                rest = &after[close + 1..];
+            }
+            None => {
+                out.push_str(&quote.to_string());
+                out.push_str("...");
+                rest = "";
+            }
+        }
+    }
+    out.push_str(rest);
+    fmu_model::elide(&out).into_owned()
+}
+
+/// A TOML error as one line: where (line and column) and what, without the source line the
+/// `toml` crate's message prints.
+fn toml_error(text: &str, e: &toml::de::Error) -> String {
+    let message = redact(e.message());
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("line {line}, column {column}: {message}")
+        }
+        None => message,
+    }
+}
+
 /// Why a program could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum ProgramError {
@@ -83,7 +150,11 @@ pub enum ProgramError {
     #[error("program has {0} waypoint(s), needs at least 2 (a start and a target)")]
     TooFewWaypoints(usize),
     /// A waypoint has a bad value.
-    #[error("waypoint {index} `{name}`: {what} = {value} {requirement}")]
+    #[error(
+        "waypoint {index} `{}`: {what} = {} {requirement}",
+        fmu_model::elide(name),
+        fmu_model::Num(*value)
+    )]
     BadValue {
         /// 1-based index.
         index: usize,
@@ -209,20 +280,23 @@ impl Program {
     /// Parse TOML or JSON text (JSON if it starts with `{`).
     pub fn parse(text: &str) -> Result<Self, ProgramError> {
         if text.trim_start().starts_with('{') {
-            serde_json::from_str(text).map_err(|e| ProgramError::Json(e.to_string()))
+            serde_json::from_str(text).map_err(|e| ProgramError::Json(redact(&e.to_string())))
         } else {
-            toml::from_str(text).map_err(|e| ProgramError::Toml(e.to_string()))
+            toml::from_str(text).map_err(|e| ProgramError::Toml(toml_error(text, &e)))
         }
     }
 
     /// Read a program file (TOML or JSON); an unnamed program takes the
-    /// file's stem as its name.
+    /// file's stem as its name. Only a regular file of at most
+    /// [`MAX_PROGRAM_FILE_BYTES`] is read; errors never quote its content.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ProgramError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|cause| ProgramError::Io {
-            path: path.display().to_string(),
-            cause,
-        })?;
+        let text =
+            fmu_model::read_text_bounded(path, MAX_PROGRAM_FILE_BYTES, "MAX_PROGRAM_FILE_BYTES")
+                .map_err(|cause| ProgramError::Io {
+                    path: fmu_model::elide(&path.display().to_string()).into_owned(),
+                    cause,
+                })?;
         let mut program = Self::parse(&text)?;
         if program.name.is_empty() {
             if let Some(stem) = path.file_stem() {
@@ -238,13 +312,21 @@ impl Program {
     /// parsed inline, anything else is a file path.
     pub fn resolve(spec: &str) -> Result<Self, ProgramError> {
         let t = spec.trim();
-        if t.is_empty() || t == "gate" {
-            Ok(Self::gate())
-        } else if t.starts_with('{') || t.contains('\n') || t.contains("[[waypoint]]") {
-            Self::parse(t)
-        } else {
-            Self::from_file(t)
+        match Self::spec_path(spec) {
+            Some(path) => Self::from_file(path),
+            None if t.is_empty() || t == "gate" => Ok(Self::gate()),
+            None => Self::parse(t),
         }
+    }
+
+    /// The file path a program specification names, if it names one ([`Program::resolve`]'s
+    /// rule): not `gate` or empty, not inline text (a newline, a leading `{` or
+    /// `[[waypoint]]`).
+    pub fn spec_path(spec: &str) -> Option<&str> {
+        let t = spec.trim();
+        let builtin = t.is_empty() || t == "gate";
+        let inline = t.starts_with('{') || t.contains('\n') || t.contains("[[waypoint]]");
+        (!builtin && !inline).then_some(t)
     }
 
     /// Serialise as TOML in the file format.

@@ -186,29 +186,168 @@ impl Config {
     }
 
     /// The program named by `program`: `gate`, inline TOML/JSON text, or a
-    /// file path (a relative path is looked up in the FMU's `resources/`
-    /// directory first, then in the working directory).
+    /// file path. In an FMU (a `resources/` directory is known) a relative path names a
+    /// file inside `resources/` and nothing else: a path that leaves it, by `..` or through a
+    /// symbolic link, is refused without being read. An absolute path, or a relative one
+    /// without an FMU, is read as given. Only regular files of bounded size are read
+    /// ([`Program::from_file`]), and no error quotes the file's content.
     pub fn program(&self, resources: Option<&Path>) -> Result<Program, ModelError> {
         let spec = self.program.as_str();
-        let trimmed = spec.trim();
-        let in_resources = resources
-            .map(|dir| dir.join(trimmed))
-            .filter(|p| Path::new(trimmed).is_relative() && !trimmed.is_empty() && p.is_file());
-        let result = match in_resources {
-            Some(path) => Program::from_file(path),
-            None => Program::resolve(spec),
-        };
-        result.map_err(|e| ModelError::BadValue {
+        let err = |reason: String| ModelError::BadValue {
             name: "program",
-            value: if spec.len() > 80 {
-                format!(
-                    "{}...",
-                    &spec[..spec.char_indices().nth(77).map_or(spec.len(), |(i, _)| i)]
-                )
-            } else {
-                spec.to_string()
-            },
-            reason: e.to_string(),
-        })
+            value: fmu_model::elide(spec).into_owned(),
+            reason,
+        };
+        let result = match (Program::spec_path(spec), resources) {
+            (Some(path), Some(dir)) if Path::new(path).is_relative() => {
+                Program::from_file(inside_resources(dir, Path::new(path)).map_err(err)?)
+            }
+            _ => Program::resolve(spec),
+        };
+        result.map_err(|e| err(e.to_string()))
+    }
+}
+
+/// `relative` inside the FMU's resources directory `dir`, or why not: it must not climb out
+/// with `..` (checked on the words, before the file system is asked) and must not lead out
+/// through a symbolic link (checked on the canonical paths).
+fn inside_resources(dir: &Path, relative: &Path) -> Result<std::path::PathBuf, String> {
+    use std::path::Component;
+    let leaves = || {
+        format!(
+            "the relative path leaves the FMU's resources/ directory: a relative program \
+             path must name a file inside resources/ ({})",
+            fmu_model::elide(&dir.display().to_string())
+        )
+    };
+    let mut depth = 0usize;
+    for c in relative.components() {
+        match c {
+            Component::ParentDir => depth = depth.checked_sub(1).ok_or_else(leaves)?,
+            Component::Normal(_) => depth += 1,
+            Component::CurDir => {}
+            Component::RootDir | Component::Prefix(_) => return Err(leaves()),
+        }
+    }
+    let root = dir.canonicalize().map_err(|e| {
+        format!(
+            "the FMU's resources/ directory {} cannot be resolved: {e}",
+            fmu_model::elide(&dir.display().to_string())
+        )
+    })?;
+    let path = root.join(relative);
+    let real = path
+        .canonicalize()
+        .map_err(|e| format!("no such file in the FMU's resources/ directory: {e}"))?;
+    if !real.starts_with(&root) {
+        return Err(leaves());
+    }
+    Ok(real)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PROGRAM: &str = "[[waypoint]]\nname = \"A\"\nposition_mm = [0, 0, -276]\n\
+                           [[waypoint]]\nname = \"B\"\nposition_mm = [0, 20, -300]\n";
+
+    fn mkfifo(path: &Path) -> bool {
+        let made = std::process::Command::new("mkfifo").arg(path).status();
+        let ok = made.is_ok_and(|s| s.success());
+        assert!(
+            ok || std::env::var_os("DELTAFMU_REQUIRE_ALL").is_none(),
+            "mkfifo is needed (DELTAFMU_REQUIRE_ALL is set)"
+        );
+        ok
+    }
+
+    /// `Config::program` with `program = spec` in the FMU whose resources are `dir`, within 10 s.
+    fn program(spec: &str, dir: &Path) -> Result<Program, String> {
+        let (spec, dir) = (spec.to_string(), dir.to_path_buf());
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let c = Config {
+                program: spec,
+                ..Config::default()
+            };
+            let _ = tx.send(c.program(Some(&dir)).map_err(|e| e.to_string()));
+        });
+        rx.recv_timeout(std::time::Duration::from_secs(10))
+            .expect("Config::program returned within 10 s")
+    }
+
+    /// Regression: `program = ../../..` read a file outside resources/, and the TOML error
+    /// printed its first line.
+    #[test]
+    fn relative_program_paths_stay_inside_resources() {
+        let root = tempfile::tempdir().unwrap();
+        let resources = root.path().join("resources");
+        std::fs::create_dir_all(resources.join("sub")).unwrap();
+        std::fs::write(resources.join("sub/p.toml"), PROGRAM).unwrap();
+        let secret = root.path().join("secret.toml");
+        std::fs::write(&secret, "root:x:0:0:SECRET-LINE:/root:/bin/bash\n").unwrap();
+        #[cfg(unix)]
+        std::os::unix::fs::symlink(&secret, resources.join("link.toml")).unwrap();
+
+        assert_eq!(
+            program("sub/p.toml", &resources).unwrap().waypoints.len(),
+            2
+        );
+        assert_eq!(
+            program("./sub/../sub/p.toml", &resources).unwrap().name,
+            "p"
+        );
+        for spec in ["../secret.toml", "sub/../../secret.toml", "link.toml"] {
+            if spec == "link.toml" && cfg!(not(unix)) {
+                continue;
+            }
+            let e = program(spec, &resources).unwrap_err();
+            assert!(
+                e.contains("leaves the FMU's resources/ directory"),
+                "{spec}: {e}"
+            );
+            assert!(!e.contains("SECRET"), "{spec}: {e}");
+        }
+        let e = program("missing.toml", &resources).unwrap_err();
+        assert!(e.contains("no such file in the FMU's resources/"), "{e}");
+        // An absolute path is read, but its content is never quoted.
+        let e = program(secret.to_str().unwrap(), &resources).unwrap_err();
+        assert!(e.contains("not valid TOML: line 1, column"), "{e}");
+        assert!(!e.contains("SECRET") && !e.contains("root:x"), "{e}");
+        if Path::new("/etc/passwd").is_file() {
+            let e = program("/etc/passwd", &resources).unwrap_err();
+            assert!(!e.contains("root:") && !e.contains("/bin/"), "{e}");
+            assert_eq!(e.lines().count(), 1, "{e}");
+        }
+    }
+
+    /// Regression: a FIFO as `program` blocked initialisation for ever; `/dev/zero` was read
+    /// until memory ran out.
+    #[test]
+    fn programs_that_are_not_regular_files_are_refused_at_once() {
+        let root = tempfile::tempdir().unwrap();
+        std::fs::create_dir_all(root.path().join("dir.toml")).unwrap();
+        let e = program("dir.toml", root.path()).unwrap_err();
+        assert!(e.contains("it is a directory, not a regular file"), "{e}");
+        if Path::new("/dev/zero").exists() {
+            let e = program("/dev/zero", root.path()).unwrap_err();
+            assert!(e.contains("a character device, not a regular file"), "{e}");
+        }
+        let fifo = root.path().join("fifo.toml");
+        if mkfifo(&fifo) {
+            for spec in ["fifo.toml", fifo.to_str().unwrap()] {
+                let e = program(spec, root.path()).unwrap_err();
+                assert!(e.contains("a FIFO (named pipe), not a regular file"), "{e}");
+            }
+        }
+        let big = root.path().join("big.toml");
+        std::fs::write(
+            &big,
+            " ".repeat(crate::planner::program::MAX_PROGRAM_FILE_BYTES as usize + 1),
+        )
+        .unwrap();
+        let e = program("big.toml", root.path()).unwrap_err();
+        assert!(e.contains("MAX_PROGRAM_FILE_BYTES"), "{e}");
     }
 }

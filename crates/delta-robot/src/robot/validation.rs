@@ -372,4 +372,56 @@ mod tests {
         let e = m.do_step(1e8, 1e-9, &mut NullLogger).unwrap_err();
         assert!(e.to_string().contains("lost in rounding"), "{e}");
     }
+
+    /// Regression: restoring a state re-read the program file it named (a FIFO blocked).
+    #[test]
+    fn restoring_a_state_opens_no_file() {
+        let root = tempfile::tempdir().unwrap();
+        let file = root.path().join("p.toml");
+        std::fs::write(
+            &file,
+            "[[waypoint]]\nname = \"A\"\nposition_mm = [0, 0, -276]\n\
+             [[waypoint]]\nname = \"B\"\nposition_mm = [0, 20, -300]\n",
+        )
+        .unwrap();
+        let ctx = InstanceContext {
+            instance_name: "files".into(),
+            resource_dir: Some(root.path().to_path_buf()),
+        };
+        let mut m = DeltaRobot::new(&ctx);
+        let program = variables::value_reference("program").unwrap();
+        m.set_string(program, "p.toml").unwrap();
+        m.enter_initialization(0.0, None, &mut NullLogger).unwrap();
+        m.exit_initialization(&mut NullLogger).unwrap();
+        m.do_step(0.0, 1e-3, &mut NullLogger).unwrap();
+        let v: Value = serde_json::from_slice(&m.serialize()).unwrap();
+        // The file becomes a FIFO no one writes: opening it for reading would block.
+        std::fs::remove_file(&file).unwrap();
+        let made = std::process::Command::new("mkfifo").arg(&file).status();
+        if !made.is_ok_and(|s| s.success()) {
+            assert!(
+                std::env::var_os("DELTAFMU_REQUIRE_ALL").is_none(),
+                "mkfifo is needed (DELTAFMU_REQUIRE_ALL is set)"
+            );
+            return;
+        }
+        let within = |v: Value| {
+            let (tx, rx) = std::sync::mpsc::channel();
+            std::thread::spawn(move || {
+                let bytes = serde_json::to_vec(&v).unwrap();
+                let _ = tx.send(
+                    DeltaRobot::deserialize(&bytes)
+                        .map(|_| ())
+                        .map_err(|e| e.to_string()),
+                );
+            });
+            rx.recv_timeout(std::time::Duration::from_secs(10))
+                .expect("deserialize returned within 10 s")
+        };
+        assert_eq!(within(v.clone()), Ok(()));
+        let mut without = v;
+        without["program"] = Value::Null;
+        let e = within(without).unwrap_err();
+        assert!(e.contains("without its program"), "{e}");
+    }
 }
