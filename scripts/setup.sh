@@ -22,6 +22,8 @@
 #   chromium (headless)              tests/animation (the HTML animation in a  installed here for the tests only
 #                                    real browser: console, screenshots)       (DELTAFMU_SETUP_TESTS=1, set by test.sh) if no
 #                                                                              chromium on PATH (~20 s: 124 MB, 414 MB on disk)
+#   valgrind                         tests/fmi/unload.rs (load-run-unload      installed here for the tests only
+#                                    cycles lose no memory)                    (DELTAFMU_SETUP_TESTS=1) if not on PATH
 #   three.js                         deltafmu animate's HTML                   none needed: assets/three/ is in the repo
 #   zip/unzip programs               nothing (the zip crate does it)           not needed
 #   network                          crates.io (cargo), PyPI (pip), Debian     the registries this project's machines reach
@@ -62,6 +64,7 @@ command -v git >/dev/null 2>&1 || need git
 # Only the test suite needs a browser: scripts/test.sh sets DELTAFMU_SETUP_TESTS=1.
 if [ "${DELTAFMU_SETUP_TESTS:-0}" = 1 ]; then
     command -v chromium >/dev/null 2>&1 || need chromium
+    command -v valgrind >/dev/null 2>&1 || need valgrind
 fi
 
 # The interpreter the virtualenv is made from: the first python3 on PATH (pyenv's or Debian's).

@@ -64,3 +64,4 @@ mod layer;
 mod model_description;
 mod packaging;
 mod symbols;
+mod unload;

@@ -63,6 +63,13 @@ macro_rules! export_fmi2 {
                 | Function::GetStringStatus => {}
             };
 
+            /// The library's destructor: give back what it built once
+            /// ([`fmi2_export::unload`]) when it is unloaded.
+            #[cfg(target_os = "linux")]
+            #[used]
+            #[link_section = ".fini_array"]
+            static FMI2_RELEASE_AT_UNLOAD: extern "C" fn() = $crate::unload::release_at_unload;
+
             #[no_mangle]
             pub extern "C" fn fmi2GetTypesPlatform() -> *const ::std::ffi::c_char {
                 f::get_types_platform()

@@ -74,6 +74,9 @@ unsafe fn call<M: CoSimModel>(
     let Some(inst) = (unsafe { conv::instance::<M>(c) }) else {
         return ERROR;
     };
+    let Some(_entry) = crate::unload::Entry::enter() else {
+        return ERROR;
+    };
     let result = guarded(|| {
         let inst = &mut *inst;
         if !func.allowed_in(inst.state) {
@@ -121,6 +124,9 @@ pub unsafe extern "C" fn instantiate<M: CoSimModel>(
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
+    let Some(_entry) = crate::unload::Entry::enter() else {
+        return std::ptr::null_mut();
+    };
     let r = guarded(|| {
         // SAFETY: `functions` is NULL or points to the master's callback
         // struct, valid during this call (FMI 2.0 section 2.1.5).
@@ -163,6 +169,9 @@ pub unsafe extern "C" fn free_instance<M: CoSimModel>(c: fmi2Component) {
     if c.is_null() {
         return;
     }
+    let Some(_entry) = crate::unload::Entry::enter() else {
+        return;
+    };
     let _ = guarded(|| {
         // SAFETY: a non-NULL `c` is the `Box::into_raw` of an `Instance<M>`
         // made by `instantiate::<M>`, and the master frees it once, in no

@@ -39,6 +39,7 @@ pub mod serialization;
 pub mod state_machine;
 #[cfg(test)]
 mod test_model;
+pub mod unload;
 pub mod uri;
 
 /// The FMI 2.0 C types and typedefs (from `fmi-sys`, generated from the standard headers).

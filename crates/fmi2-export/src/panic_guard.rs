@@ -37,6 +37,14 @@ fn install_hook() {
     });
 }
 
+/// Put back the hook that was there before [`install_hook`] (the library is being unloaded:
+/// [`crate::unload`]), freeing ours.
+pub(crate) fn uninstall_hook() {
+    if INSTALL.is_completed() {
+        drop(std::panic::take_hook());
+    }
+}
+
 /// Run `f`, catching a panic without printing it. A caught panic's
 /// location is then [`last_location`].
 pub fn guarded<R>(f: impl FnOnce() -> R) -> std::thread::Result<R> {

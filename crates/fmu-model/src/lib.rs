@@ -11,6 +11,8 @@
 //!
 //! Values are SI; `display_unit` only tells tools how to show them.
 
+pub mod statics;
+
 /// Most characters of outside input (a CSV cell, a name, a value) quoted in an
 /// error message: enough to recognise the text, while a 200 MB cell cannot
 /// turn into a 200 MB message.

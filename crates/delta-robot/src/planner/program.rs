@@ -104,7 +104,7 @@ fn redact(message: &str) -> String {
                 rest = &after[close + 1..];
             }
             None => {
-                out.push_str(&quote.to_string());
+                out.push(quote);
                 out.push_str("...");
                 rest = "";
             }

@@ -259,10 +259,10 @@ struct Output {
 
 const BIG: f64 = 1e9;
 
-/// A text built once for the static table (the table lives for the whole
-/// process, so leaking its few dozen names and descriptions is intended).
+/// A text built once for the static table (kept for the whole process, or until the FMU's
+/// library is unloaded: [`fmu_model::statics`]).
 fn leak(s: String) -> &'static str {
-    Box::leak(s.into_boxed_str())
+    fmu_model::statics::keep_str(s)
 }
 
 /// A description: a literal, or a text generated once (choices, conditions).
@@ -529,8 +529,8 @@ fn display_unit(unit: Option<&str>) -> Option<&'static str> {
 }
 
 fn table() -> &'static Table {
-    static TABLE: OnceLock<Table> = OnceLock::new();
-    TABLE.get_or_init(build)
+    static TABLE: OnceLock<&'static Table> = OnceLock::new();
+    TABLE.get_or_init(|| fmu_model::statics::keep(build()))
 }
 
 fn build() -> Table {

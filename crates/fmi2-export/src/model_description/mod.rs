@@ -111,7 +111,6 @@ pub fn guid<M: CoSimModel>() -> String {
 /// shared by all its instantiations. It is the layer's only process-wide
 /// state, and holds a pure function of the type.
 pub fn cached_guid<M: CoSimModel>() -> &'static str {
-    static CACHE: RwLock<BTreeMap<TypeId, &'static str>> = RwLock::new(BTreeMap::new());
     let id = TypeId::of::<M>();
     if let Some(g) = CACHE
         .read()
@@ -125,7 +124,18 @@ pub fn cached_guid<M: CoSimModel>() -> &'static str {
         .write()
         .unwrap_or_else(PoisonError::into_inner)
         .entry(id)
-        .or_insert_with(|| Box::leak(g.into_boxed_str()))
+        .or_insert_with(|| fmu_model::statics::keep_str(g))
+}
+
+/// The GUID memo (its strings are [`fmu_model::statics::keep`]s).
+static CACHE: RwLock<BTreeMap<TypeId, &'static str>> = RwLock::new(BTreeMap::new());
+
+/// Empty the GUID memo (the library is being unloaded: [`crate::unload`]).
+pub(crate) fn forget_guids() {
+    CACHE
+        .write()
+        .unwrap_or_else(PoisonError::into_inner)
+        .clear();
 }
 
 /// Problems in a model's variable table, one message each (empty = valid).
