@@ -521,6 +521,67 @@ mod tests {
         }
     }
 
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        fn cell() -> impl Strategy<Value = String> {
+            prop_oneof![
+                Just("time".to_string()),
+                Just("u".to_string()),
+                Just("k".to_string()),
+                Just("b".to_string()),
+                Just("y".to_string()),
+                "-?[0-9]{1,4}(\\.[0-9]{0,3})?(e[+-]?[0-9]{1,3})?",
+                Just("nan".to_string()),
+                Just("1e999".to_string()),
+                "\"[^\"]{0,20}\"",
+                "\\PC{0,300}",
+            ]
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig {
+                cases: 256,
+                failure_persistence: None,
+                ..ProptestConfig::default()
+            })]
+
+            /// No text makes the parser panic; every error is one line of bounded length.
+            #[test]
+            fn the_parser_never_panics_and_errors_are_bounded(
+                rows in prop::collection::vec(prop::collection::vec(cell(), 0..6), 0..6)
+            ) {
+                let text: String = rows.iter().map(|r| r.join(",") + "\n").collect();
+                if let Err(e) = InputTable::parse(&text, &md()) {
+                    let e = e.to_string();
+                    prop_assert!(e.chars().count() <= 600, "{} chars: {e}", e.len());
+                    prop_assert!(!e.contains('\n'), "not one line: {e}");
+                }
+            }
+
+            /// A valid table (increasing times, finite values) reads back exactly.
+            #[test]
+            fn valid_tables_round_trip(
+                rows in prop::collection::vec((0.001f64..10.0, -1e6f64..1e6, -1000i32..1000, any::<bool>()), 1..20)
+            ) {
+                let mut t = 0.0;
+                let mut text = "time,u,k,b\n".to_string();
+                let mut times = Vec::new();
+                for (dt, u, k, b) in &rows {
+                    t += dt;
+                    times.push(t);
+                    text.push_str(&format!("{t},{u},{k},{}\n", u8::from(*b)));
+                }
+                let table = InputTable::parse(&text, &md()).unwrap();
+                prop_assert_eq!(table.times(), &times[..]);
+                for (i, (_, u, k, b)) in rows.iter().enumerate() {
+                    prop_assert_eq!(table.values_at(times[i]), vec![*u, f64::from(*k), f64::from(u8::from(*b))]);
+                }
+            }
+        }
+    }
+
     #[test]
     fn interpolates_reals_and_holds_discrete_values() {
         let t = InputTable::parse("time,u,k,b\n0,0,1,0\n1,10,2,1\n2,20,3,0\n", &md()).unwrap();

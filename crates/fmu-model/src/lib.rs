@@ -19,13 +19,33 @@ pub mod statics;
 pub const MAX_ECHO_CHARS: usize = 80;
 
 /// `text` as quoted in an error: at most [`MAX_ECHO_CHARS`] characters, cut
-/// at a character boundary, with `...` and the full length when it was cut.
+/// at a character boundary, with `...` and the full length when it was cut, and
+/// on one line: control characters (a newline inside a quoted CSV cell) are
+/// written as escapes (`\n`, `\u{1b}`).
 pub fn elide(text: &str) -> std::borrow::Cow<'_, str> {
-    match text.char_indices().nth(MAX_ECHO_CHARS) {
-        None => std::borrow::Cow::Borrowed(text),
-        Some((cut, _)) => {
-            std::borrow::Cow::Owned(format!("{}... ({} bytes in all)", &text[..cut], text.len()))
-        }
+    let (head, cut) = match text.char_indices().nth(MAX_ECHO_CHARS) {
+        None => (text, false),
+        Some((at, _)) => (&text[..at], true),
+    };
+    let head: std::borrow::Cow<'_, str> = if head.chars().any(char::is_control) {
+        std::borrow::Cow::Owned(
+            head.chars()
+                .map(|c| {
+                    if c.is_control() {
+                        c.escape_default().to_string()
+                    } else {
+                        c.to_string()
+                    }
+                })
+                .collect(),
+        )
+    } else {
+        std::borrow::Cow::Borrowed(head)
+    };
+    if cut {
+        std::borrow::Cow::Owned(format!("{head}... ({} bytes in all)", text.len()))
+    } else {
+        head
     }
 }
 
@@ -841,6 +861,8 @@ mod tests {
     /// Regression: a 200 MB CSV cell was echoed whole in the error.
     #[test]
     fn elide_bounds_echoed_input() {
+        // One line whatever the input (found by the pairs CSV property test).
+        assert_eq!(elide("a\nb\r\u{1b}"), "a\\nb\\r\\u{1b}");
         assert_eq!(elide("short"), "short");
         let long = "é".repeat(1_000_000);
         let e = elide(&long);
