@@ -11,26 +11,51 @@
 //!
 //! Values are SI; `display_unit` only tells tools how to show them.
 
+pub mod statics;
+
 /// Most characters of outside input (a CSV cell, a name, a value) quoted in an
 /// error message: enough to recognise the text, while a 200 MB cell cannot
 /// turn into a 200 MB message.
 pub const MAX_ECHO_CHARS: usize = 80;
 
 /// `text` as quoted in an error: at most [`MAX_ECHO_CHARS`] characters, cut
-/// at a character boundary, with `...` and the full length when it was cut.
+/// at a character boundary, with `...` and the full length when it was cut, and
+/// on one line: control characters (a newline inside a quoted CSV cell) are
+/// written as escapes (`\n`, `\u{1b}`).
 pub fn elide(text: &str) -> std::borrow::Cow<'_, str> {
-    match text.char_indices().nth(MAX_ECHO_CHARS) {
-        None => std::borrow::Cow::Borrowed(text),
-        Some((cut, _)) => {
-            std::borrow::Cow::Owned(format!("{}... ({} bytes in all)", &text[..cut], text.len()))
-        }
+    let (head, cut) = match text.char_indices().nth(MAX_ECHO_CHARS) {
+        None => (text, false),
+        Some((at, _)) => (&text[..at], true),
+    };
+    let head: std::borrow::Cow<'_, str> = if head.chars().any(char::is_control) {
+        std::borrow::Cow::Owned(
+            head.chars()
+                .map(|c| {
+                    if c.is_control() {
+                        c.escape_default().to_string()
+                    } else {
+                        c.to_string()
+                    }
+                })
+                .collect(),
+        )
+    } else {
+        std::borrow::Cow::Borrowed(head)
+    };
+    if cut {
+        std::borrow::Cow::Owned(format!("{head}... ({} bytes in all)", text.len()))
+    } else {
+        head
     }
 }
 
 /// Read the UTF-8 text file `path`, refusing one of more than `max_bytes`
 /// bytes (`limit_name` names the limit in the error) before reading it whole:
-/// the size is checked up front and the bytes actually read are counted, so a
-/// FIFO or `/dev/zero` cannot exhaust memory either.
+/// the size is checked up front and the bytes actually read are counted.
+/// Only regular files are read: a directory, FIFO, socket or device (such as
+/// `/dev/zero`) is refused by its kind before it is opened, and the file is
+/// opened non-blocking and checked again (a FIFO swapped in between cannot
+/// block the open). Symbolic links are followed to what they name.
 pub fn read_text_bounded(
     path: &std::path::Path,
     max_bytes: u64,
@@ -45,8 +70,19 @@ pub fn read_text_bounded(
             ),
         )
     };
-    let file = std::fs::File::open(path)?;
-    let declared = file.metadata()?.len();
+    check_regular(&std::fs::metadata(path)?)?;
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        // O_NONBLOCK: opening a FIFO for reading would otherwise wait for a writer.
+        options.custom_flags(O_NONBLOCK);
+    }
+    let file = options.open(path)?;
+    let meta = file.metadata()?;
+    check_regular(&meta)?;
+    let declared = meta.len();
     if declared > max_bytes {
         return Err(too_big(declared.to_string()));
     }
@@ -56,6 +92,72 @@ pub fn read_text_bounded(
         return Err(too_big("at least ".to_string() + &text.len().to_string()));
     }
     Ok(text)
+}
+
+/// `O_NONBLOCK` of `<fcntl.h>` (the same value on Linux for every architecture
+/// but Alpha, SPARC, PA-RISC and MIPS, which this project does not build for;
+/// `04` on the BSDs and macOS).
+#[cfg(unix)]
+const O_NONBLOCK: i32 = if cfg!(any(target_os = "linux", target_os = "android")) {
+    0o4000
+} else {
+    0x0004
+};
+
+/// Refuse anything but a regular file, naming its kind.
+fn check_regular(meta: &std::fs::Metadata) -> std::io::Result<()> {
+    let t = meta.file_type();
+    if t.is_file() {
+        return Ok(());
+    }
+    let kind = if t.is_dir() {
+        "a directory"
+    } else {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::FileTypeExt;
+            if t.is_fifo() {
+                "a FIFO (named pipe)"
+            } else if t.is_socket() {
+                "a socket"
+            } else if t.is_char_device() {
+                "a character device"
+            } else if t.is_block_device() {
+                "a block device"
+            } else {
+                "not a regular file"
+            }
+        }
+        #[cfg(not(unix))]
+        {
+            "not a regular file"
+        }
+    };
+    Err(std::io::Error::new(
+        std::io::ErrorKind::InvalidInput,
+        format!("it is {kind}, not a regular file (only regular files are read)"),
+    ))
+}
+
+/// Whether `value` lies in the variable's declared `[min, max]` (and is
+/// finite): the one rule for values from outside, used by the FMI setters
+/// (`fmi2SetReal`, `fmi2SetInteger`) and by the check of a restored FMU state.
+/// `Err` is the rule broken, e.g. `outside [1, 1000000000000]`.
+pub fn check_bounds(v: &Variable, value: f64) -> Result<(), String> {
+    if !value.is_finite() {
+        return Err("not a finite number".to_string());
+    }
+    let lo = v.min.unwrap_or(f64::NEG_INFINITY);
+    let hi = v.max.unwrap_or(f64::INFINITY);
+    if value < lo || value > hi {
+        let bound = |b: Option<f64>, none: &str| b.map_or(none.to_string(), |x| Num(x).to_string());
+        return Err(format!(
+            "outside [{}, {}]",
+            bound(v.min, "-inf"),
+            bound(v.max, "inf")
+        ));
+    }
+    Ok(())
 }
 
 /// A number as quoted in a message: as `{}` in the usual range, in `e`
@@ -725,11 +827,46 @@ mod tests {
             e,
             "the file is 100 bytes, more than the limit of 99 bytes (MAX_X)"
         );
+        // A directory is refused by its kind, with a clear reason.
+        let e = read_text_bounded(&dir, 1000, "L").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "it is a directory, not a regular file (only regular files are read)"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
         if std::path::Path::new("/dev/zero").exists() {
             let e = read_text_bounded(std::path::Path::new("/dev/zero"), 1000, "L").unwrap_err();
-            assert!(e.to_string().contains("at least 1001 bytes"), "{e}");
+            assert!(e.to_string().contains("a character device"), "{e}");
         }
+    }
+
+    /// Regression: a FIFO blocked the read for ever (no writer ever came).
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_is_refused_at_once_not_waited_on() {
+        let dir = std::env::temp_dir().join(format!("fmu-model-fifo-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let fifo = dir.join("program.toml");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if !made.is_ok_and(|s| s.success()) {
+            std::fs::remove_dir_all(&dir).unwrap();
+            assert!(
+                std::env::var_os("DELTAFMU_REQUIRE_ALL").is_none(),
+                "mkfifo is needed (DELTAFMU_REQUIRE_ALL is set)"
+            );
+            return;
+        }
+        let (tx, rx) = std::sync::mpsc::channel();
+        let path = fifo.clone();
+        std::thread::spawn(move || {
+            let _ = tx.send(read_text_bounded(&path, 1000, "L").map_err(|e| e.to_string()));
+        });
+        let r = rx.recv_timeout(std::time::Duration::from_secs(10));
+        std::fs::remove_dir_all(&dir).unwrap();
+        let e = r
+            .expect("the read of a FIFO returned within 10 s")
+            .unwrap_err();
+        assert!(e.contains("a FIFO (named pipe), not a regular file"), "{e}");
     }
 
     /// Regression: 1e300 was printed as 301 digits.
@@ -748,6 +885,8 @@ mod tests {
     /// Regression: a 200 MB CSV cell was echoed whole in the error.
     #[test]
     fn elide_bounds_echoed_input() {
+        // One line whatever the input (found by the pairs CSV property test).
+        assert_eq!(elide("a\nb\r\u{1b}"), "a\\nb\\r\\u{1b}");
         assert_eq!(elide("short"), "short");
         let long = "é".repeat(1_000_000);
         let e = elide(&long);

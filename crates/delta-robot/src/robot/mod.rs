@@ -29,6 +29,7 @@ pub mod choices;
 pub mod configuration;
 mod planner_model;
 pub mod setpoints;
+pub mod validation;
 pub mod variables;
 
 use std::marker::PhantomData;
@@ -466,11 +467,7 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
         _stop_time: Option<f64>,
         _log: &mut dyn Logger,
     ) -> Result<(), ModelError> {
-        if !start_time.is_finite() {
-            return Err(ModelError::Init(format!(
-                "start time {start_time} is not finite"
-            )));
-        }
+        validation::check_start_time(start_time)?;
         self.start_time = start_time;
         Ok(())
     }
@@ -545,7 +542,9 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
                 MAX_INTERNAL_STEPS_PER_CALL
             )));
         }
-        let t_end = t + h - self.start_time;
+        // Relative to the start: `t + h - start` loses h at a large start time.
+        validation::check_step_representable(t, h)?;
+        let t_end = (t - self.start_time) + h;
         let external = self
             .run
             .as_ref()
@@ -592,6 +591,7 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
                 "the variable table does not match this model".into(),
             ));
         }
+        validation::check_snapshot(V::table(), V::KIND, &snap)?;
         let mut model = RobotModel {
             variant: PhantomData,
             store: snap.store,

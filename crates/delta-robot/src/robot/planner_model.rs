@@ -147,11 +147,7 @@ impl CoSimModel for DeltaPlanner {
         _stop_time: Option<f64>,
         _log: &mut dyn Logger,
     ) -> Result<(), ModelError> {
-        if !start_time.is_finite() {
-            return Err(ModelError::Init(format!(
-                "start time {start_time} is not finite"
-            )));
-        }
+        super::validation::check_start_time(start_time)?;
         self.start_time = start_time;
         Ok(())
     }
@@ -205,7 +201,8 @@ impl CoSimModel for DeltaPlanner {
         let Some((_, plan)) = &self.planned else {
             return Err(ModelError::Step("the model is not initialized".into()));
         };
-        let elapsed = t + h - self.start_time;
+        super::validation::check_step_representable(t, h)?;
+        let elapsed = (t - self.start_time) + h;
         if !elapsed.is_finite() {
             return Err(ModelError::Step(format!(
                 "communication step h = {} s from t = {} s does not end at a finite time",
@@ -272,7 +269,9 @@ impl CoSimModel for DeltaPlanner {
                 "the variable table does not match this model".into(),
             ));
         }
-        if !snap.start_time.is_finite() || !snap.elapsed.is_finite() {
+        super::validation::check_values(variables::planner(), &snap.store)?;
+        super::validation::check_start_time(snap.start_time)?;
+        if !snap.elapsed.is_finite() || snap.elapsed.abs() > crate::dynamics::MAX_SIMULATED_TIME {
             return Err(ModelError::State(format!(
                 "the state's times ({} s, {} s) are not finite",
                 fmu_model::Num(snap.start_time),

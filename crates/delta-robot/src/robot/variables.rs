@@ -339,10 +339,10 @@ struct Output<O> {
 
 const BIG: f64 = 1e9;
 
-/// A text built once for the static table (the table lives for the whole
-/// process, so leaking its few dozen names and descriptions is intended).
+/// A text built once for the static table (kept for the whole process, or until the FMU's
+/// library is unloaded: [`fmu_model::statics`]).
 fn leak(s: String) -> &'static str {
-    Box::leak(s.into_boxed_str())
+    fmu_model::statics::keep_str(s)
 }
 
 /// A description: a literal, or a text generated once (choices, conditions).
@@ -674,25 +674,26 @@ fn display_unit(unit: Option<&str>) -> Option<&'static str> {
         .map(|d| d.name)
 }
 
-/// The table of `DeltaRobot`.
+/// The table of `DeltaRobot` (kept by [`fmu_model::statics`], so that it is freed when the
+/// library is unloaded).
 pub fn robot() -> &'static Table<Observed> {
-    static TABLE: OnceLock<Table<Observed>> = OnceLock::new();
-    TABLE.get_or_init(|| build(ModelKind::Robot, outputs()))
+    static TABLE: OnceLock<&'static Table<Observed>> = OnceLock::new();
+    TABLE.get_or_init(|| fmu_model::statics::keep(build(ModelKind::Robot, outputs())))
 }
 
 /// The table of `DeltaPlant`: the robot's without the planner's parameters and outputs.
 pub fn plant() -> &'static Table<Observed> {
-    static TABLE: OnceLock<Table<Observed>> = OnceLock::new();
+    static TABLE: OnceLock<&'static Table<Observed>> = OnceLock::new();
     TABLE.get_or_init(|| {
         let outs = outputs().into_iter().filter(|o| o.in_plant).collect();
-        build(ModelKind::Plant, outs)
+        fmu_model::statics::keep(build(ModelKind::Plant, outs))
     })
 }
 
 /// The table of `DeltaPlanner`.
 pub fn planner() -> &'static Table<PlanObserved> {
-    static TABLE: OnceLock<Table<PlanObserved>> = OnceLock::new();
-    TABLE.get_or_init(|| build(ModelKind::Planner, plan_outputs()))
+    static TABLE: OnceLock<&'static Table<PlanObserved>> = OnceLock::new();
+    TABLE.get_or_init(|| fmu_model::statics::keep(build(ModelKind::Planner, plan_outputs())))
 }
 
 fn build<O>(kind: ModelKind, outputs: Vec<Output<O>>) -> Table<O> {
