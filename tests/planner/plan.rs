@@ -399,7 +399,8 @@ fn programs_parse_from_toml_and_json_and_files() {
     let neg = "[[waypoint]]\nname = \"A\"\nposition_mm = [0, 0, -300]\ndwell_s = -1\n\
                [[waypoint]]\nname = \"B\"\nposition_mm = [0, 0, -310]\n";
     let e = Program::parse(neg).unwrap_err().to_string();
-    assert!(e.contains("dwell_s") && e.contains("`A`"), "{e}");
+    // The waypoint is named by its number; text from the file is not quoted (docs/reliability.md).
+    assert!(e.contains("dwell_s") && e.contains("waypoint 1"), "{e}");
 }
 
 #[test]

@@ -286,8 +286,7 @@ impl Geometry {
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("json"));
         if is_json {
-            serde_json::from_str(&text)
-                .map_err(|e| load(fmu_model::elide(&e.to_string()).into_owned()))
+            serde_json::from_str(&text).map_err(|e| load(fmu_model::elide_quoted(e.to_string())))
         } else {
             toml::from_str(&text).map_err(|e| load(one_line_toml_error(&text, &e)))
         }

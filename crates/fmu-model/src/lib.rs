@@ -49,6 +49,17 @@ pub fn elide(text: &str) -> std::borrow::Cow<'_, str> {
     }
 }
 
+/// A parser's message (serde's), bounded: kept whole when it quotes nothing (our own
+/// validation messages, reported through a deserialiser, name the value and the limit and are
+/// short), [`elide`]d when it quotes the input (`invalid type: string "..."`).
+pub fn elide_quoted(message: String) -> String {
+    if message.contains('"') {
+        elide(&message).into_owned()
+    } else {
+        message
+    }
+}
+
 /// Read the UTF-8 text file `path`, refusing one of more than `max_bytes`
 /// bytes (`limit_name` names the limit in the error) before reading it whole:
 /// the size is checked up front and the bytes actually read are counted.

@@ -578,8 +578,8 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
     }
 
     fn deserialize(bytes: &[u8]) -> Result<Self, ModelError> {
-        let snap: Snapshot =
-            serde_json::from_slice(bytes).map_err(|e| ModelError::State(e.to_string()))?;
+        let snap: Snapshot = serde_json::from_slice(bytes)
+            .map_err(|e| ModelError::State(fmu_model::elide_quoted(e.to_string())))?;
         if snap.format != STATE_FORMAT {
             return Err(ModelError::State(format!(
                 "state format {} is not the supported format {STATE_FORMAT}",

@@ -281,10 +281,16 @@ mod tests {
     fn parameters_outside_their_bounds_are_refused_as_the_setters_refuse_them() {
         let v = state(1, 3);
         let int = |name: &'static str, n: i64| {
-            move |v: &mut Value| v["store"]["integers"][vr(name)] = json!(n)
+            move |v: &mut Value| {
+                v["store"]["integers"]
+                    [vr(name) - variables::robot().start_store().bases[1] as usize] = json!(n)
+            }
         };
         let real = |name: &'static str, x: f64| {
-            move |v: &mut Value| v["store"]["reals"][vr(name)] = json!(x)
+            move |v: &mut Value| {
+                v["store"]["reals"][vr(name) - variables::robot().start_store().bases[0] as usize] =
+                    json!(x)
+            }
         };
         for (what, e) in [
             (
