@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DeltaRobot" guid="{8e4c9664-4ff5-28fc-a4ce-c50e9f73de2a}" description="Delta parallel robot: joint trajectory planner (sine-modified, trapezoid, quintic, Adams STEP profiles) and lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction), SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DeltaRobot" guid="{6f68301d-2198-1aa1-b4d8-8baaec5e1fb4}" description="Delta parallel robot: joint trajectory planner (sine-modified, trapezoid, quintic, Adams STEP profiles) and lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction), SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DeltaRobot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" />
   <UnitDefinitions>
     <Unit name="m">
@@ -292,6 +292,60 @@
     <ScalarVariable name="energy_potential" valueReference="69" description="Gravity plus elastic potential energy" causality="output" variability="continuous" initial="calculated">
       <Real unit="J" />
     </ScalarVariable>
+    <ScalarVariable name="zero_offset[1]" valueReference="73" description="Encoder zero offset of arm 1: physical angle = reported angle + offset (assembly error; the planner and tool_ideal stay nominal)" causality="parameter" variability="fixed">
+      <Real unit="rad" displayUnit="deg" min="-0.5" max="0.5" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="zero_offset[2]" valueReference="74" description="Encoder zero offset of arm 2: physical angle = reported angle + offset (assembly error; the planner and tool_ideal stay nominal)" causality="parameter" variability="fixed">
+      <Real unit="rad" displayUnit="deg" min="-0.5" max="0.5" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="zero_offset[3]" valueReference="75" description="Encoder zero offset of arm 3: physical angle = reported angle + offset (assembly error; the planner and tool_ideal stay nominal)" causality="parameter" variability="fixed">
+      <Real unit="rad" displayUnit="deg" min="-0.5" max="0.5" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_radial_error[1]" valueReference="76" description="Radial position error of arm 1&apos;s base joint (motor axis), + outward (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_radial_error[2]" valueReference="77" description="Radial position error of arm 2&apos;s base joint (motor axis), + outward (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_radial_error[3]" valueReference="78" description="Radial position error of arm 3&apos;s base joint (motor axis), + outward (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_height_error[1]" valueReference="79" description="Height error of arm 1&apos;s base joint (motor axis), + up (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_height_error[2]" valueReference="80" description="Height error of arm 2&apos;s base joint (motor axis), + up (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_height_error[3]" valueReference="81" description="Height error of arm 3&apos;s base joint (motor axis), + up (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="L1_error[1]" valueReference="82" description="Length error of active (upper) arm 1: L1 + error (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="L1_error[2]" valueReference="83" description="Length error of active (upper) arm 2: L1 + error (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="L1_error[3]" valueReference="84" description="Length error of active (upper) arm 3: L1 + error (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[1]" valueReference="85" description="Length error of rod 1 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[2]" valueReference="86" description="Length error of rod 2 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[3]" valueReference="87" description="Length error of rod 3 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[4]" valueReference="88" description="Length error of rod 4 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[5]" valueReference="89" description="Length error of rod 5 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[6]" valueReference="90" description="Length error of rod 6 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
     <ScalarVariable name="mode" valueReference="0" description="1 = run the internal program, 2 = follow the theta_cmd inputs" causality="parameter" variability="fixed">
       <Integer min="1" max="2" start="1" />
     </ScalarVariable>
@@ -362,9 +416,9 @@
       <Unknown index="71" dependencies="" />
       <Unknown index="72" dependencies="" />
       <Unknown index="73" dependencies="" />
-      <Unknown index="79" dependencies="" />
-      <Unknown index="82" dependencies="" />
-      <Unknown index="83" dependencies="" />
+      <Unknown index="97" dependencies="" />
+      <Unknown index="100" dependencies="" />
+      <Unknown index="101" dependencies="" />
     </Outputs>
     <InitialUnknowns>
       <Unknown index="40" />
@@ -401,9 +455,9 @@
       <Unknown index="71" />
       <Unknown index="72" />
       <Unknown index="73" />
-      <Unknown index="79" />
-      <Unknown index="82" />
-      <Unknown index="83" />
+      <Unknown index="97" />
+      <Unknown index="100" />
+      <Unknown index="101" />
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

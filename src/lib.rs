@@ -36,4 +36,5 @@ pub mod animation;
 pub mod cli;
 pub mod experiment;
 pub mod fmus;
+pub mod study;
 pub mod units;

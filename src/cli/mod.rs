@@ -19,6 +19,7 @@ pub mod profiles;
 pub mod progress;
 pub mod run;
 pub mod simulate;
+pub mod study;
 pub mod workspace;
 
 /// deltafmu: Delta robot kinematics, planning, dynamics and FMI 2.0 co-simulation.
@@ -61,6 +62,8 @@ pub enum Command {
     Gate(gate::Args),
     /// A self-contained HTML 3D animation of a run's CSV (opens offline).
     Animate(animate::Args),
+    /// Parameter sweeps and Monte Carlo studies through the FMU (study values SI; metrics mm, deg).
+    Study(study::Args),
 }
 
 /// Dispatch a parsed command line.
@@ -78,6 +81,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Inspect(a) => inspect::run(a),
         Command::Gate(a) => gate::run(a),
         Command::Animate(a) => animate::run(a),
+        Command::Study(a) => study::run(a),
     }
 }
 

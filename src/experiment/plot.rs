@@ -14,7 +14,7 @@ use plotters::style::FontStyle;
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-fn register_font() {
+pub(crate) fn register_font() {
     REGISTER.call_once(|| {
         // The bundled file is a valid TrueType font; a failure here would be a
         // packaging bug and shows up as text-less plots, not a crash.

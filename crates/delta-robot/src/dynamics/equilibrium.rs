@@ -42,7 +42,10 @@ fn residual(
 /// The equilibrium state at arm angles `q` (zero velocities; servo
 /// integrators at the holding torque).
 pub fn equilibrium(model: &Model, q: &Joints) -> Result<State, DynamicsError> {
-    let p = forward(&model.geometry, q)?;
+    // Start from the nominal FK of the physical angles (reported + zero offset), which is
+    // exact for zero offsets alone; the other assembly errors are a few mm at most.
+    let physical = q + Joints::from(model.params.errors.zero_offset);
+    let p = forward(&model.geometry, &physical).or_else(|_| forward(&model.geometry, q))?;
     let o = p + Vector3::new(0.0, 0.0, model.geometry.tool_offset());
     let mut base = State::new();
     base.set_com(&(o + model.mass.com));

@@ -45,7 +45,8 @@ pub use command::{JointCommand, JointTarget};
 pub use inverse_dynamics::rigid_inverse_dynamics;
 pub use outputs::Outputs;
 pub use parameters::{
-    ArmParams, DriveMode, IntegrationParams, Parameters, PlatformParams, RodParams, ServoParams,
+    ArmParams, AssemblyErrors, DriveMode, IntegrationParams, Parameters, PlatformParams, RodParams,
+    ServoParams,
 };
 pub use simulator::{Simulator, MIN_INTERNAL_STEP};
 

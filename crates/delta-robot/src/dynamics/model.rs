@@ -112,6 +112,7 @@ impl Model {
                 stiffness: params.rod.stiffness,
                 damping: params.rod.damping,
                 rest_length: geometry.passive_arm(),
+                length_errors: params.errors.rod_length,
             },
             joints,
             tool: Vector3::new(0.0, 0.0, -geometry.tool_offset()),
@@ -212,7 +213,7 @@ impl Model {
                 let l = d.norm();
                 let n = d / l;
                 let l_dot = n.dot(&(f_dot - e_dot));
-                let t = self.rod.tension(l, l_dot);
+                let t = self.rod.tension(2 * i + j, l, l_dot);
                 let on_platform = -n * t;
                 force += on_platform;
                 torque_w += arm_b.cross(&on_platform);
@@ -325,8 +326,8 @@ impl Model {
             ke += 0.5 * arm.inertia * theta_dot[i] * theta_dot[i];
             pe += arm.potential_energy(theta[i]);
         }
-        for l in lengths {
-            pe += self.rod.energy(*l);
+        for (k, l) in lengths.iter().enumerate() {
+            pe += self.rod.energy(k, *l);
         }
         (ke, pe)
     }

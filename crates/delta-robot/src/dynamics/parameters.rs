@@ -203,6 +203,63 @@ impl Default for IntegrationParams {
     }
 }
 
+/// Assembly and manufacturing errors of the real robot, all zero by default. They change the
+/// plant only: the planner and the "ideal" outputs (`tool_ideal` = nominal FK of the reported
+/// joint angles) keep the nominal geometry, so the errors show up as deviation.
+///
+/// | field | meaning | sign |
+/// |---|---|---|
+/// | `zero_offset[i]` | encoder zero offset of arm i (rad): the arm's physical angle is the reported (commanded) angle plus this | + = arm further down |
+/// | `base_radial[i]` | radial error of arm i's motor axis (base joint) (m) | + = outward |
+/// | `base_height[i]` | height error of arm i's motor axis (m) | + = up |
+/// | `arm_length[i]` | length error of active arm i, `L1 + arm_length[i]` (m) | + = longer |
+/// | `rod_length[k]` | length error of rod k, `L2 + rod_length[k]` (m), order arm 1 rod +, arm 1 rod -, arm 2 rod +, ... (rod + offset by `+w/2` along the motor axis); unequal rods of one parallelogram tilt the platform by about `(rod+ - rod-) / w` | + = longer |
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct AssemblyErrors {
+    /// Encoder zero offset per arm (rad).
+    pub zero_offset: [f64; 3],
+    /// Radial position error of each base joint (m).
+    pub base_radial: [f64; 3],
+    /// Height error of each base joint (m).
+    pub base_height: [f64; 3],
+    /// Length error of each active (upper) arm (m).
+    pub arm_length: [f64; 3],
+    /// Length error of each of the six rods (m).
+    pub rod_length: [f64; 6],
+}
+
+/// Largest |zero offset| accepted (rad, about 28.6 deg).
+pub const MAX_ZERO_OFFSET: f64 = 0.5;
+/// Largest |length or position error| accepted (m).
+pub const MAX_LENGTH_ERROR: f64 = 0.05;
+
+impl AssemblyErrors {
+    /// Whether every error is zero.
+    pub fn is_zero(&self) -> bool {
+        self.fields().iter().all(|(_, v, _)| *v == 0.0)
+    }
+
+    /// Every error with its field path (`errors.zero_offset[1]`, 1-based as the FMU names
+    /// them) and its limit of magnitude.
+    pub fn fields(&self) -> Vec<(String, f64, f64)> {
+        let mut out = Vec::with_capacity(18);
+        let groups: [(&str, &[f64], f64); 5] = [
+            ("zero_offset", &self.zero_offset, MAX_ZERO_OFFSET),
+            ("base_radial", &self.base_radial, MAX_LENGTH_ERROR),
+            ("base_height", &self.base_height, MAX_LENGTH_ERROR),
+            ("arm_length", &self.arm_length, MAX_LENGTH_ERROR),
+            ("rod_length", &self.rod_length, MAX_LENGTH_ERROR),
+        ];
+        for (name, values, limit) in groups {
+            for (i, v) in values.iter().enumerate() {
+                out.push((format!("errors.{name}[{}]", i + 1), *v, limit));
+            }
+        }
+        out
+    }
+}
+
 /// All parameters of the dynamics model. Load with [`Parameters::from_file`]
 /// (TOML or JSON), check with [`Parameters::validate`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -220,6 +277,8 @@ pub struct Parameters {
     pub drive: DriveMode,
     /// Numerical settings.
     pub integration: IntegrationParams,
+    /// Assembly and manufacturing errors (all zero by default).
+    pub errors: AssemblyErrors,
 }
 
 impl Default for Parameters {
@@ -232,6 +291,7 @@ impl Default for Parameters {
             gravity: 9.81,
             drive: DriveMode::default(),
             integration: IntegrationParams::default(),
+            errors: AssemblyErrors::default(),
         }
     }
 }
@@ -331,6 +391,15 @@ impl Parameters {
                 p.plate_mass,
                 "> 0 (the platform must have mass)",
             ));
+        }
+        for (field, value, limit) in self.errors.fields() {
+            if !(value.is_finite() && value.abs() <= limit) {
+                return Err(invalid(
+                    &field,
+                    value,
+                    &format!("finite and within +-{limit}"),
+                ));
+            }
         }
         if let DriveMode::Servo(s) = &self.drive {
             let fields = [("drive.kp", s.kp), ("drive.kv", s.kv), ("drive.ki", s.ki)];

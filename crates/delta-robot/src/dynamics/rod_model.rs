@@ -20,7 +20,12 @@
 //! the model reports the margin `preload - max_j T_j` (negative = separation)
 //! so a run can be checked for it.
 
-/// Axial force law of one rod.
+//!
+//! **Length errors.** Rod k's rest length is `L2 + dl_k`
+//! ([`super::parameters::AssemblyErrors::rod_length`]); the nominal L2 is the rest length of
+//! an error-free rod.
+
+/// Axial force law of the rods.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RodModel {
     /// Stiffness k (N/m).
@@ -29,18 +34,26 @@ pub struct RodModel {
     pub damping: f64,
     /// Rest length (m), the nominal L2.
     pub rest_length: f64,
+    /// Rest-length error of each rod (m), order arm 1 rod +, arm 1 rod -, arm 2 rod +, ...
+    pub length_errors: [f64; 6],
 }
 
 impl RodModel {
-    /// Tension `T = k (l - L2) + c dl/dt` (N).
+    /// Rest length of rod `k` (0..6), `L2 + dl_k` (m).
     #[inline]
-    pub fn tension(&self, length: f64, length_rate: f64) -> f64 {
-        self.stiffness * (length - self.rest_length) + self.damping * length_rate
+    pub fn rest_length_of(&self, k: usize) -> f64 {
+        self.rest_length + self.length_errors[k]
     }
 
-    /// Elastic energy `k (l - L2)^2 / 2` (J).
+    /// Tension of rod `k`, `T = k (l - L2 - dl_k) + c dl/dt` (N).
     #[inline]
-    pub fn energy(&self, length: f64) -> f64 {
-        0.5 * self.stiffness * (length - self.rest_length).powi(2)
+    pub fn tension(&self, k: usize, length: f64, length_rate: f64) -> f64 {
+        self.stiffness * (length - self.rest_length_of(k)) + self.damping * length_rate
+    }
+
+    /// Elastic energy of rod `k`, `k (l - L2 - dl_k)^2 / 2` (J).
+    #[inline]
+    pub fn energy(&self, k: usize, length: f64) -> f64 {
+        0.5 * self.stiffness * (length - self.rest_length_of(k)).powi(2)
     }
 }

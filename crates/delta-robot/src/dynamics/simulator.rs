@@ -131,6 +131,7 @@ impl Simulator {
             }
         }
         let model = Model::new(&geometry, &params, params.platform.payload_attached);
+        check_errors(&model)?;
         let state = equilibrium(&model, &q0)?;
         let target = JointTarget::hold(q0);
         let step = match params.integration.fixed_step {
@@ -352,13 +353,13 @@ impl Simulator {
         let (theta, _) = self.model.arm_motion(s, &target);
         let rot = self.model.rotation(s);
         let half_w = self.model.params.rod.width / 2.0;
-        let l2 = self.model.geometry.passive_arm();
         for (i, arm) in self.model.arms.iter().enumerate() {
             let (b, _) = arm.elbow(theta[i]);
             for j in 0..2 {
                 let sign = if j == 0 { half_w } else { -half_w };
                 let f = s.com() + rot * (self.model.joints[i][j] - self.model.mass.com);
                 let l = (f - b - arm.axis * sign).norm();
+                let l2 = self.model.rod.rest_length_of(2 * i + j);
                 let strain = (l - l2) / l2;
                 if strain.abs() > MAX_ROD_STRAIN {
                     return Err(DynamicsError::Diverged {
@@ -414,6 +415,29 @@ impl Simulator {
             payload_attached: m.payload,
         }
     }
+}
+
+/// The actual arm and rod lengths (nominal plus assembly error) must stay positive.
+fn check_errors(model: &Model) -> Result<(), DynamicsError> {
+    let bad = |field: String, value: f64, nominal: f64| DynamicsError::InvalidParameter {
+        field,
+        value,
+        limit: format!("> -{nominal} m (the actual length must stay positive)"),
+    };
+    let e = &model.params.errors;
+    for (i, arm) in model.arms.iter().enumerate() {
+        if arm.length() <= 0.0 {
+            let field = format!("errors.arm_length[{}]", i + 1);
+            return Err(bad(field, e.arm_length[i], model.geometry.active_arm()));
+        }
+    }
+    for k in 0..6 {
+        if model.rod.rest_length_of(k) <= 0.0 {
+            let field = format!("errors.rod_length[{}]", k + 1);
+            return Err(bad(field, e.rod_length[k], model.geometry.passive_arm()));
+        }
+    }
+    Ok(())
 }
 
 fn tilt_of(rot: &nalgebra::Matrix3<f64>) -> f64 {

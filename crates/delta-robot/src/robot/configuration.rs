@@ -9,8 +9,8 @@ use std::path::Path;
 use super::choices::{Drive, InputInterpolation, Mode};
 use super::variables;
 use crate::dynamics::{
-    ArmParams, DriveMode, DynamicsError, IntegrationParams, Parameters, PlatformParams, RodParams,
-    ServoParams,
+    ArmParams, AssemblyErrors, DriveMode, DynamicsError, IntegrationParams, Parameters,
+    PlatformParams, RodParams, ServoParams,
 };
 use crate::geometry::{Geometry, GeometryError};
 use crate::planner::{PlannerSettings, Program};
@@ -78,6 +78,8 @@ pub struct Config {
     pub input_interpolation: InputInterpolation,
     /// The program specification (`gate`, a file path or inline text).
     pub program: String,
+    /// [`Parameters::errors`]: assembly and manufacturing errors of the plant.
+    pub errors: AssemblyErrors,
 }
 
 impl Default for Config {
@@ -100,6 +102,7 @@ impl Default for Config {
             mode: Mode::Program,
             input_interpolation: InputInterpolation::Cubic,
             program: "gate".to_string(),
+            errors: p.errors,
         }
     }
 }
@@ -157,6 +160,7 @@ impl Config {
             platform,
             gravity: self.gravity,
             integration: self.integration,
+            errors: self.errors,
             drive: match self.drive_kind {
                 Drive::Servo => DriveMode::Servo(self.drive),
                 Drive::Prescribed => DriveMode::Prescribed,

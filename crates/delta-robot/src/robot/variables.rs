@@ -19,6 +19,7 @@ use std::sync::OnceLock;
 
 use super::choices::{Choice, Drive, InputInterpolation, Mode, Profile};
 use super::configuration::Config;
+use crate::dynamics::parameters::{MAX_LENGTH_ERROR, MAX_ZERO_OFFSET};
 use crate::dynamics::Outputs;
 use crate::geometry::Geometry;
 use crate::kinematics::Joints;
@@ -299,6 +300,29 @@ macro_rules! real {
     };
 }
 
+/// A Real parameter bound to element `index` of the array at the [`Config`] field `path`
+/// (field path `path[index + 1]`, 1-based as the variable is named).
+macro_rules! real_element {
+    ($name:literal, $section:ident.$field:ident[$i:literal], $unit:literal, [$min:expr, $max:expr], $desc:expr) => {
+        Parameter {
+            name: $name,
+            field: leak(format!(
+                "{}.{}[{}]",
+                stringify!($section),
+                stringify!($field),
+                $i + 1
+            )),
+            unit: if $unit.is_empty() { None } else { Some($unit) },
+            bounds: Some(($min, $max)),
+            description: Text::text($desc),
+            access: Access::Real {
+                get: |c| c.$section.$field[$i],
+                set: |c, v| c.$section.$field[$i] = v,
+            },
+        }
+    };
+}
+
 /// An Integer parameter holding the [`Choice`] `$ty` at the [`Config`] field at `path`.
 macro_rules! choice_parameter {
     ($ty:ty, $($path:ident).+) => {
@@ -371,6 +395,25 @@ fn declarations() -> Vec<Parameter> {
         real! {"j_max", planner.j_max, "rad/s3", [1e-6, 1e9], "Planner joint jerk limit"},
         real! {"sample_interval", planner.sample_interval, "s", [1e-6, 10.0], "Planner sampling interval (the paper's 0.01 s)"},
         real! {"h_max", integration.max_step, "s", [1e-7, 1e-3], "Largest internal integration step"},
+        // Assembly and manufacturing errors (plant only, all zero by default; numbered last: NUMBERED_LAST).
+        real_element! {"zero_offset[1]", errors.zero_offset[0], "rad", [-MAX_ZERO_OFFSET, MAX_ZERO_OFFSET], "Encoder zero offset of arm 1: physical angle = reported angle + offset (assembly error; the planner and tool_ideal stay nominal)"},
+        real_element! {"zero_offset[2]", errors.zero_offset[1], "rad", [-MAX_ZERO_OFFSET, MAX_ZERO_OFFSET], "Encoder zero offset of arm 2: physical angle = reported angle + offset (assembly error; the planner and tool_ideal stay nominal)"},
+        real_element! {"zero_offset[3]", errors.zero_offset[2], "rad", [-MAX_ZERO_OFFSET, MAX_ZERO_OFFSET], "Encoder zero offset of arm 3: physical angle = reported angle + offset (assembly error; the planner and tool_ideal stay nominal)"},
+        real_element! {"base_radial_error[1]", errors.base_radial[0], "m", [-MAX_LENGTH_ERROR, MAX_LENGTH_ERROR], "Radial position error of arm 1's base joint (motor axis), + outward (assembly error)"},
+        real_element! {"base_radial_error[2]", errors.base_radial[1], "m", [-MAX_LENGTH_ERROR, MAX_LENGTH_ERROR], "Radial position error of arm 2's base joint (motor axis), + outward (assembly error)"},
+        real_element! {"base_radial_error[3]", errors.base_radial[2], "m", [-MAX_LENGTH_ERROR, MAX_LENGTH_ERROR], "Radial position error of arm 3's base joint (motor axis), + outward (assembly error)"},
+        real_element! {"base_height_error[1]", errors.base_height[0], "m", [-MAX_LENGTH_ERROR, MAX_LENGTH_ERROR], "Height error of arm 1's base joint (motor axis), + up (assembly error)"},
+        real_element! {"base_height_error[2]", errors.base_height[1], "m", [-MAX_LENGTH_ERROR, MAX_LENGTH_ERROR], "Height error of arm 2's base joint (motor axis), + up (assembly error)"},
+        real_element! {"base_height_error[3]", errors.base_height[2], "m", [-MAX_LENGTH_ERROR, MAX_LENGTH_ERROR], "Height error of arm 3's base joint (motor axis), + up (assembly error)"},
+        real_element! {"L1_error[1]", errors.arm_length[0], "m", [-MAX_LENGTH_ERROR, MAX_LENGTH_ERROR], "Length error of active (upper) arm 1: L1 + error (manufacturing error)"},
+        real_element! {"L1_error[2]", errors.arm_length[1], "m", [-MAX_LENGTH_ERROR, MAX_LENGTH_ERROR], "Length error of active (upper) arm 2: L1 + error (manufacturing error)"},
+        real_element! {"L1_error[3]", errors.arm_length[2], "m", [-MAX_LENGTH_ERROR, MAX_LENGTH_ERROR], "Length error of active (upper) arm 3: L1 + error (manufacturing error)"},
+        real_element! {"rod_length_error[1]", errors.rod_length[0], "m", [-MAX_LENGTH_ERROR, MAX_LENGTH_ERROR], "Length error of rod 1 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)"},
+        real_element! {"rod_length_error[2]", errors.rod_length[1], "m", [-MAX_LENGTH_ERROR, MAX_LENGTH_ERROR], "Length error of rod 2 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)"},
+        real_element! {"rod_length_error[3]", errors.rod_length[2], "m", [-MAX_LENGTH_ERROR, MAX_LENGTH_ERROR], "Length error of rod 3 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)"},
+        real_element! {"rod_length_error[4]", errors.rod_length[3], "m", [-MAX_LENGTH_ERROR, MAX_LENGTH_ERROR], "Length error of rod 4 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)"},
+        real_element! {"rod_length_error[5]", errors.rod_length[4], "m", [-MAX_LENGTH_ERROR, MAX_LENGTH_ERROR], "Length error of rod 5 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)"},
+        real_element! {"rod_length_error[6]", errors.rod_length[5], "m", [-MAX_LENGTH_ERROR, MAX_LENGTH_ERROR], "Length error of rod 6 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)"},
         choice_parameter!(Mode, mode),
         choice_parameter!(Drive, drive_kind),
         choice_parameter!(Profile, planner.kind),
@@ -528,6 +571,35 @@ fn display_unit(unit: Option<&str>) -> Option<&'static str> {
         .map(|d| d.name)
 }
 
+/// Parameters whose field path starts with this (the assembly errors, all Real) take the
+/// value references after every other Real variable (outputs included), so that adding them
+/// moved no existing value reference.
+const NUMBERED_LAST: &str = "errors.";
+
+fn push_parameter(t: &mut Table, defaults: &Config, p: Parameter, vr: u32) {
+    let ty = match p.access {
+        Access::Real { get, .. } => VarType::Real(Some(get(defaults))),
+        Access::Integer { get, .. } => VarType::Integer(Some(get(defaults))),
+        Access::Boolean { get, .. } => VarType::Boolean(Some(get(defaults))),
+        Access::Text { get, .. } => VarType::String(Some(leak(get(defaults)))),
+    };
+    t.variables.push(Variable {
+        name: p.name,
+        vr,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: None,
+        ty,
+        unit: p.unit,
+        display_unit: display_unit(p.unit),
+        min: p.bounds.map(|b| b.0),
+        max: p.bounds.map(|b| b.1),
+        description: p.description,
+        dependencies: None,
+    });
+    t.parameters.push((vr, p));
+}
+
 fn table() -> &'static Table {
     static TABLE: OnceLock<Table> = OnceLock::new();
     TABLE.get_or_init(build)
@@ -545,40 +617,38 @@ fn build() -> Table {
     let mut params: Vec<_> = declarations().into_iter().map(Some).collect();
     let mut ins: Vec<_> = inputs().into_iter().map(Some).collect();
     let mut outs: Vec<_> = outputs().into_iter().map(Some).collect();
+    // The value references held by outputs declared `at` (all Real): the counter skips them.
+    let reserved: Vec<(u32, u32)> = outs
+        .iter()
+        .flatten()
+        .filter_map(|o| o.at.map(|a| (a, a + o.shape.len() as u32)))
+        .collect();
+    let clear = |kind: Kind, mut next: u32, len: u32| {
+        while kind == Kind::Real {
+            match reserved.iter().find(|(a, b)| next < *b && next + len > *a) {
+                Some((_, b)) => next = *b,
+                None => break,
+            }
+        }
+        next
+    };
     for kind in [Kind::Real, Kind::Integer, Kind::Boolean, Kind::String] {
         let mut next = 0u32;
         for slot in params.iter_mut() {
             let Some(p) = slot.take_if(|p| {
-                kind == match p.access {
-                    Access::Real { .. } => Kind::Real,
-                    Access::Integer { .. } => Kind::Integer,
-                    Access::Boolean { .. } => Kind::Boolean,
-                    Access::Text { .. } => Kind::String,
-                }
+                !p.field.starts_with(NUMBERED_LAST)
+                    && kind
+                        == match p.access {
+                            Access::Real { .. } => Kind::Real,
+                            Access::Integer { .. } => Kind::Integer,
+                            Access::Boolean { .. } => Kind::Boolean,
+                            Access::Text { .. } => Kind::String,
+                        }
             }) else {
                 continue;
             };
-            let ty = match p.access {
-                Access::Real { get, .. } => VarType::Real(Some(get(&defaults))),
-                Access::Integer { get, .. } => VarType::Integer(Some(get(&defaults))),
-                Access::Boolean { get, .. } => VarType::Boolean(Some(get(&defaults))),
-                Access::Text { get, .. } => VarType::String(Some(leak(get(&defaults)))),
-            };
-            t.variables.push(Variable {
-                name: p.name,
-                vr: next,
-                causality: Causality::Parameter,
-                variability: Variability::Fixed,
-                initial: None,
-                ty,
-                unit: p.unit,
-                display_unit: display_unit(p.unit),
-                min: p.bounds.map(|b| b.0),
-                max: p.bounds.map(|b| b.1),
-                description: p.description,
-                dependencies: None,
-            });
-            t.parameters.push((next, p));
+            next = clear(kind, next, 1);
+            push_parameter(&mut t, &defaults, p, next);
             next += 1;
         }
         for slot in ins.iter_mut() {
@@ -590,6 +660,7 @@ fn build() -> Table {
             }) else {
                 continue;
             };
+            next = clear(kind, next, u.shape.len() as u32);
             for i in 0..u.shape.len() {
                 let (ty, variability) = match u.access {
                     InputAccess::Real { get, .. } => (
@@ -630,6 +701,9 @@ fn build() -> Table {
             }) else {
                 continue;
             };
+            if o.at.is_none() {
+                next = clear(kind, next, o.shape.len() as u32);
+            }
             let first = o.at.unwrap_or(next);
             let (ty, variability) = match o.access {
                 OutputAccess::Real(_) => (VarType::Real(None), Variability::Continuous),
@@ -656,6 +730,18 @@ fn build() -> Table {
                 next += o.shape.len() as u32;
             }
             t.outputs.push((first, o));
+        }
+        // Parameters added after the outputs were numbered: after every other variable of
+        // their type, so that no existing value reference moves.
+        for slot in params.iter_mut() {
+            let Some(p) = slot.take_if(|p| {
+                p.field.starts_with(NUMBERED_LAST) && matches!(p.access, Access::Real { .. })
+            }) else {
+                continue;
+            };
+            next = clear(kind, next, 1);
+            push_parameter(&mut t, &defaults, p, next);
+            next += 1;
         }
     }
     t
@@ -742,7 +828,7 @@ mod tests {
     fn table_is_dense_unique_and_named_uniquely() {
         let t = variables();
         let store = VariableStore::new(t).unwrap();
-        assert_eq!(store.reals.len(), 73);
+        assert_eq!(store.reals.len(), 91); // 73 + the 18 assembly errors
         let mut names: Vec<_> = t.iter().map(|v| v.name).collect();
         names.sort_unstable();
         let n = names.len();
