@@ -624,11 +624,11 @@ fn build() -> Table {
         .filter_map(|o| o.at.map(|a| (a, a + o.shape.len() as u32)))
         .collect();
     let clear = |kind: Kind, mut next: u32, len: u32| {
-        while kind == Kind::Real {
-            match reserved.iter().find(|(a, b)| next < *b && next + len > *a) {
-                Some((_, b)) => next = *b,
-                None => break,
-            }
+        if kind != Kind::Real {
+            return next;
+        }
+        while let Some((_, b)) = reserved.iter().find(|(a, b)| next < *b && next + len > *a) {
+            next = *b;
         }
         next
     };
