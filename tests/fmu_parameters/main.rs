@@ -26,6 +26,7 @@
 #[path = "../fmi/common.rs"]
 mod common;
 
+mod assembly;
 mod drive_torques;
 mod logging;
 mod planner;
@@ -145,6 +146,24 @@ const CASES: &[(&str, fn())] = &[
         planner::input_interpolation_selects_the_setpoint_rule,
     ),
     ("program", planner::program_is_followed_node_by_node),
+    ("zero_offset[1]", assembly::zero_offsets),
+    ("zero_offset[2]", assembly::zero_offsets),
+    ("zero_offset[3]", assembly::zero_offsets),
+    ("base_radial_error[1]", assembly::base_radial),
+    ("base_radial_error[2]", assembly::base_radial),
+    ("base_radial_error[3]", assembly::base_radial),
+    ("base_height_error[1]", assembly::base_height),
+    ("base_height_error[2]", assembly::base_height),
+    ("base_height_error[3]", assembly::base_height),
+    ("L1_error[1]", assembly::arm_length),
+    ("L1_error[2]", assembly::arm_length),
+    ("L1_error[3]", assembly::arm_length),
+    ("rod_length_error[1]", assembly::rod_lengths),
+    ("rod_length_error[2]", assembly::rod_lengths),
+    ("rod_length_error[3]", assembly::rod_lengths),
+    ("rod_length_error[4]", assembly::rod_lengths),
+    ("rod_length_error[5]", assembly::rod_lengths),
+    ("rod_length_error[6]", assembly::rod_lengths),
 ];
 
 #[test]
