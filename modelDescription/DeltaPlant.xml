@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DeltaPlant" guid="{3caea935-f4ae-61e0-2784-dedb91207cb0}" description="Delta parallel robot plant (the part Adams plays in the paper): lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction) driven by joint commands and the electromagnet, SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DeltaPlant" guid="{776eb8d1-fad3-b87f-799c-406f7c0e90ea}" description="Delta parallel robot plant (the part Adams plays in the paper): lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction) driven by joint commands and the electromagnet, SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DeltaPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" />
   <UnitDefinitions>
     <Unit name="m">
@@ -268,19 +268,73 @@
     <ScalarVariable name="energy_potential" valueReference="64" description="Gravity plus elastic potential energy" causality="output" variability="continuous" initial="calculated">
       <Real unit="J" />
     </ScalarVariable>
-    <ScalarVariable name="drive" valueReference="65" description="1 = prescribed motion (Adams motion drive), 2 = servo motor" causality="parameter" variability="fixed">
+    <ScalarVariable name="zero_offset[1]" valueReference="65" description="Encoder zero offset of arm 1: physical angle = reported angle + offset (assembly error; the planner and tool_ideal stay nominal)" causality="parameter" variability="fixed">
+      <Real unit="rad" displayUnit="deg" min="-0.5" max="0.5" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="zero_offset[2]" valueReference="66" description="Encoder zero offset of arm 2: physical angle = reported angle + offset (assembly error; the planner and tool_ideal stay nominal)" causality="parameter" variability="fixed">
+      <Real unit="rad" displayUnit="deg" min="-0.5" max="0.5" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="zero_offset[3]" valueReference="67" description="Encoder zero offset of arm 3: physical angle = reported angle + offset (assembly error; the planner and tool_ideal stay nominal)" causality="parameter" variability="fixed">
+      <Real unit="rad" displayUnit="deg" min="-0.5" max="0.5" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_radial_error[1]" valueReference="68" description="Radial position error of arm 1&apos;s base joint (motor axis), + outward (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_radial_error[2]" valueReference="69" description="Radial position error of arm 2&apos;s base joint (motor axis), + outward (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_radial_error[3]" valueReference="70" description="Radial position error of arm 3&apos;s base joint (motor axis), + outward (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_height_error[1]" valueReference="71" description="Height error of arm 1&apos;s base joint (motor axis), + up (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_height_error[2]" valueReference="72" description="Height error of arm 2&apos;s base joint (motor axis), + up (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_height_error[3]" valueReference="73" description="Height error of arm 3&apos;s base joint (motor axis), + up (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="L1_error[1]" valueReference="74" description="Length error of active (upper) arm 1: L1 + error (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="L1_error[2]" valueReference="75" description="Length error of active (upper) arm 2: L1 + error (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="L1_error[3]" valueReference="76" description="Length error of active (upper) arm 3: L1 + error (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[1]" valueReference="77" description="Length error of rod 1 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[2]" valueReference="78" description="Length error of rod 2 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[3]" valueReference="79" description="Length error of rod 3 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[4]" valueReference="80" description="Length error of rod 4 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[5]" valueReference="81" description="Length error of rod 5 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[6]" valueReference="82" description="Length error of rod 6 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="drive" valueReference="83" description="1 = prescribed motion (Adams motion drive), 2 = servo motor" causality="parameter" variability="fixed">
       <Integer min="1" max="2" start="1" />
     </ScalarVariable>
-    <ScalarVariable name="input_interpolation" valueReference="66" description="1 = C1 cubic through the setpoints, two communication steps late, 2 = linear between the setpoints, one communication step late, 3 = each setpoint held over its step (the joints jump)" causality="parameter" variability="fixed">
+    <ScalarVariable name="input_interpolation" valueReference="84" description="1 = C1 cubic through the setpoints, two communication steps late, 2 = linear between the setpoints, one communication step late, 3 = each setpoint held over its step (the joints jump)" causality="parameter" variability="fixed">
       <Integer min="1" max="3" start="1" />
     </ScalarVariable>
-    <ScalarVariable name="feedforward" valueReference="67" description="Servo inertia/friction feed-forward (drive = 2)" causality="parameter" variability="fixed">
+    <ScalarVariable name="feedforward" valueReference="85" description="Servo inertia/friction feed-forward (drive = 2)" causality="parameter" variability="fixed">
       <Boolean start="true" />
     </ScalarVariable>
-    <ScalarVariable name="magnet" valueReference="68" description="Electromagnet command" causality="input" variability="discrete">
+    <ScalarVariable name="magnet" valueReference="86" description="Electromagnet command" causality="input" variability="discrete">
       <Boolean start="false" />
     </ScalarVariable>
-    <ScalarVariable name="magnet_on" valueReference="69" description="Payload attached" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="magnet_on" valueReference="87" description="Payload attached" causality="output" variability="discrete" initial="calculated">
       <Boolean />
     </ScalarVariable>
   </ModelVariables>
@@ -317,7 +371,7 @@
       <Unknown index="63" dependencies="" />
       <Unknown index="64" dependencies="" />
       <Unknown index="65" dependencies="" />
-      <Unknown index="70" dependencies="" />
+      <Unknown index="88" dependencies="" />
     </Outputs>
     <InitialUnknowns>
       <Unknown index="35" />
@@ -351,7 +405,7 @@
       <Unknown index="63" />
       <Unknown index="64" />
       <Unknown index="65" />
-      <Unknown index="70" />
+      <Unknown index="88" />
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DeltaRobot" guid="{21d4afcd-52ac-241b-3a20-86ae8d256ea7}" description="Delta parallel robot: joint trajectory planner (sine-modified, trapezoid, quintic, Adams STEP profiles) and lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction), SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DeltaRobot" guid="{1cb54a7e-c436-a11c-9d02-706556c6bfbe}" description="Delta parallel robot: joint trajectory planner (sine-modified, trapezoid, quintic, Adams STEP profiles) and lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction), SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DeltaRobot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" />
   <UnitDefinitions>
     <Unit name="m">
@@ -292,37 +292,91 @@
     <ScalarVariable name="energy_potential" valueReference="69" description="Gravity plus elastic potential energy" causality="output" variability="continuous" initial="calculated">
       <Real unit="J" />
     </ScalarVariable>
-    <ScalarVariable name="mode" valueReference="73" description="1 = run the internal program, 2 = follow the theta_cmd inputs" causality="parameter" variability="fixed">
+    <ScalarVariable name="zero_offset[1]" valueReference="73" description="Encoder zero offset of arm 1: physical angle = reported angle + offset (assembly error; the planner and tool_ideal stay nominal)" causality="parameter" variability="fixed">
+      <Real unit="rad" displayUnit="deg" min="-0.5" max="0.5" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="zero_offset[2]" valueReference="74" description="Encoder zero offset of arm 2: physical angle = reported angle + offset (assembly error; the planner and tool_ideal stay nominal)" causality="parameter" variability="fixed">
+      <Real unit="rad" displayUnit="deg" min="-0.5" max="0.5" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="zero_offset[3]" valueReference="75" description="Encoder zero offset of arm 3: physical angle = reported angle + offset (assembly error; the planner and tool_ideal stay nominal)" causality="parameter" variability="fixed">
+      <Real unit="rad" displayUnit="deg" min="-0.5" max="0.5" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_radial_error[1]" valueReference="76" description="Radial position error of arm 1&apos;s base joint (motor axis), + outward (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_radial_error[2]" valueReference="77" description="Radial position error of arm 2&apos;s base joint (motor axis), + outward (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_radial_error[3]" valueReference="78" description="Radial position error of arm 3&apos;s base joint (motor axis), + outward (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_height_error[1]" valueReference="79" description="Height error of arm 1&apos;s base joint (motor axis), + up (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_height_error[2]" valueReference="80" description="Height error of arm 2&apos;s base joint (motor axis), + up (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="base_height_error[3]" valueReference="81" description="Height error of arm 3&apos;s base joint (motor axis), + up (assembly error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="L1_error[1]" valueReference="82" description="Length error of active (upper) arm 1: L1 + error (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="L1_error[2]" valueReference="83" description="Length error of active (upper) arm 2: L1 + error (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="L1_error[3]" valueReference="84" description="Length error of active (upper) arm 3: L1 + error (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[1]" valueReference="85" description="Length error of rod 1 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[2]" valueReference="86" description="Length error of rod 2 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[3]" valueReference="87" description="Length error of rod 3 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[4]" valueReference="88" description="Length error of rod 4 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[5]" valueReference="89" description="Length error of rod 5 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="rod_length_error[6]" valueReference="90" description="Length error of rod 6 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed">
+      <Real unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0" />
+    </ScalarVariable>
+    <ScalarVariable name="mode" valueReference="91" description="1 = run the internal program, 2 = follow the theta_cmd inputs" causality="parameter" variability="fixed">
       <Integer min="1" max="2" start="1" />
     </ScalarVariable>
-    <ScalarVariable name="drive" valueReference="74" description="1 = prescribed motion (Adams motion drive), 2 = servo motor" causality="parameter" variability="fixed">
+    <ScalarVariable name="drive" valueReference="92" description="1 = prescribed motion (Adams motion drive), 2 = servo motor" causality="parameter" variability="fixed">
       <Integer min="1" max="2" start="1" />
     </ScalarVariable>
-    <ScalarVariable name="profile" valueReference="75" description="1 = sine, 2 = trapezoid, 3 = quintic, 4 = adams-step" causality="parameter" variability="fixed">
+    <ScalarVariable name="profile" valueReference="93" description="1 = sine, 2 = trapezoid, 3 = quintic, 4 = adams-step" causality="parameter" variability="fixed">
       <Integer min="1" max="4" start="1" />
     </ScalarVariable>
-    <ScalarVariable name="input_interpolation" valueReference="76" description="1 = C1 cubic through the setpoints, two communication steps late, 2 = linear between the setpoints, one communication step late, 3 = each setpoint held over its step (the joints jump)" causality="parameter" variability="fixed">
+    <ScalarVariable name="input_interpolation" valueReference="94" description="1 = C1 cubic through the setpoints, two communication steps late, 2 = linear between the setpoints, one communication step late, 3 = each setpoint held over its step (the joints jump)" causality="parameter" variability="fixed">
       <Integer min="1" max="3" start="1" />
     </ScalarVariable>
-    <ScalarVariable name="substeps" valueReference="77" description="Sub-moves per move (Cartesian interpolation points; the paper&apos;s co-sim 2)" causality="parameter" variability="fixed">
+    <ScalarVariable name="substeps" valueReference="95" description="Sub-moves per move (Cartesian interpolation points; the paper&apos;s co-sim 2)" causality="parameter" variability="fixed">
       <Integer min="1" max="1000" start="1" />
     </ScalarVariable>
-    <ScalarVariable name="segment" valueReference="78" description="Current program segment (1-based; 0 before the first move)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="segment" valueReference="96" description="Current program segment (1-based; 0 before the first move)" causality="output" variability="discrete" initial="calculated">
       <Integer />
     </ScalarVariable>
-    <ScalarVariable name="feedforward" valueReference="79" description="Servo inertia/friction feed-forward (drive = 2)" causality="parameter" variability="fixed">
+    <ScalarVariable name="feedforward" valueReference="97" description="Servo inertia/friction feed-forward (drive = 2)" causality="parameter" variability="fixed">
       <Boolean start="true" />
     </ScalarVariable>
-    <ScalarVariable name="magnet" valueReference="80" description="Electromagnet command (mode = 2)" causality="input" variability="discrete">
+    <ScalarVariable name="magnet" valueReference="98" description="Electromagnet command (mode = 2)" causality="input" variability="discrete">
       <Boolean start="false" />
     </ScalarVariable>
-    <ScalarVariable name="magnet_on" valueReference="81" description="Payload attached" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="magnet_on" valueReference="99" description="Payload attached" causality="output" variability="discrete" initial="calculated">
       <Boolean />
     </ScalarVariable>
-    <ScalarVariable name="done" valueReference="82" description="The internal program has finished" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="done" valueReference="100" description="The internal program has finished" causality="output" variability="discrete" initial="calculated">
       <Boolean />
     </ScalarVariable>
-    <ScalarVariable name="program" valueReference="83" description="Program (mode = 1): &apos;gate&apos;, a TOML/JSON file path (relative paths: resources/ first), or inline TOML/JSON text" causality="parameter" variability="fixed">
+    <ScalarVariable name="program" valueReference="101" description="Program (mode = 1): &apos;gate&apos;, a TOML/JSON file path (relative paths: resources/ first), or inline TOML/JSON text" causality="parameter" variability="fixed">
       <String start="gate" />
     </ScalarVariable>
   </ModelVariables>
@@ -362,9 +416,9 @@
       <Unknown index="71" dependencies="" />
       <Unknown index="72" dependencies="" />
       <Unknown index="73" dependencies="" />
-      <Unknown index="79" dependencies="" />
-      <Unknown index="82" dependencies="" />
-      <Unknown index="83" dependencies="" />
+      <Unknown index="97" dependencies="" />
+      <Unknown index="100" dependencies="" />
+      <Unknown index="101" dependencies="" />
     </Outputs>
     <InitialUnknowns>
       <Unknown index="40" />
@@ -401,9 +455,9 @@
       <Unknown index="71" />
       <Unknown index="72" />
       <Unknown index="73" />
-      <Unknown index="79" />
-      <Unknown index="82" />
-      <Unknown index="83" />
+      <Unknown index="97" />
+      <Unknown index="100" />
+      <Unknown index="101" />
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -37,4 +37,5 @@ pub mod animation;
 pub mod cli;
 pub mod experiment;
 pub mod fmus;
+pub mod study;
 pub mod units;
