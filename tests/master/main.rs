@@ -7,3 +7,4 @@ mod dev_model;
 mod hostile;
 mod pythonfmu;
 mod support;
+mod system;

@@ -44,7 +44,7 @@ def pytest_runtest_makereport(item, call):
 
 # Every FMU of the workspace runs the model-agnostic tests; the DeltaRobot-specific modules run
 # against DeltaRobot only. With $DELTAFMU_FMU set, that one FMU is tested instead.
-MODELS = ["DeltaRobot", "DevModel"]
+MODELS = ["DeltaRobot", "DeltaPlant", "DeltaPlanner", "DevModel"]
 ROBOT_ONLY_MODULES = {"test_fmi_robot", "test_fmi_gate"}
 
 

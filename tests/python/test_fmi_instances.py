@@ -124,7 +124,13 @@ def test_out_of_range_parameters_are_refused_naming_the_bounds(md, slave, log):
 def test_input_derivatives_are_accepted_when_declared(md, slave, log):
     ins = variables(md, "input", "Real")
     if not ins:
-        pytest.skip(f"{md.modelName} has no Real input")
+        # No Real input (the planner): a derivative of an output is refused, with a reason.
+        outs = variables(md, "output", "Real")
+        s = slave("no-inputs")
+        initialize(s, md)
+        assert status_of(s.setRealInputDerivatives, [outs[0].valueReference], [1], [0.0]) == FMI2_ERROR
+        assert log.text("no-inputs"), "refused without a message"
+        return
     vrs = [v.valueReference for v in ins]
     s = slave("ramp")
     initialize(s, md)

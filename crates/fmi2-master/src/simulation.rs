@@ -115,12 +115,14 @@ pub trait RowSink {
 
 /// Collects the rows in memory (what [`simulate`] returns).
 #[derive(Debug, Default)]
-struct Collect {
-    names: Vec<String>,
-    rows: Vec<Vec<f64>>,
+pub struct Collected {
+    /// Column names, the first is `time`.
+    pub names: Vec<String>,
+    /// One row per communication point.
+    pub rows: Vec<Vec<f64>>,
 }
 
-impl RowSink for Collect {
+impl RowSink for Collected {
     fn header(&mut self, names: &[String]) -> std::io::Result<()> {
         self.names = names.to_vec();
         Ok(())
@@ -323,7 +325,7 @@ pub fn simulate(
     options: &SimulationOptions,
     progress: Progress<'_>,
 ) -> Result<SimulationResult, MasterError> {
-    let mut table = Collect::default();
+    let mut table = Collected::default();
     let summary = simulate_to(fmu, options, &mut table, progress)?;
     Ok(SimulationResult {
         names: table.names,
