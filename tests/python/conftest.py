@@ -120,9 +120,30 @@ def make_callbacks(log):
     return cb
 
 
+# fmpy's C varargs proxy (fmpy/logging) keeps ONE process-wide pointer to the Python logger of the
+# callbacks it was last given, and fmpy's own default callbacks (simulate_fmu, simulate_ssp) go
+# through the same proxy. After a test's callbacks are freed that pointer would dangle, and the
+# next FMU message logged through fmpy's defaults would crash the process (SIGSEGV in
+# logMessage). So after every test the proxy is pointed back at a printing logger that lives
+# for the whole session.
+_PRINTING_LOGGERS = []
+
+
+def _restore_fmpy_logger_proxy():
+    from fmpy.fmi2 import printLogMessage
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(printLogMessage)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(cb))
+    _PRINTING_LOGGERS.append(cb)  # the struct keeps its ctypes callback objects alive
+
+
 @pytest.fixture
 def log():
-    return Log()
+    yield Log()
+    _restore_fmpy_logger_proxy()
 
 
 @pytest.fixture
