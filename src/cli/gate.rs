@@ -49,9 +49,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .params
         .iter()
         .map(|p| {
-            p.split_once('=')
-                .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
-                .ok_or_else(|| anyhow::anyhow!("--param {p}: expected NAME=VALUE"))
+            fmu_model::split_assignment(p)
+                .map(|(k, v)| (k.to_string(), v.trim().to_string()))
+                .map_err(|e| anyhow::anyhow!("--param: {e}"))
         })
         .collect::<anyhow::Result<_>>()?;
     let opts = GateOptions {

@@ -538,15 +538,21 @@ fn split_run(
 /// paper's From Workspace table (co-sim 1) and the smooth planner + plant feed, and why they
 /// differ.
 fn feed_comparison(internal: &GateRun, table: &GateRun, smooth: &GateRun, step: f64) -> String {
-    let t = |r: &GateRun| r.summary.peak_torque;
-    let pct = |r: &GateRun, i: usize| 100.0 * (t(r)[i] / t(internal)[i] - 1.0);
+    let peaks = |r: &GateRun| {
+        let t = r.summary.peak_torque;
+        format!("{:.3} / {:.3} / {:.3}", t[0], t[1], t[2])
+    };
+    let excess = |r: &GateRun| {
+        let (t, t0) = (r.summary.peak_torque, internal.summary.peak_torque);
+        let p = |i: usize| 100.0 * (t[i] / t0[i] - 1.0);
+        format!("{:+.0} % / {:+.0} % / {:+.0} %", p(0), p(1), p(2))
+    };
     format!(
         "\n## Joint feed and drive torque\n\n\
-         Peak drive torques, joints 1 / 2 / 3 (N·m): the FMU's own program {:.3} / {:.3} / {:.3}; \
-         co-sim 1, the paper's From Workspace feed (the {step} s table with slopes: linear \
-         between samples) {:.3} / {:.3} / {:.3} ({:+.0} % / {:+.0} % / {:+.0} %); the planner + plant \
-         split fed value, rate and acceleration at each communication point {:.3} / {:.3} / {:.3} \
-         ({:+.0} % / {:+.0} % / {:+.0} %).\n\n\
+         Peak drive torques, joints 1 / 2 / 3 (N·m): the FMU's own program {}; co-sim 1, the \
+         paper's From Workspace feed (the {step} s table with slopes: linear between samples) {} \
+         ({}); the planner + plant split fed value, rate and acceleration at each communication \
+         point {} ({}).\n\n\
          The linear feed has piecewise-constant joint rates: at every sample the rate jumps by up \
          to a_max·h, and each jump rings the platform's modes (the vertical one near 100 Hz sits \
          on the {:.0} Hz feed), which the drive torque shows. The smooth feed follows the profile \
@@ -555,21 +561,11 @@ fn feed_comparison(internal: &GateRun, table: &GateRun, smooth: &GateRun, step: 
          which vanishes as h² (at a 1 ms step the peaks agree with the internal program's to 0.1 %). \
          Co-sim 1 reproduces the paper's set-up, artefact included; the internal program's \
          torques are those of the profile itself, the ones to size a drive with.\n",
-        t(internal)[0],
-        t(internal)[1],
-        t(internal)[2],
-        t(table)[0],
-        t(table)[1],
-        t(table)[2],
-        pct(table, 0),
-        pct(table, 1),
-        pct(table, 2),
-        t(smooth)[0],
-        t(smooth)[1],
-        t(smooth)[2],
-        pct(smooth, 0),
-        pct(smooth, 1),
-        pct(smooth, 2),
+        peaks(internal),
+        peaks(table),
+        excess(table),
+        peaks(smooth),
+        excess(smooth),
         1.0 / step,
     )
 }

@@ -316,16 +316,7 @@ impl Geometry {
 /// breaks one-line CLI error messages.
 fn one_line_toml_error(text: &str, e: &toml::de::Error) -> String {
     let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
-    let message = fmu_model::elide(&message).into_owned();
-    match e.span() {
-        Some(span) => {
-            let before = &text[..span.start.min(text.len())];
-            let line = before.matches('\n').count() + 1;
-            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-            format!("line {line}, column {column}: {message}")
-        }
-        None => message,
-    }
+    crate::planner::program::located_toml_error(text, e, fmu_model::elide(&message).into_owned())
 }
 
 #[cfg(test)]

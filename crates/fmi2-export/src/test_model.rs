@@ -109,34 +109,7 @@ impl CoSimModel for Tank {
             t: 0.0,
         }
     }
-    fn get_real(&self, vr: u32) -> Result<f64, ModelError> {
-        self.store.real(vr)
-    }
-    fn get_integer(&self, vr: u32) -> Result<i32, ModelError> {
-        self.store.integer(vr)
-    }
-    fn get_boolean(&self, vr: u32) -> Result<bool, ModelError> {
-        self.store.boolean(vr)
-    }
-    fn get_string(&self, vr: u32) -> Result<String, ModelError> {
-        self.store.string(vr).map(str::to_string)
-    }
-    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), ModelError> {
-        *self.store.real_mut(vr)? = value;
-        Ok(())
-    }
-    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), ModelError> {
-        *self.store.integer_mut(vr)? = value;
-        Ok(())
-    }
-    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), ModelError> {
-        *self.store.boolean_mut(vr)? = value;
-        Ok(())
-    }
-    fn set_string(&mut self, vr: u32, value: &str) -> Result<(), ModelError> {
-        *self.store.string_mut(vr)? = value.to_string();
-        Ok(())
-    }
+    fmu_model::store_accessors!(store);
     fn enter_initialization(
         &mut self,
         start: f64,

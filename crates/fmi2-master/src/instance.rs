@@ -94,14 +94,7 @@ impl Fmu {
         parent: &Path,
     ) -> Result<Self, MasterError> {
         let path = path.as_ref();
-        let dir = tempfile::Builder::new()
-            .prefix("deltafmu-fmu-")
-            .tempdir_in(parent)
-            .map_err(|source| MasterError::Io {
-                context: "cannot create a temporary directory for",
-                path: path.to_path_buf(),
-                source,
-            })?;
+        let dir = private_dir("deltafmu-fmu-", parent, path)?;
         archive::extract(path, dir.path(), limits)?;
         let description = read_model_description(dir.path())?;
         let library = Library::load(dir.path(), &description.co_simulation.model_identifier)?;
@@ -232,6 +225,22 @@ fn file_uri(path: &Path) -> String {
         }
     }
     uri
+}
+
+/// A new private directory `parent/<prefix>XXXXXX` for extracting `archive` (removed on drop).
+pub(crate) fn private_dir(
+    prefix: &str,
+    parent: &Path,
+    archive: &Path,
+) -> Result<tempfile::TempDir, MasterError> {
+    tempfile::Builder::new()
+        .prefix(prefix)
+        .tempdir_in(parent)
+        .map_err(|source| MasterError::Io {
+            context: "cannot create a temporary directory for",
+            path: archive.to_path_buf(),
+            source,
+        })
 }
 
 fn c_string(s: &str, what: &str) -> Result<CString, MasterError> {

@@ -169,14 +169,12 @@ pub type Progress<'p> = &'p mut dyn FnMut(f64, f64);
 
 /// Parse `NAME=VALUE` against `md`, typed by the variable.
 pub fn parse_param(md: &ModelDescription, text: &str) -> Result<(String, Value), MasterError> {
-    let (name, value) = text
-        .split_once('=')
-        .ok_or_else(|| MasterError::InvalidValue {
-            name: text.to_string(),
+    let (name, value) =
+        fmu_model::split_assignment(text).map_err(|reason| MasterError::InvalidValue {
+            name: fmu_model::elide(text).into_owned(),
             value: String::new(),
-            reason: "expected NAME=VALUE".into(),
+            reason,
         })?;
-    let name = name.trim();
     let v = md
         .variable(name)
         .ok_or_else(|| MasterError::UnknownVariable {

@@ -76,14 +76,7 @@ impl SystemArchive {
     /// [`SystemArchive::open`], extracting into a new private directory inside `parent`.
     pub fn open_in(path: impl AsRef<Path>, parent: &Path) -> Result<Self, MasterError> {
         let path = path.as_ref();
-        let dir = tempfile::Builder::new()
-            .prefix("deltafmu-ssp-")
-            .tempdir_in(parent)
-            .map_err(|source| MasterError::Io {
-                context: "cannot create a temporary directory for",
-                path: path.to_path_buf(),
-                source,
-            })?;
+        let dir = super::instance::private_dir("deltafmu-ssp-", parent, path)?;
         let limits = ExtractLimits::default();
         extract(path, dir.path(), &limits)?;
         let text = read_document(dir.path(), "SystemStructure.ssd")?;
@@ -153,14 +146,12 @@ impl SystemArchive {
 
     /// A parameter `Component.variable=VALUE`, typed by the component's variable.
     pub fn parse_param(&self, text: &str) -> Result<(String, Value), MasterError> {
-        let (name, value) = text
-            .split_once('=')
-            .ok_or_else(|| MasterError::InvalidValue {
+        let (name, value) =
+            fmu_model::split_assignment(text).map_err(|reason| MasterError::InvalidValue {
                 name: fmu_model::elide(text).into_owned(),
                 value: String::new(),
-                reason: "expected Component.variable=VALUE".into(),
+                reason: format!("{reason} (Component.variable=VALUE)"),
             })?;
-        let name = name.trim();
         let (i, var) = self.split_path(name)?;
         let v = self.variable(i, var)?;
         Ok((name.to_string(), parse_value(v, value)?))

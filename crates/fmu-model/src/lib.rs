@@ -49,6 +49,15 @@ pub fn elide(text: &str) -> std::borrow::Cow<'_, str> {
     }
 }
 
+/// `NAME=VALUE` split at the first `=` (the one parser of the workspace's `--param` texts), the
+/// name trimmed and not empty; the value as given.
+pub fn split_assignment(text: &str) -> Result<(&str, &str), String> {
+    match text.split_once('=') {
+        Some((name, value)) if !name.trim().is_empty() => Ok((name.trim(), value)),
+        _ => Err(format!("{:?} is not NAME=VALUE", elide(text))),
+    }
+}
+
 /// A parser's message (serde's), bounded: kept whole when it quotes nothing (our own
 /// validation messages, reported through a deserialiser, name the value and the limit and are
 /// short), [`elide`]d when it quotes the input (`invalid type: string "..."`).
@@ -808,6 +817,52 @@ fn type_index(ty: BaseType) -> usize {
     }
 }
 
+/// The eight value accessors of [`CoSimModel`] (`get_real` ... `set_string`) for a model that
+/// keeps its values in a [`VariableStore`] field, written inside its `impl CoSimModel` block as
+/// `fmu_model::store_accessors!(store);`. A Real must be finite (the error names the variable).
+#[macro_export]
+macro_rules! store_accessors {
+    ($field:ident) => {
+        fn get_real(&self, vr: u32) -> Result<f64, $crate::ModelError> {
+            self.$field.real(vr)
+        }
+        fn get_integer(&self, vr: u32) -> Result<i32, $crate::ModelError> {
+            self.$field.integer(vr)
+        }
+        fn get_boolean(&self, vr: u32) -> Result<bool, $crate::ModelError> {
+            self.$field.boolean(vr)
+        }
+        fn get_string(&self, vr: u32) -> Result<String, $crate::ModelError> {
+            self.$field.string(vr).map(str::to_string)
+        }
+        fn set_real(&mut self, vr: u32, value: f64) -> Result<(), $crate::ModelError> {
+            if !value.is_finite() {
+                let table = <Self as $crate::CoSimModel>::variables();
+                let name = $crate::find_variable(table, "Real", vr).map_or("Real", |v| v.name);
+                return Err($crate::ModelError::BadValue {
+                    name,
+                    value: value.to_string(),
+                    reason: "must be a finite number".into(),
+                });
+            }
+            *self.$field.real_mut(vr)? = value;
+            Ok(())
+        }
+        fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), $crate::ModelError> {
+            *self.$field.integer_mut(vr)? = value;
+            Ok(())
+        }
+        fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), $crate::ModelError> {
+            *self.$field.boolean_mut(vr)? = value;
+            Ok(())
+        }
+        fn set_string(&mut self, vr: u32, value: &str) -> Result<(), $crate::ModelError> {
+            *self.$field.string_mut(vr)? = value.to_string();
+            Ok(())
+        }
+    };
+}
+
 /// The row of `table` with this type and value reference.
 pub fn find_variable<'a>(table: &'a [Variable], kind: &str, vr: u32) -> Option<&'a Variable> {
     table.iter().find(|v| {
@@ -878,6 +933,18 @@ mod tests {
             .expect("the read of a FIFO returned within 10 s")
             .unwrap_err();
         assert!(e.contains("a FIFO (named pipe), not a regular file"), "{e}");
+    }
+
+    #[test]
+    fn assignments_split_at_the_first_equals_sign() {
+        assert_eq!(split_assignment(" k_rod = 1e4").unwrap(), ("k_rod", " 1e4"));
+        assert_eq!(split_assignment("program=a=b").unwrap(), ("program", "a=b"));
+        assert_eq!(split_assignment("x=").unwrap(), ("x", ""));
+        assert_eq!(
+            split_assignment("k_rod").unwrap_err(),
+            "\"k_rod\" is not NAME=VALUE"
+        );
+        assert!(split_assignment(" =3").is_err());
     }
 
     /// Regression: 1e300 was printed as 301 digits.

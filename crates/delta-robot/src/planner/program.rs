@@ -117,7 +117,13 @@ fn redact(message: &str) -> String {
 /// A TOML error as one line: where (line and column) and what, without the source line the
 /// `toml` crate's message prints.
 fn toml_error(text: &str, e: &toml::de::Error) -> String {
-    let message = redact(e.message());
+    located_toml_error(text, e, redact(e.message()))
+}
+
+/// `line L, column C: message` for a TOML error in `text` (the `toml` crate's own rendering
+/// spans several lines with a source snippet, which breaks one-line messages); used for the
+/// program and the geometry files.
+pub(crate) fn located_toml_error(text: &str, e: &toml::de::Error, message: String) -> String {
     match e.span() {
         Some(span) => {
             let before = &text[..span.start.min(text.len())];

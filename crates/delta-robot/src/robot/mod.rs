@@ -422,44 +422,7 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
         }
     }
 
-    fn get_real(&self, vr: u32) -> Result<f64, ModelError> {
-        self.store.real(vr)
-    }
-    fn get_integer(&self, vr: u32) -> Result<i32, ModelError> {
-        self.store.integer(vr)
-    }
-    fn get_boolean(&self, vr: u32) -> Result<bool, ModelError> {
-        self.store.boolean(vr)
-    }
-    fn get_string(&self, vr: u32) -> Result<String, ModelError> {
-        self.store.string(vr).map(str::to_string)
-    }
-
-    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), ModelError> {
-        if !value.is_finite() {
-            let name = fmu_model::find_variable(V::table().variables(), "Real", vr)
-                .map_or("Real", |v| v.name);
-            return Err(ModelError::BadValue {
-                name,
-                value: value.to_string(),
-                reason: "must be a finite number".into(),
-            });
-        }
-        *self.store.real_mut(vr)? = value;
-        Ok(())
-    }
-    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), ModelError> {
-        *self.store.integer_mut(vr)? = value;
-        Ok(())
-    }
-    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), ModelError> {
-        *self.store.boolean_mut(vr)? = value;
-        Ok(())
-    }
-    fn set_string(&mut self, vr: u32, value: &str) -> Result<(), ModelError> {
-        *self.store.string_mut(vr)? = value.to_string();
-        Ok(())
-    }
+    fmu_model::store_accessors!(store);
 
     fn enter_initialization(
         &mut self,
