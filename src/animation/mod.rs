@@ -31,7 +31,7 @@ use serde::Serialize;
 
 use crate::geometry::Geometry;
 use crate::kinematics::{forward, ARM_AZIMUTH};
-use crate::planner::program::GATE_NODES_MM;
+use crate::planner::GATE_NODES_MM;
 pub use table::{parse, CsvFormat, RunTable, TableError};
 
 /// Version of the vendored three.js (assets/three/README.md).

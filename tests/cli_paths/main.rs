@@ -16,7 +16,7 @@ use std::sync::OnceLock;
 use deltafmu::cosim::{Causality, CoSimModel, VarType};
 use deltafmu::geometry::Geometry;
 use deltafmu::kinematics::{inverse, Point};
-use deltafmu::planner::program::GATE_NODES_MM;
+use deltafmu::planner::GATE_NODES_MM;
 use deltafmu::planner::{Plan, PlannerSettings, ProfileKind, Program};
 use deltafmu::robot::DeltaRobot;
 

@@ -1,6 +1,6 @@
 //! Parameters, errors and the servo drive.
 
-use deltafmu::dynamics::servo::servo_torque;
+use deltafmu::dynamics::servo_torque;
 use deltafmu::dynamics::{
     DriveMode, DynamicsError, JointCommand, JointTarget, Parameters, ServoParams, Simulator,
 };

@@ -1,9 +1,9 @@
 //! Linear algebra for the mode comparison, and the model's own
 //! linearisation by central differences of `Model::derivative`.
 
-use deltafmu::dynamics::model::Model;
-use deltafmu::dynamics::state::State;
 use deltafmu::dynamics::JointTarget;
+use deltafmu::dynamics::Model;
+use deltafmu::dynamics::State;
 use deltafmu::kinematics::Joints;
 use nalgebra::{Complex, DMatrix, SMatrix, UnitQuaternion, Vector3};
 

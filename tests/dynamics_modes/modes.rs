@@ -23,8 +23,8 @@
 //! `TOL_S lambda_max / gap` (Davis-Kahan sin theta), `gap` the distance to
 //! the other modes' eigenvalues.
 
-use deltafmu::dynamics::equilibrium::equilibrium;
-use deltafmu::dynamics::model::Model;
+use deltafmu::dynamics::equilibrium;
+use deltafmu::dynamics::Model;
 use deltafmu::dynamics::Parameters;
 use deltafmu::geometry::Geometry;
 use deltafmu::kinematics::Joints;

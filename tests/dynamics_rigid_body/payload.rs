@@ -25,7 +25,7 @@
 //! about O' first, then the parallel-axis theorem), and checked against the
 //! library's.
 
-use deltafmu::dynamics::platform::MassProperties;
+use deltafmu::dynamics::MassProperties;
 use deltafmu::dynamics::{JointCommand, JointTarget, Parameters, Simulator};
 use deltafmu::geometry::Geometry;
 use deltafmu::kinematics::{inverse, Joints, Point};

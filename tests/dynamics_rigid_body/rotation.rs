@@ -22,9 +22,9 @@
 //!   the state, `R' = R [w]x` with `w = I^-1 R^T L` and `L` the constant world
 //!   angular momentum.
 
-use deltafmu::dynamics::integrator::rk4_step;
-use deltafmu::dynamics::model::Model;
-use deltafmu::dynamics::state::State;
+use deltafmu::dynamics::rk4_step;
+use deltafmu::dynamics::Model;
+use deltafmu::dynamics::State;
 use deltafmu::dynamics::{JointTarget, Parameters};
 use deltafmu::geometry::Geometry;
 use deltafmu::kinematics::{inverse, Point};
@@ -71,9 +71,8 @@ fn integrate(
     n: usize,
     mut each: impl FnMut(usize, &State),
 ) -> State {
-    let mut f = |_t: f64, x: &deltafmu::dynamics::integrator::Vector| {
-        model.derivative(&State { x: *x }, target)
-    };
+    let mut f =
+        |_t: f64, x: &deltafmu::dynamics::StateVector| model.derivative(&State { x: *x }, target);
     let mut s = start;
     each(0, &s);
     for k in 1..=n {

@@ -2,7 +2,7 @@
 
 use deltafmu::geometry::Geometry;
 use deltafmu::kinematics::{forward, inverse, Joints, Point};
-use deltafmu::planner::program::GATE_NODES_MM;
+use deltafmu::planner::GATE_NODES_MM;
 use deltafmu::planner::{
     MagnetAction, Plan, PlanError, PlannerSettings, Profile, ProfileKind, Program, Sine, SyncMove,
 };

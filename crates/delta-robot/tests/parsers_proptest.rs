@@ -6,8 +6,8 @@
 use delta_robot::calibration::{format_pairs, parse_pairs, Sample};
 use delta_robot::geometry::Geometry;
 use delta_robot::kinematics::{Joints, Point};
-use delta_robot::planner::program::{MagnetAction, Waypoint};
 use delta_robot::planner::Program;
+use delta_robot::planner::{MagnetAction, Waypoint};
 use delta_robot::robot::DeltaRobot;
 use fmu_model::{CoSimModel, InstanceContext, NullLogger};
 use proptest::prelude::*;

@@ -5,17 +5,19 @@
 //! Bodies and elements (equations in each module, summary in `docs/dynamics.md`):
 //! - three rigid active arms about their motor axes with rotor and gear
 //!   (reflected inertia `I_rotor N^2`), viscous plus smoothed Coulomb
-//!   friction ([`arm_model`]);
+//!   friction (`arm_model.rs`);
 //! - each passive arm as a parallelogram of two rods, each an axial
-//!   spring-damper, rod mass lumped half at each end ([`rod_model`]);
+//!   spring-damper, rod mass lumped half at each end (`rod_model.rs`);
 //! - the moving platform as a 6-DOF rigid body with tool and a switchable
-//!   payload ([`platform`]);
+//!   payload (`platform.rs`, [`MassProperties`]);
 //! - gravity along -Z;
-//! - drive: prescribed motion (torque computed) or a servo ([`servo`]);
-//! - fixed-step RK4 on a grid independent of the outer steps ([`integrator`],
-//!   [`simulator`]); start in static equilibrium ([`equilibrium`]);
+//! - drive: prescribed motion (torque computed) or a servo ([`servo_torque`]);
+//! - fixed-step RK4 on a grid independent of the outer steps ([`rk4_step`],
+//!   [`Simulator`]); start in static equilibrium ([`equilibrium()`]);
 //! - an independent rigid-body inverse dynamics for checking the rigid limit
-//!   ([`inverse_dynamics`]).
+//!   ([`rigid_inverse_dynamics`]).
+//!
+//! The modules are private; what they offer is re-exported here.
 //!
 //! ```no_run
 //! use delta_robot::dynamics::{JointTarget, Parameters, Simulator};
@@ -27,28 +29,35 @@
 //! println!("sag {:?} m", sim.outputs().deviation);
 //! ```
 
-pub mod arm_model;
-pub mod command;
-pub mod equilibrium;
-pub mod integrator;
-pub mod inverse_dynamics;
-pub mod model;
-pub mod outputs;
-pub mod parameters;
-pub mod platform;
-pub mod rod_model;
-pub mod servo;
-pub mod simulator;
-pub mod state;
+mod arm_model;
+mod command;
+mod equilibrium;
+mod integrator;
+mod inverse_dynamics;
+mod model;
+mod outputs;
+mod parameters;
+mod platform;
+mod rod_model;
+mod servo;
+mod simulator;
+mod state;
 
 pub use command::{JointCommand, JointTarget};
+pub use equilibrium::equilibrium;
+pub use integrator::{rk4_step, Vector as StateVector};
 pub use inverse_dynamics::rigid_inverse_dynamics;
+pub use model::Model;
 pub use outputs::Outputs;
 pub use parameters::{
     ArmParams, AssemblyErrors, DriveMode, IntegrationParams, Parameters, PlatformParams, RodParams,
-    ServoParams, MAX_PARAMETERS_FILE_BYTES,
+    ServoParams, MAX_LENGTH_ERROR, MAX_PARAMETERS_FILE_BYTES, MAX_ZERO_OFFSET,
 };
+pub use platform::MassProperties;
+pub use servo::servo_torque;
 pub use simulator::{Simulator, MAX_SIMULATED_TIME, MIN_INTERNAL_STEP};
+pub use state::State;
+pub use state::STATE_LEN;
 
 use crate::kinematics::KinematicsError;
 

@@ -93,13 +93,13 @@ pub trait Profile {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ProfileKind {
-    /// The paper's sine-modified acceleration ([`super::sine`]).
+    /// The paper's sine-modified acceleration ([`super::Sine`]).
     Sine,
-    /// Jerk-limited trapezoidal acceleration ([`super::trapezoid`]).
+    /// Jerk-limited trapezoidal acceleration ([`super::Trapezoid`]).
     Trapezoid,
-    /// 5th-order polynomial ([`super::quintic`]).
+    /// 5th-order polynomial ([`super::Quintic`]).
     Quintic,
-    /// Adams' cubic STEP function ([`super::adams_step`]).
+    /// Adams' cubic STEP function ([`super::AdamsStep`]).
     AdamsStep,
 }
 

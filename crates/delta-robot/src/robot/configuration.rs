@@ -370,7 +370,7 @@ mod tests {
         let big = root.path().join("big.toml");
         std::fs::write(
             &big,
-            " ".repeat(crate::planner::program::MAX_PROGRAM_FILE_BYTES as usize + 1),
+            " ".repeat(crate::planner::MAX_PROGRAM_FILE_BYTES as usize + 1),
         )
         .unwrap();
         let e = program("big.toml", root.path()).unwrap_err();

@@ -19,8 +19,8 @@ use std::sync::OnceLock;
 
 use super::choices::{Choice, Drive, InputInterpolation, Mode, Profile};
 use super::configuration::Config;
-use crate::dynamics::parameters::{MAX_LENGTH_ERROR, MAX_ZERO_OFFSET};
 use crate::dynamics::Outputs;
+use crate::dynamics::{MAX_LENGTH_ERROR, MAX_ZERO_OFFSET};
 use crate::geometry::Geometry;
 use crate::kinematics::{Joints, Point};
 use crate::planner::{JointState, PlannerSettings};
