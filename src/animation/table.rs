@@ -193,7 +193,7 @@ fn parse_cell(text: &str, line: usize, column: &str) -> Result<f64, TableError> 
     t.parse::<f64>().map_err(|_| TableError::BadValue {
         line,
         column: column.to_string(),
-        value: t.to_string(),
+        value: fmu_model::elide(t).into_owned(),
     })
 }
 

@@ -115,7 +115,7 @@ pub fn header(study: &Study) -> Vec<String> {
 fn bad(key: String, value: impl std::fmt::Display, rule: impl Into<String>) -> anyhow::Error {
     StudyError::Invalid {
         key,
-        value: value.to_string(),
+        value: fmu_model::elide(&value.to_string()).into_owned(),
         rule: rule.into(),
     }
     .into()

@@ -77,7 +77,7 @@ fn invalid(
 ) -> StudyError {
     StudyError::Invalid {
         key: key.into(),
-        value: value.to_string(),
+        value: fmu_model::elide(&value.to_string()).into_owned(),
         rule: rule.into(),
     }
 }

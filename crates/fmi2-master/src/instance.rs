@@ -246,7 +246,7 @@ pub(crate) fn private_dir(
 fn c_string(s: &str, what: &str) -> Result<CString, MasterError> {
     CString::new(s).map_err(|_| MasterError::InvalidValue {
         name: what.to_string(),
-        value: s.to_string(),
+        value: fmu_model::elide(s).into_owned(),
         reason: "contains a NUL byte".into(),
     })
 }

@@ -147,7 +147,7 @@ impl Config {
         .map_err(|e| match e {
             GeometryError::Invalid { field, value, rule } => ModelError::BadValue {
                 name: field,
-                value: value.to_string(),
+                value: fmu_model::Num(value).to_string(),
                 reason: rule,
             },
             other => ModelError::Init(other.to_string()),
@@ -178,7 +178,7 @@ impl Config {
             } => ModelError::BadValue {
                 name: variables::parameter_of_field(&field)
                     .map_or("dynamics parameter", |v| v.name),
-                value: value.to_string(),
+                value: fmu_model::Num(value).to_string(),
                 reason: format!("must be {limit} ({field})"),
             },
             other => ModelError::Init(other.to_string()),

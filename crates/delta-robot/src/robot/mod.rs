@@ -177,7 +177,7 @@ impl<V: Variant> RobotModel<V> {
             .find(|v| v.name == name)
             .ok_or_else(|| ModelError::BadValue {
                 name: "parameter",
-                value: name.to_string(),
+                value: fmu_model::elide(name).into_owned(),
                 reason: "no such variable".into(),
             })?;
         let value =
