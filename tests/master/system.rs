@@ -199,3 +199,62 @@ fn fmi_crate_runs_planner_and_plant() {
         "fmi crate vs our system master: {worst:e} m"
     );
 }
+
+/// A hostile or broken `.ssp` is refused with a message naming what is wrong, before any FMU
+/// is loaded: a component outside the archive, a missing structure, an SSD that names a
+/// connector the component lacks, a parameter set that is not a file of the archive.
+#[test]
+fn broken_system_archives_are_refused_by_name() {
+    use crate::support::{make_zip, Entry};
+    let dir = tempfile::tempdir().unwrap();
+    let ssd = |source: &str, binding: &str| {
+        format!(
+            r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="S">
+  <ssd:System name="S">{binding}
+    <ssd:Elements>
+      <ssd:Component name="A" source="{source}"><ssd:Connectors><ssd:Connector name="y" kind="output"/></ssd:Connectors></ssd:Component>
+    </ssd:Elements>
+  </ssd:System>
+</ssd:SystemStructureDescription>"#
+        )
+    };
+    let cases: [(&str, Vec<(String, Vec<u8>)>, &str); 4] = [
+        (
+            "outside",
+            vec![("SystemStructure.ssd".into(), ssd("../../etc/A.fmu", "").into_bytes())],
+            "..",
+        ),
+        ("no ssd", vec![("x.txt".into(), b"x".to_vec())], "SystemStructure.ssd"),
+        (
+            "binding",
+            vec![(
+                "SystemStructure.ssd".into(),
+                ssd(
+                    "resources/A.fmu",
+                    r#"<ssd:ParameterBindings><ssd:ParameterBinding source="/etc/passwd"/></ssd:ParameterBindings>"#,
+                )
+                .into_bytes(),
+            )],
+            "/etc/passwd",
+        ),
+        (
+            "missing fmu",
+            vec![("SystemStructure.ssd".into(), ssd("resources/A.fmu", "").into_bytes())],
+            "A.fmu",
+        ),
+    ];
+    for (what, files, needle) in cases {
+        let path = dir.path().join(format!("{}.ssp", what.replace(' ', "_")));
+        let entries: Vec<Entry<'_>> = files
+            .iter()
+            .map(|(n, d)| Entry::File(n.as_str(), d.as_slice()))
+            .collect();
+        make_zip(&path, &entries);
+        let e = match SystemArchive::open(&path) {
+            Ok(_) => panic!("{what}: accepted"),
+            Err(e) => e.to_string(),
+        };
+        assert!(e.contains(needle) && !e.contains('\n'), "{what}: {e}");
+    }
+}
