@@ -219,7 +219,8 @@ fn broken_system_archives_are_refused_by_name() {
 </ssd:SystemStructureDescription>"#
         )
     };
-    let cases: [(&str, Vec<(String, Vec<u8>)>, &str); 4] = [
+    type Case<'a> = (&'a str, Vec<(String, Vec<u8>)>, &'a str);
+    let cases: [Case; 4] = [
         (
             "outside",
             vec![("SystemStructure.ssd".into(), ssd("../../etc/A.fmu", "").into_bytes())],
