@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use crate::master::description::{Causality, ModelDescription, VariableKind};
 use crate::master::Fmu;
+use crate::master::{Causality, ModelDescription, VariableKind};
 
 /// Arguments of `deltafmu inspect`.
 ///

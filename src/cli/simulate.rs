@@ -10,10 +10,9 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use crate::master::simulation::parse_param;
 use crate::master::{
-    library, logger, simulate_to, CsvSink, ExtractLimits, Fmu, InputDerivatives, InputTable,
-    RowSink, SimulationOptions,
+    install_logger, parse_param, preload_global, simulate_to, CsvSink, ExtractLimits, Fmu,
+    InputDerivatives, InputTable, RowSink, SimulationOptions,
 };
 
 /// Arguments of `deltafmu simulate`.
@@ -85,13 +84,13 @@ pub struct Args {
 
 /// Run `deltafmu simulate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    logger::install(if args.verbose {
+    install_logger(if args.verbose {
         log::LevelFilter::Info
     } else {
         log::LevelFilter::Warn
     });
     for lib in &args.preload {
-        library::preload_global(lib)?;
+        preload_global(lib)?;
     }
     // The archive is extracted inside a private directory that a SIGINT /
     // SIGTERM / SIGHUP handler removes before exiting (Drop does not run when
@@ -204,7 +203,7 @@ fn stream(
     result
 }
 
-/// `deltafmu simulate X.ssp`: the system's fixed-step master ([`crate::master::system`]).
+/// `deltafmu simulate X.ssp`: the system's fixed-step master ([`crate::master::simulate_system`]).
 fn run_system(args: &Args, scratch: &std::path::Path) -> anyhow::Result<()> {
     use crate::master::{simulate_system, SystemArchive, SystemOptions};
     for (given, flag) in [

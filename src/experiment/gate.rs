@@ -490,7 +490,7 @@ fn split_run(
             "neither the planner nor the plant has a variable {name}"
         );
     }
-    let mut table = master::simulation::Collected::default();
+    let mut table = master::Collected::default();
     master::simulate_system(
         &system,
         &master::SystemOptions {

@@ -28,8 +28,8 @@ use super::design::{cases, Case};
 use super::spec::{Study, StudyError, StudyValue};
 use crate::cosim::{CoSimModel, InstanceContext};
 use crate::experiment::deviation::{self, Node, TrackPoint};
-use crate::master::description::{ScalarVariable, VariableKind};
 use crate::master::{self, Fmu, SimulationOptions, SimulationResult, Value};
+use crate::master::{ScalarVariable, VariableKind};
 use crate::planner::Plan;
 use crate::robot::DeltaRobot;
 

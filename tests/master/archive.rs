@@ -12,8 +12,7 @@ use crate::support as master_support;
 use std::path::{Path, PathBuf};
 
 use crate::support::{compile_c, compile_stub, make_zip, stub_c_source, Entry};
-use deltafmu::master::archive::ArchiveError;
-use deltafmu::master::library::LibraryError;
+use deltafmu::master::{ArchiveError, LibraryError};
 use deltafmu::master::{DescriptionError, ExtractLimits, Fmu, MasterError};
 
 const GOOD_XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>

@@ -17,7 +17,7 @@ use crate::support::{
     assert_tables_close, build_pythonfmu, fixtures, fmpy_simulate, libpython, run, venv, Table,
 };
 use deltafmu::master::{
-    library, simulate, Fmu, InputTable, MasterError, SimulationOptions, StepStatus, Value,
+    preload_global, simulate, Fmu, InputTable, MasterError, SimulationOptions, StepStatus, Value,
 };
 
 /// Equality tolerance against fmpy: both masters make the same calls with
@@ -116,7 +116,7 @@ fn pythonfmu_oscillator_matches_fmpy() {
     assert!(dx > 1e-3, "inputs had no effect ({dx})");
 
     // 2. Library API in-process vs fmpy without inputs, selected outputs.
-    library::preload_global(&libpy).unwrap();
+    preload_global(&libpy).unwrap();
     let fmu_handle = Fmu::open(&fmu).unwrap();
     let reference = fmpy_simulate(
         &venv,

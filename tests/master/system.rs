@@ -30,7 +30,7 @@ use fmi::traits::FmiImport;
 const STEP: f64 = 0.01;
 const TOOL: [&str; 3] = ["tool.x", "tool.y", "tool.z"];
 
-type Table = deltafmu::master::simulation::Collected;
+type Table = deltafmu::master::Collected;
 
 fn column(table: &Table, name: &str) -> Vec<f64> {
     let j = table

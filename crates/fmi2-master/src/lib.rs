@@ -1,51 +1,56 @@
 //! An FMI 2.0 Co-Simulation importer and master, built on `libloading`.
 //!
-//! The pipeline, one module per concept:
-//! - [`archive`]: safe extraction of the `.fmu` zip into a private temporary
+//! The pipeline, one (private) module per concept, its API re-exported here:
+//! - `archive.rs`: safe extraction of the `.fmu` zip into a private temporary
 //!   directory (absolute paths, `..`, links, zip bombs are refused).
-//! - [`description`]: the *import-side* `modelDescription.xml` model, parsed
+//! - `description.rs`: the *import-side* `modelDescription.xml` model, parsed
 //!   with serde-xml-rs and validated into typed structs.
-//! - [`library`]: loading `binaries/linux64/<modelIdentifier>.so` and resolving
+//! - `library.rs`: loading `binaries/linux64/<modelIdentifier>.so` and resolving
 //!   the FMI 2.0 CS functions (typed with `fmi-sys`).
-//! - [`logger`]: the `fmi2CallbackFunctions` handed to the FMU; the variadic
+//! - `logger.rs`: the `fmi2CallbackFunctions` handed to the FMU; the variadic
 //!   logger is a C shim (`logger.c`, compiled by `build.rs`) that formats with
 //!   `vsnprintf`; messages are kept per instance for error reports and
 //!   forwarded to the `log` facade.
-//! - [`instance`]: the safe API ([`Fmu`], [`Instance`], [`Value`]).
-//! - [`input_table`]: CSV input signals (`time` + one column per input).
-//! - [`simulation`]: the fixed-step stepping loop used by `deltafmu simulate`
+//! - `instance.rs`: the safe API ([`Fmu`], [`Instance`], [`Value`]).
+//! - `input_table.rs`: CSV input signals (`time` + one column per input).
+//! - `simulation.rs`: the fixed-step stepping loop used by `deltafmu simulate`
 //!   and the gate experiment.
 //! - [`ssp`]: SSP 1.0 system structures (`SystemStructure.ssd`) and parameter sets (`.ssv`),
 //!   read namespace-aware and written.
-//! - [`system`]: the fixed-step master for a system of connected FMUs (an `.ssp` archive),
+//! - `system.rs`: the fixed-step master for a system of connected FMUs (an `.ssp` archive),
 //!   forwarding output derivatives to input derivatives (`deltafmu simulate X.ssp`).
 //!
 //! The master never trusts the archive: every error names the offending entry,
 //! variable, function or status. FMUs that need a host runtime (pythonfmu
 //! FMUs use the Python C API of the host process) can be served by preloading
-//! it with [`library::preload_global`] (`deltafmu simulate --preload`).
+//! it with [`preload_global`] (`deltafmu simulate --preload`).
 
-pub mod archive;
-pub mod description;
-pub mod error;
-pub mod input_table;
-pub mod instance;
-pub mod library;
-pub mod logger;
-pub mod simulation;
+mod archive;
+mod description;
+mod error;
+mod input_table;
+mod instance;
+mod library;
+mod logger;
+mod simulation;
 pub mod ssp;
-pub mod system;
+mod system;
 
-pub use archive::{ArchiveError, ExtractLimits};
+pub use archive::{extract, safe_relative_path, ArchiveError, ExtractLimits};
 pub use description::{
-    CoSimulationCaps, DescriptionError, ModelDescription, ScalarVariable, VariableKind,
+    Causality, CoSimulationCaps, DefaultExperiment, DescriptionError, DisplayUnit,
+    ModelDescription, ScalarVariable, Unit, VariableKind,
 };
 pub use error::MasterError;
-pub use input_table::{InputError, InputTable};
+pub use input_table::{InputError, InputTable, MAX_INPUT_TABLE_BYTES};
 pub use instance::{parse_value, Fmu, Instance, StateHandle, StepStatus, Value};
+pub use library::{preload_global, LibraryError, PLATFORM};
+pub use logger::{install as install_logger, FmuMessage, KEEP as LOG_KEEP};
 pub use simulation::{
-    simulate, simulate_to, CsvSink, InputDerivatives, RowSink, SimulationOptions, SimulationResult,
-    SimulationSummary,
+    parse_param, simulate, simulate_to, Collected, CsvSink, InputDerivatives, Progress, RowSink,
+    SimulationOptions, SimulationResult, SimulationSummary,
 };
 pub use ssp::{SspError, SystemStructure};
-pub use system::{simulate_system, SystemArchive, SystemOptions};
+pub use system::{
+    simulate_system, SystemArchive, SystemOptions, MAX_SSP_DOCUMENT_BYTES, MAX_SYSTEM_STEPS,
+};

@@ -213,7 +213,7 @@ impl log::Log for StderrLogger {
     fn flush(&self) {}
 }
 
-/// Install a [`StderrLogger`] at `level` as the global logger (for the CLI).
+/// Install a `StderrLogger` (FMU messages to standard error through the `log` facade) at `level` as the global logger (for the CLI).
 /// Returns `false` if a logger was already installed.
 pub fn install(level: log::LevelFilter) -> bool {
     static LOGGER: std::sync::OnceLock<StderrLogger> = std::sync::OnceLock::new();
