@@ -103,7 +103,7 @@ fn instantiate_refuses_wrong_guid_type_and_missing_callbacks() {
     let ok = Fmu::<DevModel>::new("good");
     assert!(!ok.c.is_null());
     // SAFETY: pointers are to locals or CStrings alive for the call; the component was returned by instantiate and not yet freed.
-    let inst = unsafe { &*(ok.c as *const deltafmu::fmi::instance::Instance<DevModel>) };
+    let inst = unsafe { &*(ok.c as *const deltafmu::fmi::Instance<DevModel>) };
     assert_eq!(
         inst.context.resource_dir.as_deref(),
         Some(std::path::Path::new("/tmp/some where/resources"))

@@ -8,7 +8,7 @@
 use deltafmu::cosim::{CoSimModel, ModelError};
 use deltafmu::dev_model::DevModel;
 use deltafmu::fmi::ffi::{fmi2FMUstate, fmi2Status};
-use deltafmu::fmi::serialization::{FORMAT_VERSION, MAGIC};
+use deltafmu::fmi::{FORMAT_VERSION, MAGIC};
 use deltafmu::model_description::guid;
 use deltafmu::robot::DeltaRobot;
 

@@ -135,7 +135,7 @@ impl Fmi2Error {
 
     /// Log as `"{func name}: {message}"` with this error's status and category
     /// (`fmi2Discard` and worse always reach the master, see
-    /// [`crate::logging`]).
+    /// `logging.rs`).
     pub fn log(&self, logger: &CallbackLogger, func: Function) {
         logger.emit(
             self.status(),

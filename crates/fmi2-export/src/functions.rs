@@ -3,14 +3,14 @@
 //! Each function here has exactly the C signature of its `fmi2*TYPE`
 //! typedef; [`crate::export_fmi2!`] wraps them as `#[no_mangle]` symbols.
 //! Each is a thin wrapper: it converts its C arguments with the checked
-//! conversions of [`crate::conv`] and calls the safe method of [`Instance`]
-//! that does the work ([`crate::calls`]), inside the private `call`, which
+//! conversions of `conv.rs` and calls the safe method of [`Instance`]
+//! that does the work (`calls.rs`), inside the private `call`, which
 //!
 //! - refuses a NULL component,
 //! - checks the state against [`Function::mask`] (an illegal call sequence
 //!   is logged and returns `fmi2Error`, the instance unchanged),
 //! - traces the call (category `logCalls`),
-//! - runs the body under [`crate::panic_guard::guarded`] (`catch_unwind`
+//! - runs the body under `panic_guard::guarded` (`catch_unwind`
 //!   without the default panic hook's output on the host's stderr: a panic is
 //!   logged through the FMI logger, with its location, and returns
 //!   `fmi2Fatal`; the instance then only accepts `fmi2FreeInstance`),

@@ -3,18 +3,20 @@
 //! [`crate::export_fmi2!`] turns one model type into the 34 C symbols of the
 //! FMI 2.0 common + Co-Simulation API (and nothing else).
 //!
+//! One concept per module; the private ones' API is re-exported here:
 //! - [`state_machine`]: the states, and [`state_machine::Function`]: every
 //!   exported function with its C name and allowed-states mask.
-//! - [`error`]: [`error::Fmi2Error`], a failure with its `fmi2Status` and the
+//! - `error.rs`: [`Fmi2Error`], a failure with its `fmi2Status` and the
 //!   state it leads to.
-//! - [`instance`]: one instance, variable access rules, range checks.
-//! - [`calls`]: the function bodies, as safe methods of [`instance::Instance`].
-//! - [`conv`]: checked conversions of the C arguments (NULL, arrays, strings).
-//! - [`functions`]: the generic `extern "C"` functions (thin wrappers).
-//! - [`export`]: the `#[no_mangle]` wrappers and signature checks.
-//! - [`logging`]: the master's logger callback and log categories.
-//! - [`uri`]: `fmuResourceLocation` decoding.
-//! - [`serialization`]: FMU state snapshots and their byte format.
+//! - `instance.rs`: one [`Instance`], variable access rules, range checks.
+//! - `calls.rs`: the function bodies, as safe methods of [`Instance`].
+//! - `conv.rs`: checked conversions of the C arguments (NULL, arrays, strings).
+//! - `functions.rs`: the generic `extern "C"` functions (thin wrappers, used by the macro).
+//! - `export.rs`: the `#[no_mangle]` wrappers and signature checks ([`export_fmi2!`]).
+//! - `logging.rs`: the master's logger callback ([`CallbackLogger`]) and log categories.
+//! - `uri.rs`: `fmuResourceLocation` decoding.
+//! - `serialization.rs`: FMU state snapshots and their byte format ([`MAGIC`],
+//!   [`FORMAT_VERSION`]).
 //! - [`model_description`]: modelDescription.xml, the GUID and the HTML documentation, all
 //!   generated from the model's variable table.
 //!
@@ -26,21 +28,28 @@
 //! process-wide value is the memo of each model's GUID,
 //! [`model_description::cached_guid`], a pure function of the type.)
 
-pub mod calls;
-pub mod conv;
-pub mod error;
-pub mod export;
+mod calls;
+mod conv;
+mod error;
+mod export;
+#[doc(hidden)]
 pub mod functions;
-pub mod instance;
-pub mod logging;
+mod instance;
+mod logging;
 pub mod model_description;
-pub mod panic_guard;
-pub mod serialization;
+mod panic_guard;
+mod serialization;
 pub mod state_machine;
 #[cfg(test)]
 mod test_model;
+#[doc(hidden)]
 pub mod unload;
-pub mod uri;
+mod uri;
+
+pub use error::{ErrorKind, Fmi2Error};
+pub use instance::Instance;
+pub use logging::{all_categories, CallbackLogger};
+pub use serialization::{FORMAT_VERSION, MAGIC};
 
 /// The FMI 2.0 C types and typedefs (from `fmi-sys`, generated from the standard headers).
 pub use fmi_sys::fmi2 as ffi;
