@@ -178,7 +178,7 @@ pub fn build(kind: FmuKind, options: &BuildOptions) -> anyhow::Result<PathBuf> {
     let binary = match &options.binary {
         Some(b) => b.clone(),
         None => {
-            if !options.no_build {
+            if !options.no_build && !library_is_fresh(kind) {
                 cargo_build(kind)?;
             }
             kind.release_library()
@@ -197,6 +197,78 @@ pub fn build(kind: FmuKind, options: &BuildOptions) -> anyhow::Result<PathBuf> {
     let stamp = generation_time()?;
     (kind.spec().package_fmu)(&binary, template.as_deref(), stamp.as_deref(), &output)?;
     Ok(output)
+}
+
+/// Whether the release library of `kind` is newer than every source file it was built from,
+/// so that `cargo build` would do nothing (a no-op `cargo build` costs a large part of a short
+/// `deltafmu gate`): cargo's own dependency list next to the library (`<library>.d`, the
+/// Makefile-style list of every source file of the build), plus the workspace's manifests and
+/// lock file. A list naming a file outside this source tree (a target directory copied from
+/// another checkout), a missing or unreadable file, or no list at all means "not fresh", and
+/// cargo decides. A binary installed without its sources (no `Cargo.toml` in the source tree)
+/// cannot be rebuilt and counts as fresh when its library exists.
+pub fn library_is_fresh(kind: FmuKind) -> bool {
+    let library = kind.release_library();
+    let Ok(built) = std::fs::metadata(&library).and_then(|m| m.modified()) else {
+        return false;
+    };
+    let source = source_dir();
+    if !source.join("Cargo.toml").is_file() {
+        return true;
+    }
+    let Ok(list) = std::fs::read_to_string(library.with_extension("d")) else {
+        return false;
+    };
+    let newer = |path: &Path| {
+        std::fs::metadata(path)
+            .and_then(|m| m.modified())
+            .map_or(true, |m| m > built)
+    };
+    let mut deps = dep_info_paths(&list);
+    if deps.is_empty() {
+        return false;
+    }
+    let mut manifests = vec![source.join("Cargo.toml"), source.join("Cargo.lock")];
+    for dir in ["crates", "fmus"] {
+        if let Ok(entries) = std::fs::read_dir(source.join(dir)) {
+            manifests.extend(entries.flatten().map(|e| e.path().join("Cargo.toml")));
+        }
+    }
+    deps.extend(manifests.into_iter().filter(|p| p.is_file()));
+    deps.iter().all(|p| p.starts_with(&source) && !newer(p))
+}
+
+/// The prerequisites of a cargo dep-info file (`target: dep dep ...`, a space in a path escaped
+/// as `\ `).
+fn dep_info_paths(list: &str) -> Vec<PathBuf> {
+    let Some(line) = list.lines().find(|l| !l.trim().is_empty()) else {
+        return Vec::new();
+    };
+    // The target itself ends at the first unescaped ": ".
+    let Some(colon) = line.find(": ") else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    let mut current = String::new();
+    let mut chars = line[colon + 2..].chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '\\' if chars.peek() == Some(&' ') => {
+                current.push(' ');
+                chars.next();
+            }
+            ' ' => {
+                if !current.is_empty() {
+                    out.push(PathBuf::from(std::mem::take(&mut current)));
+                }
+            }
+            c => current.push(c),
+        }
+    }
+    if !current.is_empty() {
+        out.push(PathBuf::from(current));
+    }
+    out
 }
 
 fn cargo_build(kind: FmuKind) -> anyhow::Result<()> {
@@ -240,7 +312,20 @@ pub fn generation_time_from(source_date_epoch: Option<&str>) -> anyhow::Result<O
                 fmu_model::elide(text)
             )
         })?),
-        None => Command::new("git")
+        None => last_commit_time(),
+    };
+    Ok(seconds.map(|s| {
+        let time = std::time::UNIX_EPOCH + std::time::Duration::from_secs(s);
+        humantime::format_rfc3339_seconds(time).to_string()
+    }))
+}
+
+/// The time of the source tree's last commit (s since 1970), asked of git once per process
+/// (the gate experiment packages three FMUs).
+fn last_commit_time() -> Option<u64> {
+    static TIME: std::sync::OnceLock<Option<u64>> = std::sync::OnceLock::new();
+    *TIME.get_or_init(|| {
+        Command::new("git")
             .arg("-C")
             .arg(source_dir())
             .args(["log", "-1", "--format=%ct"])
@@ -252,12 +337,8 @@ pub fn generation_time_from(source_date_epoch: Option<&str>) -> anyhow::Result<O
                     .trim()
                     .parse::<u64>()
                     .ok()
-            }),
-    };
-    Ok(seconds.map(|s| {
-        let time = std::time::UNIX_EPOCH + std::time::Duration::from_secs(s);
-        humantime::format_rfc3339_seconds(time).to_string()
-    }))
+            })
+    })
 }
 
 /// The SSP system of the paper's split: `DeltaPlanner.fmu` (the part Simulink plays) driving
@@ -381,4 +462,25 @@ pub fn build_gate_ssp(options: &BuildOptions) -> anyhow::Result<PathBuf> {
         .unwrap_or_else(|| PathBuf::from("out").join("DeltaGate.ssp"));
     packaging::write_zip(&entries, &output)?;
     Ok(output)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Cargo's dep-info list: the target is dropped, escaped spaces stay in their path.
+    #[test]
+    fn dep_info_lists_every_prerequisite() {
+        let list = "/t/release/libx.so: /s/a.rs /s/dir\\ with\\ space/b.rs  /s/c.rs\n\n/s/a.rs:\n";
+        assert_eq!(
+            dep_info_paths(list),
+            vec![
+                PathBuf::from("/s/a.rs"),
+                PathBuf::from("/s/dir with space/b.rs"),
+                PathBuf::from("/s/c.rs")
+            ]
+        );
+        assert!(dep_info_paths("").is_empty());
+        assert!(dep_info_paths("no colon here").is_empty());
+    }
 }

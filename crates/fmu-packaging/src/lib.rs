@@ -204,8 +204,45 @@ pub fn check_binary(bytes: &[u8]) -> Result<(), String> {
     Ok(())
 }
 
-/// Write `entries` as a zip archive at `out` (parent folders created).
+/// The archive comment [`write_zip`] stamps: this prefix and the fingerprint of the entries.
+pub const FINGERPRINT_PREFIX: &str = "fmu-packaging entries ";
+
+/// A fingerprint of `entries` (names, contents, order): 64-bit SipHash with fixed keys, hex.
+/// Only used to recognise an archive this crate wrote from the very same entries; a different
+/// Rust release may hash differently, which only costs one re-packaging.
+pub fn fingerprint(entries: &[Entry]) -> String {
+    use std::hash::{DefaultHasher, Hash, Hasher};
+    let mut h = DefaultHasher::new();
+    entries.len().hash(&mut h);
+    for e in entries {
+        e.name.hash(&mut h);
+        e.data.hash(&mut h);
+    }
+    format!("{:016x}", h.finish())
+}
+
+/// Whether `out` is an archive [`write_zip`] wrote from entries with this fingerprint.
+fn up_to_date(out: &Path, fingerprint: &str) -> bool {
+    let Ok(file) = fs::File::open(out) else {
+        return false;
+    };
+    zip::ZipArchive::new(std::io::BufReader::new(file)).is_ok_and(|a| {
+        a.comment()
+            .strip_prefix(FINGERPRINT_PREFIX.as_bytes())
+            .is_some_and(|f| f == fingerprint.as_bytes())
+    })
+}
+
+/// Write `entries` as a zip archive at `out` (parent folders created), deflated at level 1
+/// (the shared library, most of the bytes, packs within a few percent of the default level at
+/// a fraction of the time). The archive comment is the entries' [`fingerprint`]; an existing
+/// `out` with the same fingerprint is left as it is (same entries, same bytes), so packaging
+/// an unchanged FMU again costs reading its central directory.
 pub fn write_zip(entries: &[Entry], out: &Path) -> Result<(), PackagingError> {
+    let fingerprint = fingerprint(entries);
+    if up_to_date(out, &fingerprint) {
+        return Ok(());
+    }
     if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
         fs::create_dir_all(parent).map_err(io(parent))?;
     }
@@ -214,9 +251,10 @@ pub fn write_zip(entries: &[Entry], out: &Path) -> Result<(), PackagingError> {
         source,
     };
     let file = fs::File::create(out).map_err(io(out))?;
-    let mut zip = zip::ZipWriter::new(file);
+    let mut zip = zip::ZipWriter::new(std::io::BufWriter::new(file));
     let opts = SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
+        .compression_level(Some(1))
         .last_modified_time(zip::DateTime::default())
         .unix_permissions(0o644);
     for e in entries {
@@ -228,7 +266,9 @@ pub fn write_zip(entries: &[Entry], out: &Path) -> Result<(), PackagingError> {
         zip.start_file(e.name.as_str(), o).map_err(zerr)?;
         zip.write_all(&e.data).map_err(io(out))?;
     }
-    zip.finish().map_err(zerr)?;
+    zip.set_comment(format!("{FINGERPRINT_PREFIX}{fingerprint}"))
+        .map_err(zerr)?;
+    zip.finish().map_err(zerr)?.flush().map_err(io(out))?;
     Ok(())
 }
 
@@ -246,6 +286,69 @@ pub fn build_fmu<M: CoSimModel>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn entry(name: &str, data: &[u8]) -> Entry {
+        Entry {
+            name: name.into(),
+            data: data.to_vec(),
+        }
+    }
+
+    fn read_back(path: &Path) -> Vec<(String, Vec<u8>)> {
+        use std::io::Read;
+        let mut a = zip::ZipArchive::new(fs::File::open(path).unwrap()).unwrap();
+        (0..a.len())
+            .map(|i| {
+                let mut f = a.by_index(i).unwrap();
+                let mut data = Vec::new();
+                f.read_to_end(&mut data).unwrap();
+                (f.name().unwrap().to_string(), data)
+            })
+            .collect()
+    }
+
+    /// An archive of the same entries is reused as it is; any change of a name, a byte or
+    /// the order writes it again, and a damaged archive is replaced.
+    #[test]
+    fn an_unchanged_archive_is_reused_and_a_changed_one_rewritten() {
+        let dir = std::env::temp_dir().join(format!("fmu-packaging-reuse-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        let out = dir.join("a.zip");
+        let a = vec![entry("x.txt", b"one"), entry("y.so", &[7u8; 5000])];
+        write_zip(&a, &out).unwrap();
+        let written = fs::read(&out).unwrap();
+        assert_eq!(
+            read_back(&out),
+            vec![
+                ("x.txt".into(), b"one".to_vec()),
+                ("y.so".into(), vec![7u8; 5000])
+            ]
+        );
+        // Same entries: the file is not rewritten (its modification time stays).
+        let before = fs::metadata(&out).unwrap().modified().unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        write_zip(&a, &out).unwrap();
+        assert_eq!(fs::metadata(&out).unwrap().modified().unwrap(), before);
+        assert_eq!(fs::read(&out).unwrap(), written);
+        // Changed contents, names or order: rewritten, and it reads back as the new entries.
+        for b in [
+            vec![entry("x.txt", b"two"), entry("y.so", &[7u8; 5000])],
+            vec![entry("z.txt", b"one"), entry("y.so", &[7u8; 5000])],
+            vec![entry("y.so", &[7u8; 5000]), entry("x.txt", b"one")],
+        ] {
+            assert_ne!(fingerprint(&a), fingerprint(&b));
+            write_zip(&b, &out).unwrap();
+            let got: Vec<_> = b.iter().map(|e| (e.name.clone(), e.data.clone())).collect();
+            assert_eq!(read_back(&out), got);
+            write_zip(&a, &out).unwrap();
+            assert_eq!(fs::read(&out).unwrap(), written, "same entries, same bytes");
+        }
+        // A damaged archive is replaced.
+        fs::write(&out, b"not a zip").unwrap();
+        write_zip(&a, &out).unwrap();
+        assert_eq!(fs::read(&out).unwrap(), written);
+        fs::remove_dir_all(&dir).unwrap();
+    }
 
     fn all_fmi_names() -> Vec<&'static str> {
         fmi2_export::state_machine::Function::ALL
