@@ -10,6 +10,12 @@
 //!   `fmi2Instantiate` to `fmi2Terminate` (and `fmi2FreeInstance`), with an
 //!   `fmi2GetReal` of the tool point after every step.
 //!
+//! - `fmu_gate/physics_10ms_mid_gate`: the same 10 ms of physics in process, without the
+//!   FMU: the simulator of the FMU's default plan and parameters advanced along the plan from
+//!   the same mid-gate time ([`PlanFollower::advance`], what the FMU's `fmi2DoStep` calls).
+//!   `do_step_10ms_mid_gate` minus this is the step's overhead beyond the physics (FFI layer,
+//!   outputs, planner look-ups, logging).
+//!
 //! Also printed: simulated seconds per wall second of the whole run (median
 //! of a few untimed-by-criterion runs).
 //!
@@ -22,7 +28,11 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use deltafmu::cosim::{CoSimModel, InstanceContext};
+use deltafmu::dynamics::{Parameters, Simulator};
+use deltafmu::follower::PlanFollower;
 use deltafmu::master::{Fmu, Instance, StepStatus};
+use deltafmu::DeltaRobot;
 
 /// Communication step (s).
 const STEP: f64 = 0.01;
@@ -120,6 +130,11 @@ fn whole_run(fmu: &Fmu, vrs: &[u32]) -> f64 {
     acc
 }
 
+/// The shortest of `n` timings.
+fn minimum(n: usize, mut once: impl FnMut() -> Duration) -> Duration {
+    (0..n).map(|_| once()).min().expect("n > 0")
+}
+
 fn bench(c: &mut Criterion) {
     let dir = tempfile::tempdir().unwrap();
     let fmu = Fmu::open(build_fmu(dir.path())).unwrap();
@@ -127,8 +142,9 @@ fn bench(c: &mut Criterion) {
     let (start, stop, _) = experiment(&fmu);
     let n = steps(&fmu);
 
-    // Simulated seconds per wall second, median of 5 whole runs.
-    let mut walls: Vec<f64> = (0..5)
+    // Simulated seconds per wall second, median and minimum of 21 whole runs (the machine
+    // is shared: the minimum is the figure to compare).
+    let mut walls: Vec<f64> = (0..21)
         .map(|_| {
             let t0 = Instant::now();
             std::hint::black_box(whole_run(&fmu, &vrs));
@@ -139,11 +155,16 @@ fn bench(c: &mut Criterion) {
     let wall = walls[walls.len() / 2];
     println!(
         "fmu_gate: whole gate run {:.3} s simulated ({n} steps of {STEP} s) in {:.3} ms wall \
-         (median of 5): {:.1} simulated s per wall s, {:.1} us per step incl. fmi2GetReal",
+         (median of 21): {:.1} simulated s per wall s, {:.1} us per step incl. fmi2GetReal",
         stop - start,
         wall * 1e3,
         (stop - start) / wall,
         wall / f64::from(n) * 1e6
+    );
+    println!(
+        "fmu_gate: whole gate run, minimum of 21: {:.3} ms wall, {:.1} simulated s per wall s",
+        walls[0] * 1e3,
+        (stop - start) / walls[0]
     );
 
     let mut group = c.benchmark_group("fmu_gate");
@@ -168,8 +189,66 @@ fn bench(c: &mut Criterion) {
             total
         })
     });
+    let min_step = minimum(2000, || {
+        inst.set_state(&snapshot).unwrap();
+        let t0 = Instant::now();
+        let s = inst.do_step(t_mid, h, false).unwrap();
+        let dt = t0.elapsed();
+        assert_eq!(s, StepStatus::Ok);
+        dt
+    });
     inst.free_state(&snapshot).unwrap();
     drop(inst);
+
+    // (a') The same 10 ms of physics in process.
+    let plan = DeltaRobot::new(&InstanceContext::default())
+        .planned()
+        .expect("the default program plans");
+    let q0 = plan.state_at(0.0);
+    let params = Parameters {
+        platform: deltafmu::dynamics::PlatformParams {
+            payload_attached: q0.magnet,
+            ..Parameters::default().platform
+        },
+        ..Parameters::default()
+    };
+    let follower = PlanFollower::new(plan.clone());
+    let mut sim = Simulator::new(*plan.geometry(), params, q0.q).unwrap();
+    follower
+        .advance(&mut sim, t_mid - start, &mut |_, _| {})
+        .unwrap();
+    let min_physics = minimum(2000, || {
+        let mut s = sim.clone();
+        let t0 = Instant::now();
+        follower
+            .advance(&mut s, t_mid - start + h, &mut |_, _| {})
+            .unwrap();
+        let dt = t0.elapsed();
+        std::hint::black_box(&s);
+        dt
+    });
+    println!(
+        "fmu_gate: 10 ms mid-gate, minimum of 2000: fmi2DoStep {:.3} us, physics {:.3} us, \
+         overhead beyond the physics {:.3} us",
+        min_step.as_secs_f64() * 1e6,
+        min_physics.as_secs_f64() * 1e6,
+        (min_step.as_secs_f64() - min_physics.as_secs_f64()) * 1e6
+    );
+    group.bench_function("physics_10ms_mid_gate", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                let mut s = sim.clone();
+                let t0 = Instant::now();
+                follower
+                    .advance(&mut s, t_mid - start + h, &mut |_, _| {})
+                    .unwrap();
+                total += t0.elapsed();
+                std::hint::black_box(&s);
+            }
+            total
+        })
+    });
 
     // (b) A whole gate run.
     group.sample_size(10);

@@ -34,6 +34,11 @@ pub struct Model {
     pub rod: RodModel,
     /// Platform ball joints `rho_ij` relative to O', body frame.
     pub joints: [[Vector3<f64>; 2]; 3],
+    /// The joints relative to the current centre of mass, `rho_ij - c` (body frame), hoisted
+    /// out of the right-hand side; follows the payload state.
+    pub levers: [[Vector3<f64>; 2]; 3],
+    /// Elbow ball joint offsets from `B_i` along the motor axis, `s_j (w/2) u_i` (m).
+    pub elbow_offsets: [[Vector3<f64>; 2]; 3],
     /// Tool point relative to O', body frame: `(0, 0, -d)`.
     pub tool: Vector3<f64>,
     /// Current platform mass properties.
@@ -77,6 +82,11 @@ fn rotation_matrix(s: &State) -> Matrix3<f64> {
     )
 }
 
+/// `rho_ij - c` for every joint.
+fn levers(joints: &[[Vector3<f64>; 2]; 3], mass: &MassProperties) -> [[Vector3<f64>; 2]; 3] {
+    joints.map(|pair| pair.map(|j| j - mass.com))
+}
+
 /// The model evaluated at one state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Evaluation {
@@ -104,10 +114,14 @@ impl Model {
                 *j = platform_joint(geometry, params.rod.width, arm, rod);
             }
         }
+        let arms = [0, 1, 2].map(|i| ArmModel::new(geometry, params, i));
+        let mass = MassProperties::new(geometry, params, payload);
+        let half_w = params.rod.width / 2.0;
+        let elbow_offsets = [0, 1, 2].map(|i| [arms[i].axis * half_w, arms[i].axis * -half_w]);
         Model {
             geometry: *geometry,
             params: *params,
-            arms: [0, 1, 2].map(|i| ArmModel::new(geometry, params, i)),
+            arms,
             rod: RodModel {
                 stiffness: params.rod.stiffness,
                 damping: params.rod.damping,
@@ -115,8 +129,10 @@ impl Model {
                 length_errors: params.errors.rod_length,
             },
             joints,
+            levers: levers(&joints, &mass),
+            elbow_offsets,
             tool: Vector3::new(0.0, 0.0, -geometry.tool_offset()),
-            mass: MassProperties::new(geometry, params, payload),
+            mass,
             payload,
         }
     }
@@ -193,20 +209,18 @@ impl Model {
         let vc = s.com_velocity();
         let wb = s.omega_body();
         let ww = rot * wb;
-        let half_w = self.params.rod.width / 2.0;
 
         let mut force = Vector3::new(0.0, 0.0, -self.mass.mass * self.params.gravity);
         let mut torque_w = Vector3::zeros();
         let mut q_rod = Joints::zeros();
         let mut tensions = [0.0; 6];
         let mut lengths = [0.0; 6];
-        for (i, arm) in self.arms.iter().enumerate() {
+        for i in 0..3 {
             let (b, db) = (pose.elbow[i], pose.d_elbow[i]);
             let e_dot = db * theta_dot[i];
             for j in 0..2 {
-                let sign = if j == 0 { half_w } else { -half_w };
-                let e = b + arm.axis * sign;
-                let arm_b = rot * (self.joints[i][j] - self.mass.com);
+                let e = b + self.elbow_offsets[i][j];
+                let arm_b = rot * self.levers[i][j];
                 let f = xc + arm_b;
                 let f_dot = vc + ww.cross(&arm_b);
                 let d = f - e;
@@ -347,6 +361,7 @@ impl Model {
         s.set_com(&(o + c_new));
         s.set_com_velocity(&(v_o + w.cross(&c_new)));
         self.mass = new_mass;
+        self.levers = levers(&self.joints, &self.mass);
         self.payload = payload;
     }
 

@@ -360,31 +360,25 @@ impl Simulator {
         let model = self.model;
         // RK4 stages share times (the two middle ones; a step's last and the
         // next step's first): keep the last two command evaluations, with
-        // the arm pose they imply in prescribed mode.
+        // the arm pose they imply in prescribed mode. A new time replaces the
+        // older of the two in place (no copies).
         let prescribed = model.prescribed();
-        let mut cache: [(f64, JointTarget, ArmPose); 2] =
-            [(f64::NAN, JointTarget::default(), ArmPose::default()); 2];
-        let mut f = |t: f64, x: &Vector| {
-            let slot = if cache[0].0 == t {
-                0
-            } else if cache[1].0 == t {
-                1
-            } else {
+        let mut cache = StageCache::new();
+        let rhs = |cache: &mut StageCache, t: f64, x: &Vector| {
+            let (target, pose) = cache.get(t, |t| {
                 let target = command.target(t);
                 let pose = if prescribed {
                     model.arm_pose(target.q, target.qd)
                 } else {
                     ArmPose::default()
                 };
-                cache[0] = cache[1];
-                cache[1] = (t, target, pose);
-                1
-            };
+                (target, pose)
+            });
             let s = State { x: *x };
             if prescribed {
-                model.derivative_prescribed(&s, &cache[slot].1, &cache[slot].2)
+                model.derivative_prescribed(&s, target, pose)
             } else {
-                model.derivative(&s, &cache[slot].1)
+                model.derivative(&s, target)
             }
         };
         loop {
@@ -394,7 +388,12 @@ impl Simulator {
             }
             let t_k = self.grid_time(self.grid_index);
             let mut next = State {
-                x: rk4_step(&mut f, t_k, t_next, &self.grid_state.x),
+                x: rk4_step(
+                    &mut |t, x| rhs(&mut cache, t, x),
+                    t_k,
+                    t_next,
+                    &self.grid_state.x,
+                ),
             };
             let q = next.quaternion().normalize();
             next.set_quaternion(&q);
@@ -406,7 +405,12 @@ impl Simulator {
                 });
             }
             if self.grid_index % CHECK_EVERY == 0 {
-                self.check(&next, t_next, command)?;
+                // The step's last stage was at `t_next`: its command is cached.
+                let target = match cache.find(t_next) {
+                    Some(target) => *target,
+                    None => command.target(t_next),
+                };
+                self.check(&next, t_next, &target)?;
             }
             self.grid_state = next;
             self.grid_index += 1;
@@ -417,14 +421,23 @@ impl Simulator {
             self.grid_state
         } else {
             let mut s = State {
-                x: rk4_step(&mut f, t_grid, t_end, &self.grid_state.x),
+                x: rk4_step(
+                    &mut |t, x| rhs(&mut cache, t, x),
+                    t_grid,
+                    t_end,
+                    &self.grid_state.x,
+                ),
             };
             let q = s.quaternion().normalize();
             s.set_quaternion(&q);
             s
         };
         self.time = t_end.max(self.time);
-        self.target = command.target(self.time);
+        // The last stage was at the end time (a grid point or the partial step's end).
+        self.target = match cache.find(self.time) {
+            Some(target) => *target,
+            None => command.target(self.time),
+        };
         if self.model.prescribed() {
             self.state.set_theta(&self.target.q);
             self.state.set_theta_dot(&self.target.qd);
@@ -432,17 +445,14 @@ impl Simulator {
         Ok(())
     }
 
-    fn check(&self, s: &State, t: f64, command: &impl JointCommand) -> Result<(), DynamicsError> {
-        let target = command.target(t);
-        let (theta, _) = self.model.arm_motion(s, &target);
+    fn check(&self, s: &State, t: f64, target: &JointTarget) -> Result<(), DynamicsError> {
+        let (theta, _) = self.model.arm_motion(s, target);
         let rot = self.model.rotation(s);
-        let half_w = self.model.params.rod.width / 2.0;
         for (i, arm) in self.model.arms.iter().enumerate() {
             let (b, _) = arm.elbow(theta[i]);
             for j in 0..2 {
-                let sign = if j == 0 { half_w } else { -half_w };
-                let f = s.com() + rot * (self.model.joints[i][j] - self.model.mass.com);
-                let l = (f - b - arm.axis * sign).norm();
+                let f = s.com() + rot * self.model.levers[i][j];
+                let l = (f - b - self.model.elbow_offsets[i][j]).norm();
                 let l2 = self.model.rod.rest_length_of(2 * i + j);
                 let strain = (l - l2) / l2;
                 if strain.abs() > MAX_ROD_STRAIN {
@@ -498,6 +508,50 @@ impl Simulator {
             preload_margin: m.params.rod.preload - max_t,
             payload_attached: m.payload,
         }
+    }
+}
+
+/// The last two command evaluations of [`Simulator::advance`] (time, target, arm pose); a new
+/// time overwrites the older slot.
+struct StageCache {
+    slots: [(f64, JointTarget, ArmPose); 2],
+    newest: usize,
+}
+
+impl StageCache {
+    fn new() -> Self {
+        StageCache {
+            slots: [(f64::NAN, JointTarget::default(), ArmPose::default()); 2],
+            newest: 1,
+        }
+    }
+
+    /// The cached entry at exactly `t`.
+    #[inline]
+    fn find(&self, t: f64) -> Option<&JointTarget> {
+        self.slots.iter().find(|s| s.0 == t).map(|s| &s.1)
+    }
+
+    /// The entry at `t`, evaluated with `eval` if not cached.
+    #[inline(always)]
+    fn get(
+        &mut self,
+        t: f64,
+        eval: impl FnOnce(f64) -> (JointTarget, ArmPose),
+    ) -> (&JointTarget, &ArmPose) {
+        let slot = if self.slots[self.newest].0 == t {
+            self.newest
+        } else if self.slots[1 - self.newest].0 == t {
+            1 - self.newest
+        } else {
+            let slot = 1 - self.newest;
+            let (target, pose) = eval(t);
+            self.slots[slot] = (t, target, pose);
+            self.newest = slot;
+            slot
+        };
+        let s = &self.slots[slot];
+        (&s.1, &s.2)
     }
 }
 

@@ -23,7 +23,11 @@
 //!   `input_interpolation` ([`setpoints`]: by default a C1 cubic two steps late), logged once
 //!   per instance. The Boolean input `magnet` switches the payload at the start of a step.
 //!
-//! Outputs are computed at the end of initialisation and of every step.
+//! Outputs are computed when they are read: initialisation and every step only mark them
+//! stale, and the first `fmi2Get*` (or `fmi2GetFMUstate`) after that evaluates them all at the
+//! model's current time, so a master that steps without reading pays nothing for them. The
+//! plan's joint state at the end of a step is looked up once and kept for the outputs and the
+//! next step's segment check.
 
 pub mod choices;
 pub mod configuration;
@@ -32,6 +36,7 @@ pub mod setpoints;
 pub mod validation;
 pub mod variables;
 
+use std::cell::{Cell, RefCell};
 use std::marker::PhantomData;
 use std::path::PathBuf;
 
@@ -40,7 +45,7 @@ use serde::{Deserialize, Serialize};
 use crate::dynamics::{JointTarget, Simulator};
 use crate::follower::PlanFollower;
 use crate::kinematics::Joints;
-use crate::planner::{Plan, Program};
+use crate::planner::{JointState, Plan, Program};
 use choices::{Choice, Mode};
 use configuration::Config;
 use fmu_model::{
@@ -119,6 +124,8 @@ struct Run {
     sim: Simulator,
     /// `input_interpolation` (a fixed parameter: read once, not at every step).
     input_rule: InputRule,
+    /// The plan's joint state at a simulator time, the last one looked up (program mode).
+    plan_state: Option<(f64, JointState)>,
 }
 
 /// The Delta robot's dynamics as a co-simulation model, with the planner when the variant
@@ -126,7 +133,10 @@ struct Run {
 #[derive(Clone, Debug)]
 pub struct RobotModel<V: Variant> {
     variant: PhantomData<V>,
-    store: VariableStore,
+    /// The variable values; the outputs in it are current unless `outputs_stale`.
+    store: RefCell<VariableStore>,
+    /// Whether the outputs in `store` are older than the simulator ([`RobotModel::refresh`]).
+    outputs_stale: Cell<bool>,
     resource_dir: Option<PathBuf>,
     start_time: f64,
     run: Option<Run>,
@@ -196,7 +206,7 @@ impl<V: Variant> RobotModel<V> {
 
     /// The configuration the parameter values give (the plant always follows its inputs).
     fn config(&self) -> Result<Config, ModelError> {
-        let mut config = Config::from_store(V::table(), &self.store)?;
+        let mut config = Config::from_store(V::table(), &self.store.borrow())?;
         if V::KIND == ModelKind::Plant {
             config.mode = Mode::External;
         }
@@ -206,7 +216,7 @@ impl<V: Variant> RobotModel<V> {
     /// The current input values.
     fn inputs(&self) -> Inputs {
         V::table()
-            .read_inputs(&self.store)
+            .read_inputs(&self.store.borrow())
             .expect("the store holds the table's inputs")
     }
 
@@ -237,6 +247,7 @@ impl<V: Variant> RobotModel<V> {
             schedule,
             sim,
             input_rule: config.input_interpolation,
+            plan_state: None,
         })
     }
 
@@ -268,14 +279,26 @@ impl<V: Variant> RobotModel<V> {
         }
     }
 
-    /// Write the simulator's outputs into the store.
-    fn update_outputs(&mut self) {
+    /// Mark the outputs stale: the next read evaluates them ([`RobotModel::refresh`]).
+    fn outputs_changed(&mut self) {
+        self.outputs_stale.set(self.run.is_some());
+    }
+
+    /// Write the simulator's outputs into the store if they are stale.
+    fn refresh(&self) {
+        if !self.outputs_stale.get() {
+            return;
+        }
+        self.outputs_stale.set(false);
         let Some(run) = &self.run else { return };
         let o = run.sim.outputs();
         let t = run.sim.time();
         let (q_ref, segment, done) = match run.schedule.plan() {
             Some(plan) => {
-                let s = plan.state_at(t);
+                let s = match run.plan_state {
+                    Some((at, s)) if at == t => s,
+                    _ => plan.state_at(t),
+                };
                 (s.q, s.segment as i32, s.done)
             }
             None => (self.external_start(), 0, false),
@@ -287,7 +310,7 @@ impl<V: Variant> RobotModel<V> {
             done,
         };
         V::table()
-            .write_outputs(&mut self.store, &observed)
+            .write_outputs(&mut self.store.borrow_mut(), &observed)
             .expect("the store holds the table's outputs");
     }
 
@@ -300,7 +323,10 @@ impl<V: Variant> RobotModel<V> {
             .expect("program mode has a plan");
         let plan = follower.plan();
         let t0 = run.sim.time();
-        let seg_before = plan.state_at(t0).segment;
+        let seg_before = match run.plan_state {
+            Some((at, s)) if at == t0 => s.segment,
+            _ => plan.state_at(t0).segment,
+        };
         follower
             .advance(&mut run.sim, t_end, &mut |te, on| {
                 log.log(
@@ -317,7 +343,9 @@ impl<V: Variant> RobotModel<V> {
                 );
             })
             .map_err(|e| ModelError::Step(e.to_string()))?;
-        let seg_after = plan.state_at(t_end).segment;
+        let t1 = run.sim.time();
+        let after = plan.state_at(t1);
+        let seg_after = after.segment;
         if seg_after != seg_before {
             if let Some(seg) = plan.segments().get(seg_after.wrapping_sub(1)) {
                 log.log(
@@ -330,6 +358,7 @@ impl<V: Variant> RobotModel<V> {
                 );
             }
         }
+        run.plan_state = Some((t1, after));
         Ok(())
     }
 
@@ -378,7 +407,7 @@ impl<V: Variant> RobotModel<V> {
                 // The ramp's end becomes the held value until the master sets new inputs.
                 inputs.theta_cmd = command(t_end).q;
                 V::table()
-                    .write_inputs(&mut self.store, &inputs)
+                    .write_inputs(self.store.get_mut(), &inputs)
                     .expect("the store holds the table's inputs");
             }
             None => {
@@ -411,7 +440,8 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
     fn new(ctx: &InstanceContext) -> Self {
         RobotModel {
             variant: PhantomData,
-            store: V::table().start_store(),
+            store: RefCell::new(V::table().start_store()),
+            outputs_stale: Cell::new(false),
             resource_dir: ctx.resource_dir.clone(),
             start_time: 0.0,
             run: None,
@@ -423,16 +453,20 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
     }
 
     fn get_real(&self, vr: u32) -> Result<f64, ModelError> {
-        self.store.real(vr)
+        self.refresh();
+        self.store.borrow().real(vr)
     }
     fn get_integer(&self, vr: u32) -> Result<i32, ModelError> {
-        self.store.integer(vr)
+        self.refresh();
+        self.store.borrow().integer(vr)
     }
     fn get_boolean(&self, vr: u32) -> Result<bool, ModelError> {
-        self.store.boolean(vr)
+        self.refresh();
+        self.store.borrow().boolean(vr)
     }
     fn get_string(&self, vr: u32) -> Result<String, ModelError> {
-        self.store.string(vr).map(str::to_string)
+        self.refresh();
+        self.store.borrow().string(vr).map(str::to_string)
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), ModelError> {
@@ -445,19 +479,27 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
                 reason: "must be a finite number".into(),
             });
         }
-        *self.store.real_mut(vr)? = value;
+        // The outputs of the last step are those of its inputs, not of a newer one.
+        self.refresh();
+        *self.store.get_mut().real_mut(vr)? = value;
         Ok(())
     }
     fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), ModelError> {
-        *self.store.integer_mut(vr)? = value;
+        // The outputs of the last step are those of its inputs, not of a newer one.
+        self.refresh();
+        *self.store.get_mut().integer_mut(vr)? = value;
         Ok(())
     }
     fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), ModelError> {
-        *self.store.boolean_mut(vr)? = value;
+        // The outputs of the last step are those of its inputs, not of a newer one.
+        self.refresh();
+        *self.store.get_mut().boolean_mut(vr)? = value;
         Ok(())
     }
     fn set_string(&mut self, vr: u32, value: &str) -> Result<(), ModelError> {
-        *self.store.string_mut(vr)? = value.to_string();
+        // The outputs of the last step are those of its inputs, not of a newer one.
+        self.refresh();
+        *self.store.get_mut().string_mut(vr)? = value.to_string();
         Ok(())
     }
 
@@ -489,7 +531,7 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
         self.run = Some(run);
         self.setpoints = None;
         self.derivatives_set = false;
-        self.update_outputs();
+        self.outputs_changed();
         Ok(())
     }
 
@@ -554,7 +596,7 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
         } else {
             self.step_program(t_end, log)?;
         }
-        self.update_outputs();
+        self.outputs_changed();
         Ok(StepOutcome::Completed)
     }
 
@@ -563,9 +605,10 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
     }
 
     fn serialize(&self) -> Vec<u8> {
+        self.refresh();
         let snap = Snapshot {
             format: STATE_FORMAT,
-            store: self.store.clone(),
+            store: self.store.borrow().clone(),
             resource_dir: self.resource_dir.clone(),
             start_time: self.start_time,
             program: self.run.as_ref().and_then(|r| r.schedule.program.clone()),
@@ -594,7 +637,8 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
         validation::check_snapshot(V::table(), V::KIND, &snap)?;
         let mut model = RobotModel {
             variant: PhantomData,
-            store: snap.store,
+            store: RefCell::new(snap.store),
+            outputs_stale: Cell::new(false),
             resource_dir: snap.resource_dir,
             start_time: snap.start_time,
             run: None,
@@ -611,6 +655,7 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
                 schedule,
                 sim,
                 input_rule,
+                plan_state: None,
             });
         }
         Ok(model)
