@@ -231,3 +231,48 @@ fn deltarobot_fmu_matches_fmpy() {
         "held inputs should lag the table by a step ({held_worst:e} rad)"
     );
 }
+
+/// Without `debug_logging` the master instantiates this workspace's FMUs with logging off; a
+/// failed call's error message (status fmi2Error, category logStatusError) still reaches the
+/// error it returns, and a run that succeeds is the same with debug logging on and off.
+#[test]
+fn errors_are_explained_with_logging_off() {
+    use deltafmu::master::{simulate, SimulationOptions, Value};
+    let work = tempfile::tempdir().unwrap();
+    let Some(fmu) = build_fmu(work.path()) else {
+        return;
+    };
+    let fmu = Fmu::open(&fmu).unwrap();
+    assert!(fmu.reports_errors_without_logging());
+    // Rod damping this high needs an internal step below MIN_INTERNAL_STEP: initialisation
+    // fails, and the FMU says why.
+    let options = SimulationOptions {
+        stop: Some(0.05),
+        step: Some(0.01),
+        params: vec![("c_rod".into(), Value::Real(1e9))],
+        ..SimulationOptions::default()
+    };
+    assert!(!options.debug_logging);
+    let e = simulate(&fmu, &options, &mut |_, _| {}).unwrap_err();
+    let text = format!("{e:#}");
+    assert!(
+        text.contains("MIN_INTERNAL_STEP") && text.contains("fmi2ExitInitializationMode"),
+        "the FMU's explanation is missing: {text}"
+    );
+    // A run that works gives the same values with and without debug logging.
+    let quiet = SimulationOptions {
+        stop: Some(0.2),
+        step: Some(0.01),
+        ..SimulationOptions::default()
+    };
+    let verbose = SimulationOptions {
+        debug_logging: true,
+        ..quiet.clone()
+    };
+    let a = simulate(&fmu, &quiet, &mut |_, _| {}).unwrap();
+    let b = simulate(&fmu, &verbose, &mut |_, _| {}).unwrap();
+    let (mut ta, mut tb) = (Vec::new(), Vec::new());
+    a.write_csv(&mut ta).unwrap();
+    b.write_csv(&mut tb).unwrap();
+    assert_eq!(ta, tb);
+}

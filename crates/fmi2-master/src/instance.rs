@@ -162,6 +162,35 @@ impl Fmu {
         file_uri(&self.dir.path().join("resources"))
     }
 
+    /// Whether the FMU was exported by this workspace (`generationTool` `deltafmu ...`): its
+    /// FMI layer forwards every message of status `fmi2Discard` or worse, the explanation of a
+    /// failed call, whatever `loggingOn` and the enabled categories say.
+    pub fn reports_errors_without_logging(&self) -> bool {
+        self.description
+            .generation_tool
+            .as_deref()
+            .is_some_and(|t| t.starts_with("deltafmu "))
+    }
+
+    /// `fmi2Instantiate` as Co-Simulation with the logging a run asks for: with
+    /// `debug_logging`, `loggingOn` and `fmi2SetDebugLogging(true)` for every category;
+    /// without it, `loggingOn = false` for an FMU that explains its errors regardless
+    /// ([`Fmu::reports_errors_without_logging`]: nothing is traced or formatted per call),
+    /// else `loggingOn = true`, since other FMUs (pythonfmu's, for one) report a failed
+    /// call's reason only with logging on.
+    pub fn instantiate_for_run(
+        &self,
+        name: &str,
+        debug_logging: bool,
+    ) -> Result<Instance<'_>, MasterError> {
+        let logging_on = debug_logging || !self.reports_errors_without_logging();
+        let mut inst = self.instantiate(name, false, logging_on)?;
+        if debug_logging {
+            inst.set_debug_logging(true)?;
+        }
+        Ok(inst)
+    }
+
     /// `fmi2Instantiate` as Co-Simulation.
     pub fn instantiate(
         &self,

@@ -4,8 +4,10 @@
 //! accumulation, so there is no drift), and the loop is the one fmpy runs for
 //! an FMI 2.0 CS FMU, so both masters make bit-identical calls:
 //!
-//! 1. `fmi2Instantiate` (with `loggingOn`, so that the FMU explains errors;
-//!    see [`super::logger`] for what is shown and kept), `fmi2SetupExperiment(tol, start, stop)`, parameters
+//! 1. `fmi2Instantiate` (logging as [`Fmu::instantiate_for_run`]: everything with
+//!    [`SimulationOptions::debug_logging`], else off for this workspace's FMUs, which explain
+//!    a failed call regardless, and on for others, so that they explain theirs; see
+//!    [`super::logger`] for what is shown and kept), `fmi2SetupExperiment(tol, start, stop)`, parameters
 //!    set, `fmi2EnterInitializationMode`, inputs at `start` applied,
 //!    `fmi2ExitInitializationMode`, outputs recorded at `start`;
 //! 2. while `t < stop` (with `isclose`): `next = start + (k + 1) h`; when the
@@ -55,8 +57,8 @@ pub struct SimulationOptions {
     /// held inputs switch at the first communication point at or after their
     /// change), as a fixed-step tool such as Simulink does.
     pub fixed_grid: bool,
-    /// Call fmi2SetDebugLogging(true) for all categories (the instance is
-    /// always created with loggingOn, so that errors are explained).
+    /// Instantiate with loggingOn and call fmi2SetDebugLogging(true) for all categories
+    /// (without it: [`Fmu::instantiate_for_run`]).
     pub debug_logging: bool,
     /// Variables to record; empty means every non-String output.
     pub outputs: Vec<String>,
@@ -349,12 +351,10 @@ pub fn simulate_to(
     let recorder = Recorder::new(&vars);
     let tolerance = options.tolerance.or(md.default_experiment.tolerance);
 
-    // loggingOn so that the FMU reports its errors; the logger decides what
-    // to show, and keeps the recent messages for error reports.
-    let mut inst = fmu.instantiate(&md.co_simulation.model_identifier, false, true)?;
-    if options.debug_logging {
-        inst.set_debug_logging(true)?;
-    }
+    // Logging so that the FMU reports its errors (and only what is asked: tracing every call
+    // costs time); the logger keeps the recent messages for error reports.
+    let mut inst =
+        fmu.instantiate_for_run(&md.co_simulation.model_identifier, options.debug_logging)?;
     inst.setup_experiment(tolerance, g.start, Some(g.stop))?;
     for (name, value) in &options.params {
         inst.set(name, value.clone())?;

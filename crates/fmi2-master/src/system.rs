@@ -4,7 +4,8 @@
 //! The scheme, the one fmpy's `fmpy.ssp.simulation.simulate_ssp` runs (Jacobi), so both give
 //! the same result where both apply:
 //!
-//! 1. every component instantiated (`loggingOn`), `fmi2SetupExperiment(tol, start, stop)`,
+//! 1. every component instantiated (logging as [`super::Fmu::instantiate_for_run`]),
+//!    `fmi2SetupExperiment(tol, start, stop)`,
 //!    the parameter bindings of the SSD (then the caller's values) set by `Component.variable`,
 //!    `fmi2EnterInitializationMode`;
 //! 2. initialisation in the connections' order (a component after those it reads, listed
@@ -353,10 +354,7 @@ pub fn simulate_system(
 
     let mut instances = Vec::with_capacity(system.fmus.len());
     for (c, fmu) in s.components.iter().zip(&system.fmus) {
-        let mut inst = fmu.instantiate(&c.name, false, true)?;
-        if options.debug_logging {
-            inst.set_debug_logging(true)?;
-        }
+        let mut inst = fmu.instantiate_for_run(&c.name, options.debug_logging)?;
         let tol = options
             .tolerance
             .or(fmu.description().default_experiment.tolerance);
