@@ -621,19 +621,12 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
     }
 
     fn deserialize(bytes: &[u8]) -> Result<Self, ModelError> {
-        let snap: Snapshot = serde_json::from_slice(bytes)
-            .map_err(|e| ModelError::State(fmu_model::elide_quoted(e.to_string())))?;
-        if snap.format != STATE_FORMAT {
-            return Err(ModelError::State(format!(
-                "state format {} is not the supported format {STATE_FORMAT}",
-                snap.format
-            )));
-        }
-        if !snap.store.same_layout(&V::table().start_store()) {
-            return Err(ModelError::State(
-                "the variable table does not match this model".into(),
-            ));
-        }
+        let snap: Snapshot = validation::parse_snapshot(
+            bytes,
+            |s: &Snapshot| (s.format, &s.store),
+            STATE_FORMAT,
+            &V::table().start_store(),
+        )?;
         validation::check_snapshot(V::table(), V::KIND, &snap)?;
         let mut model = RobotModel {
             variant: PhantomData,

@@ -219,19 +219,12 @@ impl CoSimModel for DeltaPlanner {
     }
 
     fn deserialize(bytes: &[u8]) -> Result<Self, ModelError> {
-        let snap: Snapshot = serde_json::from_slice(bytes)
-            .map_err(|e| ModelError::State(fmu_model::elide_quoted(e.to_string())))?;
-        if snap.format != PLANNER_STATE_FORMAT {
-            return Err(ModelError::State(format!(
-                "state format {} is not the supported format {PLANNER_STATE_FORMAT}",
-                snap.format
-            )));
-        }
-        if !snap.store.same_layout(&variables::planner().start_store()) {
-            return Err(ModelError::State(
-                "the variable table does not match this model".into(),
-            ));
-        }
+        let snap: Snapshot = super::validation::parse_snapshot(
+            bytes,
+            |s: &Snapshot| (s.format, &s.store),
+            PLANNER_STATE_FORMAT,
+            &variables::planner().start_store(),
+        )?;
         super::validation::check_values(variables::planner(), &snap.store)?;
         super::validation::check_start_time(snap.start_time)?;
         if !snap.elapsed.is_finite() || snap.elapsed.abs() > crate::dynamics::MAX_SIMULATED_TIME {

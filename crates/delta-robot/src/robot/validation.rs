@@ -64,6 +64,30 @@ pub fn check_step_representable(t: f64, h: f64) -> Result<(), ModelError> {
     )))
 }
 
+/// Parse a snapshot's JSON and check its format version and its store's layout against the
+/// model's (the first checks of every model's `deserialize`); `header` reads both from `S`.
+pub(super) fn parse_snapshot<S: serde::de::DeserializeOwned>(
+    bytes: &[u8],
+    header: fn(&S) -> (u32, &fmu_model::VariableStore),
+    expected_format: u32,
+    expected_store: &fmu_model::VariableStore,
+) -> Result<S, ModelError> {
+    let snap: S = serde_json::from_slice(bytes)
+        .map_err(|e| ModelError::State(fmu_model::elide_quoted(e.to_string())))?;
+    let (format, store) = header(&snap);
+    if format != expected_format {
+        return Err(ModelError::State(format!(
+            "state format {format} is not the supported format {expected_format}"
+        )));
+    }
+    if !store.same_layout(expected_store) {
+        return Err(ModelError::State(
+            "the variable table does not match this model".into(),
+        ));
+    }
+    Ok(snap)
+}
+
 fn refused(what: impl std::fmt::Display) -> ModelError {
     ModelError::State(format!("the serialised state is refused: {what}"))
 }
