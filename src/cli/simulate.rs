@@ -142,15 +142,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let summary = stream(&args, |sink, progress| {
         simulate_to(&fmu, &options, sink, progress)
     });
-    let summary = match summary {
-        Ok(summary) => summary,
-        Err(e) => {
-            if let Some(path) = &args.out {
-                let _ = std::fs::remove_file(path);
-            }
-            return Err(e.context(format!("simulation of {} failed", args.fmu.display())));
-        }
-    };
+    // `stream` has removed a failed run's partial file.
+    let summary =
+        summary.with_context(|| format!("simulation of {} failed", args.fmu.display()))?;
     if let Some(t) = summary.terminated_at {
         eprintln!("deltafmu: note: the FMU ended the simulation at t = {t} s");
     }

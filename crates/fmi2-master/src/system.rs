@@ -212,7 +212,9 @@ fn latch(link: &mut Link, instances: &mut [Instance<'_>]) -> Result<(), MasterEr
     Ok(())
 }
 
-fn feed(link: &Link, instances: &mut [Instance<'_>]) -> Result<(), MasterError> {
+/// Set the link's latched value on its input, and its derivatives too when `derivatives`
+/// (not during initialisation, where FMI 2.0 has no input derivatives to set).
+fn feed(link: &Link, instances: &mut [Instance<'_>], derivatives: bool) -> Result<(), MasterError> {
     let dst = &mut instances[link.to];
     let vr = [link.to_var.value_reference];
     match (&link.to_var.kind, &link.value) {
@@ -230,7 +232,7 @@ fn feed(link: &Link, instances: &mut [Instance<'_>]) -> Result<(), MasterError> 
             })
         }
     }
-    if link.orders > 0 {
+    if derivatives && link.orders > 0 {
         let vrs = vec![link.to_var.value_reference; link.orders as usize];
         let orders: Vec<i32> = (1..=link.orders).collect();
         dst.set_real_input_derivatives(&vrs, &orders, &link.derivatives)?;
@@ -362,17 +364,7 @@ pub fn simulate_system(
         for l in links.iter_mut().filter(|l| l.to == i) {
             // The source has left initialisation (or sits on a cycle): its outputs are set.
             l.value = instances[l.from].get_variable(&l.from_var)?;
-            feed(
-                &Link {
-                    orders: 0,
-                    from_var: l.from_var.clone(),
-                    to_var: l.to_var.clone(),
-                    value: l.value.clone(),
-                    derivatives: Vec::new(),
-                    ..*l
-                },
-                &mut instances,
-            )?;
+            feed(l, &mut instances, false)?;
         }
         instances[i].exit_initialization()?;
     }
@@ -417,7 +409,7 @@ pub fn simulate_system(
             break;
         }
         for l in &links {
-            feed(l, &mut instances)?;
+            feed(l, &mut instances, true)?;
         }
         for (inst, c) in instances.iter_mut().zip(&s.components) {
             match inst.do_step(t, step, true)? {
