@@ -709,6 +709,36 @@ enum Kind {
     String,
 }
 
+impl Access {
+    fn kind(&self) -> Kind {
+        match self {
+            Access::Real { .. } => Kind::Real,
+            Access::Integer { .. } => Kind::Integer,
+            Access::Boolean { .. } => Kind::Boolean,
+            Access::Text { .. } => Kind::String,
+        }
+    }
+}
+
+impl InputAccess {
+    fn kind(&self) -> Kind {
+        match self {
+            InputAccess::Real { .. } => Kind::Real,
+            InputAccess::Boolean { .. } => Kind::Boolean,
+        }
+    }
+}
+
+impl<O> OutputAccess<O> {
+    fn kind(&self) -> Kind {
+        match self {
+            OutputAccess::Real(_) => Kind::Real,
+            OutputAccess::Integer(_) => Kind::Integer,
+            OutputAccess::Boolean(_) => Kind::Boolean,
+        }
+    }
+}
+
 fn display_unit(unit: Option<&str>) -> Option<&'static str> {
     UNITS
         .iter()
@@ -790,28 +820,16 @@ fn build<O>(kind: ModelKind, outputs: Vec<Output<O>>) -> Table<O> {
     for kind in [Kind::Real, Kind::Integer, Kind::Boolean, Kind::String] {
         let mut next = top;
         for slot in params.iter_mut() {
-            let Some(p) = slot.take_if(|p| {
-                !p.field.starts_with(NUMBERED_LAST)
-                    && kind
-                        == match p.access {
-                            Access::Real { .. } => Kind::Real,
-                            Access::Integer { .. } => Kind::Integer,
-                            Access::Boolean { .. } => Kind::Boolean,
-                            Access::Text { .. } => Kind::String,
-                        }
-            }) else {
+            let Some(p) =
+                slot.take_if(|p| !p.field.starts_with(NUMBERED_LAST) && p.access.kind() == kind)
+            else {
                 continue;
             };
             push_parameter(&mut t, &defaults, p, next);
             next += 1;
         }
         for slot in ins.iter_mut() {
-            let Some(u) = slot.take_if(|u| {
-                kind == match u.access {
-                    InputAccess::Real { .. } => Kind::Real,
-                    InputAccess::Boolean { .. } => Kind::Boolean,
-                }
-            }) else {
+            let Some(u) = slot.take_if(|u| u.access.kind() == kind) else {
                 continue;
             };
             for i in 0..u.shape.len() {
@@ -846,13 +864,7 @@ fn build<O>(kind: ModelKind, outputs: Vec<Output<O>>) -> Table<O> {
         }
         top = top.max(next);
         for slot in outs.iter_mut() {
-            let Some(o) = slot.take_if(|o| {
-                kind == match o.access {
-                    OutputAccess::Real(_) => Kind::Real,
-                    OutputAccess::Integer(_) => Kind::Integer,
-                    OutputAccess::Boolean(_) => Kind::Boolean,
-                }
-            }) else {
+            let Some(o) = slot.take_if(|o| o.access.kind() == kind) else {
                 continue;
             };
             // A fixed value reference is the robot's (kept for its existing masters); the
@@ -890,9 +902,9 @@ fn build<O>(kind: ModelKind, outputs: Vec<Output<O>>) -> Table<O> {
         // their type, so that no existing value reference moves.
         next = top;
         for slot in params.iter_mut() {
-            let Some(p) = slot.take_if(|p| {
-                p.field.starts_with(NUMBERED_LAST) && matches!(p.access, Access::Real { .. })
-            }) else {
+            let Some(p) =
+                slot.take_if(|p| p.field.starts_with(NUMBERED_LAST) && p.access.kind() == kind)
+            else {
                 continue;
             };
             push_parameter(&mut t, &defaults, p, next);
