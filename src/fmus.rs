@@ -32,37 +32,62 @@ pub enum FmuKind {
     DevModel,
 }
 
-/// Package a model: its binary, template, `generationDateAndTime` and output path.
-type PackageFn =
-    fn(&Path, Option<&Path>, Option<&str>, &Path) -> Result<(), packaging::PackagingError>;
+pub use packaging::FmiVersion;
 
-/// What differs between the FMUs, as functions of the model type.
-struct Spec {
+/// Package a model: FMI version, binary, template, `generationDateAndTime` and output path.
+type PackageFn = fn(
+    FmiVersion,
+    &Path,
+    Option<&Path>,
+    Option<&str>,
+    &Path,
+) -> Result<(), packaging::PackagingError>;
+
+/// The cdylib crate of one FMI version of an FMU: Cargo package, library stem, committed
+/// model description.
+#[derive(Clone, Copy)]
+struct Crate {
     package: &'static str,
     library: &'static str,
     committed: &'static str,
-    model_description: fn() -> String,
+}
+
+/// What differs between the FMUs, as functions of the model type.
+struct Spec {
+    fmi2: Crate,
+    fmi3: Option<Crate>,
+    model_description: fn(FmiVersion) -> String,
     check_table: fn() -> Vec<String>,
     guid: fn() -> String,
+    instantiation_token: fn() -> String,
     model_identifier: fn() -> &'static str,
     package_fmu: PackageFn,
 }
 
-fn spec_of<M: CoSimModel>(
-    package: &'static str,
-    library: &'static str,
-    committed: &'static str,
-) -> Spec {
+fn spec_of<M: CoSimModel>(fmi2: Crate, fmi3: Option<Crate>) -> Spec {
     Spec {
+        fmi2,
+        fmi3,
+        model_description: |v| v.model_description::<M>(None),
+        check_table: model_description::check_table::<M>,
+        guid: model_description::guid::<M>,
+        instantiation_token: fmi3_export::model_description::instantiation_token::<M>,
+        model_identifier: || M::info().model_identifier,
+        package_fmu: packaging::build_fmu_for::<M>,
+    }
+}
+
+/// The crates `fmus/<dir>` (FMI 2.0) and `fmus/<dir>-fmi3` (FMI 3.0) of a Delta FMU.
+fn delta_spec<M: CoSimModel>(
+    fmi2: (&'static str, &'static str, &'static str),
+    fmi3: (&'static str, &'static str, &'static str),
+) -> Spec {
+    let c = |(package, library, committed)| Crate {
         package,
         library,
         committed,
-        model_description: model_description::generate::<M>,
-        check_table: model_description::check_table::<M>,
-        guid: model_description::guid::<M>,
-        model_identifier: || M::info().model_identifier,
-        package_fmu: packaging::build_fmu::<M>,
-    }
+    };
+    spec_of::<M>(c(fmi2), Some(c(fmi3)))
 }
 
 impl FmuKind {
@@ -76,57 +101,130 @@ impl FmuKind {
 
     fn spec(self) -> Spec {
         match self {
-            FmuKind::DeltaRobot => spec_of::<DeltaRobot>(
-                "deltarobot-fmu",
-                "deltarobot_fmu",
-                "modelDescription/modelDescription.xml",
+            FmuKind::DeltaRobot => delta_spec::<DeltaRobot>(
+                (
+                    "deltarobot-fmu",
+                    "deltarobot_fmu",
+                    "modelDescription/modelDescription.xml",
+                ),
+                (
+                    "deltarobot-fmi3-fmu",
+                    "deltarobot_fmi3_fmu",
+                    "modelDescription/DeltaRobot-fmi3.xml",
+                ),
             ),
-            FmuKind::DeltaPlant => spec_of::<DeltaPlant>(
-                "deltaplant-fmu",
-                "deltaplant_fmu",
-                "modelDescription/DeltaPlant.xml",
+            FmuKind::DeltaPlant => delta_spec::<DeltaPlant>(
+                (
+                    "deltaplant-fmu",
+                    "deltaplant_fmu",
+                    "modelDescription/DeltaPlant.xml",
+                ),
+                (
+                    "deltaplant-fmi3-fmu",
+                    "deltaplant_fmi3_fmu",
+                    "modelDescription/DeltaPlant-fmi3.xml",
+                ),
             ),
-            FmuKind::DeltaPlanner => spec_of::<DeltaPlanner>(
-                "deltaplanner-fmu",
-                "deltaplanner_fmu",
-                "modelDescription/DeltaPlanner.xml",
+            FmuKind::DeltaPlanner => delta_spec::<DeltaPlanner>(
+                (
+                    "deltaplanner-fmu",
+                    "deltaplanner_fmu",
+                    "modelDescription/DeltaPlanner.xml",
+                ),
+                (
+                    "deltaplanner-fmi3-fmu",
+                    "deltaplanner_fmi3_fmu",
+                    "modelDescription/DeltaPlanner-fmi3.xml",
+                ),
             ),
             FmuKind::DevModel => spec_of::<DevModel>(
-                "dev-model-fmu",
-                "dev_model_fmu",
-                "modelDescription/DevModel.xml",
+                Crate {
+                    package: "dev-model-fmu",
+                    library: "dev_model_fmu",
+                    committed: "modelDescription/DevModel.xml",
+                },
+                None,
             ),
         }
     }
 
-    /// The FMI model identifier (the archive's `binaries/<platform>/<id>.so`).
+    /// The FMI versions this FMU is built in (FMI 2.0 always; FMI 3.0 for the Delta FMUs).
+    pub fn versions(self) -> Vec<FmiVersion> {
+        let mut v = vec![FmiVersion::V2];
+        if self.spec().fmi3.is_some() {
+            v.push(FmiVersion::V3);
+        }
+        v
+    }
+
+    fn crate_of(self, version: FmiVersion) -> anyhow::Result<Crate> {
+        let spec = self.spec();
+        match version {
+            FmiVersion::V2 => Ok(spec.fmi2),
+            FmiVersion::V3 => spec.fmi3.ok_or_else(|| {
+                let with: Vec<&str> = FmuKind::ALL
+                    .iter()
+                    .filter(|k| k.spec().fmi3.is_some())
+                    .map(|k| k.model_identifier())
+                    .collect();
+                anyhow::anyhow!(
+                    "{} has no FMI 3.0 FMU (--fmi 3 is available for {})",
+                    self.model_identifier(),
+                    with.join(", ")
+                )
+            }),
+        }
+    }
+
+    /// The FMI model identifier (the archive's `binaries/<platform>/<id>.so`), the same in
+    /// both FMI versions.
     pub fn model_identifier(self) -> &'static str {
         (self.spec().model_identifier)()
     }
 
-    /// The Cargo package of the FMU's cdylib.
+    /// The Cargo package of the FMU's FMI 2.0 cdylib.
     pub fn package(self) -> &'static str {
-        self.spec().package
+        self.spec().fmi2.package
     }
 
-    /// The release shared library of the FMU in the workspace's target directory.
+    /// The release shared library of the FMU's FMI 2.0 build in the workspace's target
+    /// directory.
     pub fn release_library(self) -> PathBuf {
-        target_dir().join("release").join(format!(
-            "{}{}{}",
-            std::env::consts::DLL_PREFIX,
-            self.spec().library,
-            std::env::consts::DLL_SUFFIX
-        ))
+        library_path(self.spec().fmi2.library)
     }
 
-    /// The committed copy of the model description (checked by a test).
+    /// The release shared library of the FMU's `version` build (an error names the FMUs
+    /// that have an FMI 3.0 build).
+    pub fn release_library_for(self, version: FmiVersion) -> anyhow::Result<PathBuf> {
+        Ok(library_path(self.crate_of(version)?.library))
+    }
+
+    /// The committed copy of the FMI 2.0 model description (checked by a test).
     pub fn committed_model_description(self) -> PathBuf {
-        source_dir().join(self.spec().committed)
+        source_dir().join(self.spec().fmi2.committed)
     }
 
-    /// The model description generated from the model's variable table.
+    /// The committed copy of the `version` model description, if the FMU has that version.
+    pub fn committed_model_description_for(self, version: FmiVersion) -> Option<PathBuf> {
+        self.crate_of(version)
+            .ok()
+            .map(|c| source_dir().join(c.committed))
+    }
+
+    /// The FMI 2.0 model description generated from the model's variable table.
     pub fn model_description(self) -> String {
-        (self.spec().model_description)()
+        (self.spec().model_description)(FmiVersion::V2)
+    }
+
+    /// The `version` model description generated from the model's variable table, without
+    /// `generationDateAndTime`.
+    pub fn model_description_for(self, version: FmiVersion) -> String {
+        (self.spec().model_description)(version)
+    }
+
+    /// The FMI 3.0 instantiation token.
+    pub fn instantiation_token(self) -> String {
+        (self.spec().instantiation_token)()
     }
 
     /// Problems with the model's variable table (empty when valid).
@@ -138,6 +236,14 @@ impl FmuKind {
     pub fn guid(self) -> String {
         (self.spec().guid)()
     }
+}
+
+fn library_path(stem: &str) -> PathBuf {
+    target_dir().join("release").join(format!(
+        "{}{stem}{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    ))
 }
 
 /// The source tree this binary was built from.
@@ -163,10 +269,15 @@ pub struct BuildOptions {
     pub binary: Option<PathBuf>,
     /// Folder of static files added to the archive [default: `fmu-template/` of the source tree].
     pub template: Option<PathBuf>,
+    /// The FMI version [default: FMI 2.0].
+    pub fmi: FmiVersion,
 }
 
-/// Build (unless told not to) and package `kind`; returns the archive's path.
+/// Build (unless told not to) and package `kind` in FMI version `options.fmi`; returns the
+/// archive's path [default: `out/<modelIdentifier>.fmu`, FMI 3.0 `out/<id>-fmi3.fmu`].
 pub fn build(kind: FmuKind, options: &BuildOptions) -> anyhow::Result<PathBuf> {
+    let version = options.fmi;
+    let krate = kind.crate_of(version)?;
     let problems = kind.check_table();
     if !problems.is_empty() {
         bail!(
@@ -178,16 +289,20 @@ pub fn build(kind: FmuKind, options: &BuildOptions) -> anyhow::Result<PathBuf> {
     let binary = match &options.binary {
         Some(b) => b.clone(),
         None => {
-            if !options.no_build && !library_is_fresh(kind) {
-                cargo_build(kind)?;
+            let library = library_path(krate.library);
+            if !options.no_build && !library_is_fresh(&library) {
+                cargo_build(krate.package)?;
             }
-            kind.release_library()
+            library
         }
     };
-    let output = options
-        .output
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(format!("{}.fmu", kind.model_identifier())));
+    let suffix = match version {
+        FmiVersion::V2 => "",
+        FmiVersion::V3 => "-fmi3",
+    };
+    let output = options.output.clone().unwrap_or_else(|| {
+        PathBuf::from("out").join(format!("{}{suffix}.fmu", kind.model_identifier()))
+    });
     // An explicit template must be a directory (the packager refuses anything
     // else); the default one is used when the source tree has it.
     let template = options.template.clone().or_else(|| {
@@ -195,11 +310,17 @@ pub fn build(kind: FmuKind, options: &BuildOptions) -> anyhow::Result<PathBuf> {
         default.is_dir().then_some(default)
     });
     let stamp = generation_time()?;
-    (kind.spec().package_fmu)(&binary, template.as_deref(), stamp.as_deref(), &output)?;
+    (kind.spec().package_fmu)(
+        version,
+        &binary,
+        template.as_deref(),
+        stamp.as_deref(),
+        &output,
+    )?;
     Ok(output)
 }
 
-/// Whether the release library of `kind` is newer than every source file it was built from,
+/// Whether the release library `library` is newer than every source file it was built from,
 /// so that `cargo build` would do nothing (a no-op `cargo build` costs a large part of a short
 /// `deltafmu gate`): cargo's own dependency list next to the library (`<library>.d`, the
 /// Makefile-style list of every source file of the build), plus the workspace's manifests and
@@ -207,9 +328,8 @@ pub fn build(kind: FmuKind, options: &BuildOptions) -> anyhow::Result<PathBuf> {
 /// another checkout), a missing or unreadable file, or no list at all means "not fresh", and
 /// cargo decides. A binary installed without its sources (no `Cargo.toml` in the source tree)
 /// cannot be rebuilt and counts as fresh when its library exists.
-pub fn library_is_fresh(kind: FmuKind) -> bool {
-    let library = kind.release_library();
-    let Ok(built) = std::fs::metadata(&library).and_then(|m| m.modified()) else {
+pub fn library_is_fresh(library: &Path) -> bool {
+    let Ok(built) = std::fs::metadata(library).and_then(|m| m.modified()) else {
         return false;
     };
     let source = source_dir();
@@ -271,26 +391,17 @@ fn dep_info_paths(list: &str) -> Vec<PathBuf> {
     out
 }
 
-fn cargo_build(kind: FmuKind) -> anyhow::Result<()> {
+fn cargo_build(package: &str) -> anyhow::Result<()> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let manifest = source_dir().join("Cargo.toml");
-    eprintln!("build-fmu: cargo build --release -p {}", kind.package());
+    eprintln!("build-fmu: cargo build --release -p {package}");
     let status = Command::new(&cargo)
-        .args([
-            "build",
-            "--release",
-            "-p",
-            kind.package(),
-            "--manifest-path",
-        ])
+        .args(["build", "--release", "-p", package, "--manifest-path"])
         .arg(&manifest)
         .status()
         .with_context(|| format!("cannot run {}", Path::new(&cargo).display()))?;
     if !status.success() {
-        bail!(
-            "cargo build --release -p {} failed ({status})",
-            kind.package()
-        );
+        bail!("cargo build --release -p {package} failed ({status})");
     }
     Ok(())
 }
@@ -366,6 +477,8 @@ pub fn build_gate_ssp(options: &BuildOptions) -> anyhow::Result<PathBuf> {
                 no_build: options.no_build,
                 binary: None,
                 template: options.template.clone(),
+                // The system's connectors are the FMI 2.0 scalars (`theta_cmd[1]`).
+                fmi: FmiVersion::V2,
             },
         )?;
         fmus.push((kind, path));

@@ -23,6 +23,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         no_build: args.no_build,
         binary: None,
         template: None,
+        ..Default::default()
     })?;
     println!(
         "wrote {} (SystemStructure.ssd: Planner = DeltaPlanner.fmu -> Plant = DeltaPlant.fmu)",

@@ -8,19 +8,30 @@ use deltafmu::cosim::*;
 use deltafmu::dev_model::DevModel;
 use deltafmu::model_description::{self, schema::FmiModelDescription};
 
-/// Every FMU's committed model description (modelDescription/) is the one its variable table
-/// generates now.
+/// Every FMU's committed model descriptions (modelDescription/, FMI 2.0 and, for the Delta
+/// FMUs, FMI 3.0) are the ones its variable table generates now.
 #[test]
 fn committed_model_descriptions_are_current() {
+    let mut fmi3 = 0;
     for kind in deltafmu::fmus::FmuKind::ALL {
-        let path = kind.committed_model_description();
-        let committed = std::fs::read_to_string(&path).unwrap_or_default();
-        assert!(
-            committed == kind.model_description(),
-            "{} is stale or missing: refresh it with `cargo run -- build-fmu --write-model-description`",
-            path.display()
-        );
+        for version in kind.versions() {
+            let path = kind.committed_model_description_for(version).unwrap();
+            let committed = std::fs::read_to_string(&path).unwrap_or_default();
+            assert!(
+                committed == kind.model_description_for(version),
+                "{} is stale or missing: refresh it with `cargo run -- build-fmu --write-model-description`",
+                path.display()
+            );
+            if version == deltafmu::fmus::FmiVersion::V3 {
+                assert!(committed.contains(r#"fmiVersion="3.0""#));
+                fmi3 += 1;
+            }
+        }
     }
+    assert_eq!(
+        fmi3, 3,
+        "DeltaRobot, DeltaPlant and DeltaPlanner have FMI 3.0 FMUs"
+    );
 }
 
 #[test]

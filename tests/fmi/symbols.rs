@@ -1,6 +1,6 @@
-//! The FMU binary exports exactly the 34 FMI 2.0 common + Co-Simulation
-//! functions (`nm -D --defined-only` on the release cdylib, which
-//! `scripts/test.sh` builds before running the tests).
+//! The FMU binaries export exactly the 34 FMI 2.0 common + Co-Simulation functions, and the
+//! FMI 3.0 ones exactly the 75 functions of `fmi3Functions.h` (`nm -D --defined-only` on the
+//! release cdylibs, which `scripts/test.sh` builds before running the tests).
 
 use std::process::Command;
 
@@ -41,6 +41,85 @@ const FMI2_CS: [&str; 34] = [
     "fmi2GetStringStatus",
 ];
 
+/// The functions declared in the FMI 3.0 standard's `fmi3Functions.h`, in its order.
+const FMI3: [&str; 75] = [
+    "fmi3GetVersion",
+    "fmi3SetDebugLogging",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3FreeInstance",
+    "fmi3EnterInitializationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3EnterEventMode",
+    "fmi3Terminate",
+    "fmi3Reset",
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt8",
+    "fmi3GetUInt8",
+    "fmi3GetInt16",
+    "fmi3GetUInt16",
+    "fmi3GetInt32",
+    "fmi3GetUInt32",
+    "fmi3GetInt64",
+    "fmi3GetUInt64",
+    "fmi3GetBoolean",
+    "fmi3GetString",
+    "fmi3GetBinary",
+    "fmi3GetClock",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt8",
+    "fmi3SetUInt8",
+    "fmi3SetInt16",
+    "fmi3SetUInt16",
+    "fmi3SetInt32",
+    "fmi3SetUInt32",
+    "fmi3SetInt64",
+    "fmi3SetUInt64",
+    "fmi3SetBoolean",
+    "fmi3SetString",
+    "fmi3SetBinary",
+    "fmi3SetClock",
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetVariableDependencies",
+    "fmi3GetFMUState",
+    "fmi3SetFMUState",
+    "fmi3FreeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SerializeFMUState",
+    "fmi3DeserializeFMUState",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetAdjointDerivative",
+    "fmi3EnterConfigurationMode",
+    "fmi3ExitConfigurationMode",
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3UpdateDiscreteStates",
+    "fmi3EnterContinuousTimeMode",
+    "fmi3CompletedIntegratorStep",
+    "fmi3SetTime",
+    "fmi3SetContinuousStates",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetEventIndicators",
+    "fmi3GetContinuousStates",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfContinuousStates",
+    "fmi3EnterStepMode",
+    "fmi3GetOutputDerivatives",
+    "fmi3DoStep",
+    "fmi3ActivateModelPartition",
+];
+
 /// The export layer's list of functions (names and state masks) is the standard's list.
 #[test]
 fn the_function_enum_is_the_standards_list() {
@@ -54,14 +133,44 @@ fn the_function_enum_is_the_standards_list() {
     assert_eq!(ours, want);
 }
 
+/// The FMI 3.0 layer's list of functions is the header's, in its order.
+#[test]
+fn the_fmi3_function_enum_is_the_headers_list() {
+    let ours: Vec<&str> = fmi3_export::state_machine::Function::ALL
+        .iter()
+        .map(|f| f.name())
+        .collect();
+    assert_eq!(ours, FMI3.to_vec());
+}
+
 #[test]
 fn every_fmu_cdylib_exports_exactly_the_fmi2_cs_functions() {
     for kind in deltafmu::fmus::FmuKind::ALL {
-        exports_exactly_the_fmi2_cs_functions(&kind.release_library());
+        assert_eq!(exported(&kind.release_library()), sorted(&FMI2_CS));
     }
 }
 
-fn exports_exactly_the_fmi2_cs_functions(lib: &std::path::Path) {
+#[test]
+fn every_fmi3_cdylib_exports_exactly_the_fmi3_functions() {
+    use deltafmu::fmus::{FmiVersion, FmuKind};
+    for kind in FmuKind::ALL {
+        if kind.versions().contains(&FmiVersion::V3) {
+            let lib = kind.release_library_for(FmiVersion::V3).unwrap();
+            assert_eq!(exported(&lib), sorted(&FMI3), "{}", lib.display());
+        }
+    }
+}
+
+fn sorted(names: &[&str]) -> Vec<String> {
+    let mut v: Vec<String> = names.iter().map(|s| s.to_string()).collect();
+    v.sort();
+    v.dedup();
+    assert_eq!(v.len(), names.len(), "duplicate names");
+    v
+}
+
+/// The defined dynamic symbols of `lib`, sorted.
+fn exported(lib: &std::path::Path) -> Vec<String> {
     assert!(
         lib.is_file(),
         "{} missing: run `cargo build --release` first (scripts/test.sh does)",
@@ -83,12 +192,5 @@ fn exports_exactly_the_fmi2_cs_functions(lib: &std::path::Path) {
         .filter_map(|l| l.split_whitespace().nth(2).map(str::to_string))
         .collect();
     got.sort();
-    let mut want: Vec<String> = FMI2_CS.iter().map(|s| s.to_string()).collect();
-    want.sort();
-    want.dedup();
-    assert_eq!(want.len(), 34);
-    assert_eq!(
-        got, want,
-        "exported dynamic symbols differ from the FMI 2.0 CS set"
-    );
+    got
 }

@@ -137,10 +137,15 @@ impl Fmi2Error {
     /// (`fmi2Discard` and worse always reach the master, see
     /// `logging.rs`).
     pub fn log(&self, logger: &CallbackLogger, func: Function) {
+        self.log_as(logger, func.name());
+    }
+
+    /// Log as `"{function}: {message}"` (the FMI 3.0 layer names its own functions).
+    pub fn log_as(&self, logger: &CallbackLogger, function: &str) {
         logger.emit(
             self.status(),
             self.kind.category(),
-            &format!("{}: {}", func.name(), self.message),
+            &format!("{function}: {}", self.message),
         );
     }
 }

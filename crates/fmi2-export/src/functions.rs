@@ -47,7 +47,9 @@ pub use crate::calls::TIME_TOLERANCE;
 const OK: fmi2Status = fmi2Status_fmi2OK;
 const ERROR: fmi2Status = fmi2Status_fmi2Error;
 
-fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+/// The message of a caught panic.
+#[doc(hidden)]
+pub fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = p.downcast_ref::<&str>() {
         s.to_string()
     } else if let Some(s) = p.downcast_ref::<String>() {
@@ -69,6 +71,25 @@ unsafe fn call<M: CoSimModel>(
     func: Function,
     body: impl FnOnce(&mut Instance<M>) -> Result<(), Fmi2Error>,
 ) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe { call_checked(c, func.name(), |state| func.allowed_in(state), body) }
+}
+
+/// [`call`] for a function given by its C name and its allowed states (the FMI 3.0 layer's
+/// functions run through this too: the checks, the trace, the panic guard and the report are
+/// the same; FMI 3.0 numbers its statuses as FMI 2.0 does).
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance of `M` not used by any other call during
+/// this one ([`conv::instance`]).
+#[doc(hidden)]
+pub unsafe fn call_checked<M: CoSimModel>(
+    c: fmi2Component,
+    name: &'static str,
+    allowed_in: impl FnOnce(crate::state_machine::State) -> bool,
+    body: impl FnOnce(&mut Instance<M>) -> Result<(), Fmi2Error>,
+) -> fmi2Status {
     // SAFETY: `c` is NULL or a live, exclusively used `Instance<M>` (this
     // function's contract); NULL gives `None`.
     let Some(inst) = (unsafe { conv::instance::<M>(c) }) else {
@@ -79,15 +100,15 @@ unsafe fn call<M: CoSimModel>(
     };
     let result = guarded(|| {
         let inst = &mut *inst;
-        if !func.allowed_in(inst.state) {
-            return inst.report(func, &Fmi2Error::illegal_call(inst.state));
+        if !allowed_in(inst.state) {
+            return inst.report_as(name, &Fmi2Error::illegal_call(inst.state));
         }
         if inst.logger.is_enabled("logCalls") {
-            inst.logger.call(func.name());
+            inst.logger.call(name);
         }
         match body(inst) {
             Ok(()) => OK,
-            Err(e) => inst.report(func, &e),
+            Err(e) => inst.report_as(name, &e),
         }
     });
     result.unwrap_or_else(|p| {
@@ -98,7 +119,7 @@ unsafe fn call<M: CoSimModel>(
         ));
         // `report` sets the state before it logs; a logger that panics as
         // well must not unwind into the master.
-        let _ = guarded(|| inst.report(func, &e));
+        let _ = guarded(|| inst.report_as(name, &e));
         e.status()
     })
 }

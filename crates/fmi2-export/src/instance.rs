@@ -211,8 +211,14 @@ impl<M: CoSimModel> Instance<M> {
     /// once (`"{func}: {message}"`), move to the state it leads to, return
     /// its status.
     pub fn report(&mut self, func: Function, err: &Fmi2Error) -> fmi2Status {
+        self.report_as(func.name(), err)
+    }
+
+    /// [`Instance::report`] for a function named `function` (the FMI 3.0 layer's; its
+    /// statuses have the FMI 2.0 numbers).
+    pub fn report_as(&mut self, function: &str, err: &Fmi2Error) -> fmi2Status {
         self.state = err.next_state(self.state);
-        err.log(&self.logger, func);
+        err.log_as(&self.logger, function);
         err.status()
     }
 

@@ -29,7 +29,8 @@
 //! [`model_description::cached_guid`], a pure function of the type.)
 
 mod calls;
-mod conv;
+#[doc(hidden)]
+pub mod conv;
 mod error;
 mod export;
 #[doc(hidden)]
@@ -37,7 +38,8 @@ pub mod functions;
 mod instance;
 mod logging;
 pub mod model_description;
-mod panic_guard;
+#[doc(hidden)]
+pub mod panic_guard;
 mod serialization;
 pub mod state_machine;
 #[cfg(test)]
@@ -48,7 +50,7 @@ mod uri;
 
 pub use error::{ErrorKind, Fmi2Error};
 pub use instance::Instance;
-pub use logging::{all_categories, CallbackLogger};
+pub use logging::{all_categories, CallbackLogger, Fmi2LoggerCallback, Fmi3LoggerCallback};
 pub use serialization::{FORMAT_VERSION, MAGIC};
 
 /// The FMI 2.0 C types and typedefs (from `fmi-sys`, generated from the standard headers).

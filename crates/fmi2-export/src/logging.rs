@@ -10,7 +10,7 @@
 
 use std::ffi::{c_char, CString};
 
-use fmi_sys::fmi2;
+use fmi_sys::{fmi2, fmi3};
 
 use fmu_model::{LogCategory, Severity};
 
@@ -41,17 +41,34 @@ pub fn all_categories(model: &'static [LogCategory]) -> Vec<LogCategory> {
     out
 }
 
+/// The FMI 2.0 logger callback (`fmi2CallbackLogger`, variadic).
+pub type Fmi2LoggerCallback = unsafe extern "C" fn(
+    fmi2::fmi2ComponentEnvironment,
+    fmi2::fmi2String,
+    fmi2::fmi2Status,
+    fmi2::fmi2String,
+    fmi2::fmi2String,
+    ...
+);
+
+/// The FMI 3.0 logger callback (`fmi3LogMessageCallback`: no instance name, no format).
+pub type Fmi3LoggerCallback = unsafe extern "C" fn(
+    fmi3::fmi3InstanceEnvironment,
+    fmi3::fmi3Status,
+    fmi3::fmi3String,
+    fmi3::fmi3String,
+);
+
+/// Where messages go: the master's callback of either FMI version, with its environment.
+#[derive(Clone, Copy)]
+enum Sink {
+    Fmi2(Fmi2LoggerCallback, fmi2::fmi2ComponentEnvironment),
+    Fmi3(Fmi3LoggerCallback, fmi3::fmi3InstanceEnvironment),
+}
+
 /// The master's logger plus the per-instance filter.
 pub struct CallbackLogger {
-    callback: unsafe extern "C" fn(
-        fmi2::fmi2ComponentEnvironment,
-        fmi2::fmi2String,
-        fmi2::fmi2Status,
-        fmi2::fmi2String,
-        fmi2::fmi2String,
-        ...
-    ),
-    environment: fmi2::fmi2ComponentEnvironment,
+    sink: Sink,
     instance_name: CString,
     categories: Vec<&'static str>,
     enabled: Vec<bool>,
@@ -68,24 +85,46 @@ unsafe impl Send for CallbackLogger {}
 pub struct UnknownCategory(pub String, pub String);
 
 impl CallbackLogger {
-    /// A logger forwarding to `callback` with `environment`.
+    /// A logger forwarding to the FMI 2.0 `callback` with `environment`.
     pub fn new(
-        callback: unsafe extern "C" fn(
-            fmi2::fmi2ComponentEnvironment,
-            fmi2::fmi2String,
-            fmi2::fmi2Status,
-            fmi2::fmi2String,
-            fmi2::fmi2String,
-            ...
-        ),
+        callback: Fmi2LoggerCallback,
         environment: fmi2::fmi2ComponentEnvironment,
         instance_name: &str,
         categories: &[LogCategory],
         logging_on: bool,
     ) -> Self {
+        Self::with_sink(
+            Sink::Fmi2(callback, environment),
+            instance_name,
+            categories,
+            logging_on,
+        )
+    }
+
+    /// A logger forwarding to the FMI 3.0 `callback` with `environment` (the FMI 3.0 layer).
+    pub fn new_fmi3(
+        callback: Fmi3LoggerCallback,
+        environment: fmi3::fmi3InstanceEnvironment,
+        instance_name: &str,
+        categories: &[LogCategory],
+        logging_on: bool,
+    ) -> Self {
+        Self::with_sink(
+            Sink::Fmi3(callback, environment),
+            instance_name,
+            categories,
+            logging_on,
+        )
+    }
+
+    fn with_sink(
+        sink: Sink,
+        instance_name: &str,
+        categories: &[LogCategory],
+        logging_on: bool,
+    ) -> Self {
         CallbackLogger {
-            callback,
-            environment,
+            sink,
             instance_name: to_cstring(instance_name),
             categories: categories.iter().map(|c| c.name).collect(),
             enabled: vec![true; categories.len()],
@@ -125,24 +164,32 @@ impl CallbackLogger {
                 .is_some_and(|i| self.enabled[i])
     }
 
-    /// Forward one message with an explicit FMI status.
+    /// Forward one message with an explicit FMI status (FMI 3.0 numbers its statuses as
+    /// FMI 2.0 does, `fmi3OK` = `fmi2OK` = 0 up to `fmi3Fatal` = `fmi2Fatal` = 4).
     pub fn emit(&self, status: fmi2::fmi2Status, category: &str, message: &str) {
         if status < fmi2::fmi2Status_fmi2Discard && !self.is_enabled(category) {
             return;
         }
         let category = to_cstring(category);
         let message = to_cstring(message);
-        // SAFETY: all strings are NUL-terminated and outlive the call; "%s"
-        // consumes exactly the one vararg passed, so no format injection.
-        unsafe {
-            (self.callback)(
-                self.environment,
-                self.instance_name.as_ptr(),
-                status,
-                category.as_ptr(),
-                c"%s".as_ptr() as *const c_char,
-                message.as_ptr(),
-            )
+        match self.sink {
+            // SAFETY: all strings are NUL-terminated and outlive the call; "%s"
+            // consumes exactly the one vararg passed, so no format injection.
+            Sink::Fmi2(callback, environment) => unsafe {
+                callback(
+                    environment,
+                    self.instance_name.as_ptr(),
+                    status,
+                    category.as_ptr(),
+                    c"%s".as_ptr() as *const c_char,
+                    message.as_ptr(),
+                )
+            },
+            // SAFETY: both strings are NUL-terminated and outlive the call; the environment
+            // is the one the master gave at instantiation, handed back unchanged.
+            Sink::Fmi3(callback, environment) => unsafe {
+                callback(environment, status, category.as_ptr(), message.as_ptr())
+            },
         }
     }
 

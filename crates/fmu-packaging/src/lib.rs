@@ -1,11 +1,11 @@
-//! Zipping an FMI 2.0 FMU archive.
+//! Zipping an FMI 2.0 or FMI 3.0 FMU archive.
 //!
 //! Layout (forward-slash paths, every entry deflated, timestamps fixed to
 //! 1980-01-01 so the same inputs give the same archive):
 //!
 //! ```text
-//! modelDescription.xml
-//! binaries/linux64/<modelIdentifier>.so
+//! modelDescription.xml              (of the FMU's FMI version)
+//! binaries/<platform>/<modelIdentifier>.so   (linux64; FMI 3.0: x86_64-linux)
 //! documentation/index.html          (generated from the variable table)
 //! <everything under fmu-template/>  (static files: licence, notes, ...)
 //! ```
@@ -14,7 +14,8 @@
 //! template that is not a directory and a symbolic link (or any other
 //! non-regular file) inside it: a link would package whatever it points to.
 //! On Linux the binary must be an ELF shared object (`ET_DYN`) that exports
-//! every FMI 2.0 function ([`fmi2_export::state_machine::Function::ALL`]).
+//! every function of its FMI version ([`fmi2_export::state_machine::Function::ALL`],
+//! [`fmi3_export::state_machine::Function::ALL`]).
 
 use std::fs;
 use std::io::Write;
@@ -80,7 +81,63 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> PackagingError + '_ {
     }
 }
 
-/// The platform folder of this build (`linux64`, `win64`, `darwin64`).
+/// The FMI version of an archive.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum FmiVersion {
+    /// FMI 2.0 (`binaries/linux64`).
+    #[default]
+    V2,
+    /// FMI 3.0 (`binaries/x86_64-linux`).
+    V3,
+}
+
+impl FmiVersion {
+    /// `FMI 2.0` or `FMI 3.0`.
+    pub const fn label(self) -> &'static str {
+        match self {
+            FmiVersion::V2 => "FMI 2.0",
+            FmiVersion::V3 => "FMI 3.0",
+        }
+    }
+
+    /// The platform folder of this build under `binaries/`.
+    pub fn platform(self) -> String {
+        match self {
+            FmiVersion::V2 => platform().to_string(),
+            FmiVersion::V3 => {
+                let os = match std::env::consts::OS {
+                    "macos" => "darwin",
+                    other => other,
+                };
+                format!("{}-{os}", std::env::consts::ARCH)
+            }
+        }
+    }
+
+    /// The C names the binary must export.
+    pub fn functions(self) -> Vec<&'static str> {
+        match self {
+            FmiVersion::V2 => fmi2_export::state_machine::Function::ALL
+                .iter()
+                .map(|f| f.name())
+                .collect(),
+            FmiVersion::V3 => fmi3_export::state_machine::Function::ALL
+                .iter()
+                .map(|f| f.name())
+                .collect(),
+        }
+    }
+
+    /// modelDescription.xml of `M` in this version.
+    pub fn model_description<M: CoSimModel>(self, generated_at: Option<&str>) -> String {
+        match self {
+            FmiVersion::V2 => model_description::generate_at::<M>(generated_at),
+            FmiVersion::V3 => fmi3_export::model_description::generate_at::<M>(generated_at),
+        }
+    }
+}
+
+/// The FMI 2.0 platform folder of this build (`linux64`, `win64`, `darwin64`).
 pub fn platform() -> &'static str {
     if cfg!(target_os = "windows") {
         "win64"
@@ -105,10 +162,20 @@ pub struct Entry {
     pub data: Vec<u8>,
 }
 
-/// The entries of model `M`'s FMU: generated ones, the binary, the template;
+/// The entries of model `M`'s FMI 2.0 FMU: generated ones, the binary, the template;
 /// `generated_at` is the model description's `generationDateAndTime`
 /// ([`model_description::generate_at`]).
 pub fn entries<M: CoSimModel>(
+    binary: &Path,
+    template: Option<&Path>,
+    generated_at: Option<&str>,
+) -> Result<Vec<Entry>, PackagingError> {
+    entries_for::<M>(FmiVersion::V2, binary, template, generated_at)
+}
+
+/// [`entries`] of the FMU of FMI version `version`.
+pub fn entries_for<M: CoSimModel>(
+    version: FmiVersion,
     binary: &Path,
     template: Option<&Path>,
     generated_at: Option<&str>,
@@ -118,17 +185,21 @@ pub fn entries<M: CoSimModel>(
     }
     let id = M::info().model_identifier;
     let binary_bytes = fs::read(binary).map_err(io(binary))?;
-    check_binary(&binary_bytes).map_err(|reason| PackagingError::BadBinary {
+    check_binary_for(version, &binary_bytes).map_err(|reason| PackagingError::BadBinary {
         path: binary.to_path_buf(),
         reason,
     })?;
     let mut out = vec![
         Entry {
             name: "modelDescription.xml".into(),
-            data: model_description::generate_at::<M>(generated_at).into_bytes(),
+            data: version.model_description::<M>(generated_at).into_bytes(),
         },
         Entry {
-            name: format!("binaries/{}/{id}.{}", platform(), library_extension()),
+            name: format!(
+                "binaries/{}/{id}.{}",
+                version.platform(),
+                library_extension()
+            ),
             data: binary_bytes,
         },
         Entry {
@@ -179,24 +250,31 @@ fn collect(
     Ok(())
 }
 
-/// Check the bytes of an FMU binary: on Linux an ELF shared object exporting
+/// Check the bytes of an FMI 2.0 FMU binary: on Linux an ELF shared object exporting
 /// every FMI 2.0 function; elsewhere only that it is not empty.
 pub fn check_binary(bytes: &[u8]) -> Result<(), String> {
+    check_binary_for(FmiVersion::V2, bytes)
+}
+
+/// [`check_binary`] for the functions of FMI version `version`.
+pub fn check_binary_for(version: FmiVersion, bytes: &[u8]) -> Result<(), String> {
     if bytes.is_empty() {
         return Err("the file is empty".into());
     }
     if cfg!(target_os = "linux") {
         let exported = elf::exported_symbols(bytes).map_err(|e| e.to_string())?;
-        let missing: Vec<&str> = fmi2_export::state_machine::Function::ALL
+        let required = version.functions();
+        let missing: Vec<&str> = required
             .iter()
-            .map(|f| f.name())
+            .copied()
             .filter(|name| !exported.iter().any(|e| e == name))
             .collect();
         if !missing.is_empty() {
             return Err(format!(
-                "it does not export {} of the {} FMI 2.0 functions: {}",
+                "it does not export {} of the {} {} functions: {}",
                 missing.len(),
-                fmi2_export::state_machine::Function::ALL.len(),
+                required.len(),
+                version.label(),
                 missing.join(", ")
             ));
         }
@@ -273,14 +351,28 @@ pub fn write_zip(entries: &[Entry], out: &Path) -> Result<(), PackagingError> {
 }
 
 /// Package model `M` with its shared library `binary` and the static files
-/// under `template` into the FMU `out`, stamped `generated_at` (see [`entries`]).
+/// under `template` into the FMI 2.0 FMU `out`, stamped `generated_at` (see [`entries`]).
 pub fn build_fmu<M: CoSimModel>(
     binary: &Path,
     template: Option<&Path>,
     generated_at: Option<&str>,
     out: &Path,
 ) -> Result<(), PackagingError> {
-    write_zip(&entries::<M>(binary, template, generated_at)?, out)
+    build_fmu_for::<M>(FmiVersion::V2, binary, template, generated_at, out)
+}
+
+/// [`build_fmu`] for FMI version `version`.
+pub fn build_fmu_for<M: CoSimModel>(
+    version: FmiVersion,
+    binary: &Path,
+    template: Option<&Path>,
+    generated_at: Option<&str>,
+    out: &Path,
+) -> Result<(), PackagingError> {
+    write_zip(
+        &entries_for::<M>(version, binary, template, generated_at)?,
+        out,
+    )
 }
 
 #[cfg(test)]

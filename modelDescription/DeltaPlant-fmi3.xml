@@ -1,0 +1,204 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="DeltaPlant" instantiationToken="{dfcb9988-446c-56b7-aba0-8f3296a19aca}" description="Delta parallel robot plant (the part Adams plays in the paper): lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction) driven by joint commands and the electromagnet, SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu fmi3-export 0.1.0" variableNamingConvention="structured">
+  <CoSimulation modelIdentifier="DeltaPlant" canHandleVariableCommunicationStepSize="true" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false" />
+  <UnitDefinitions>
+    <Unit name="m">
+      <BaseUnit m="1" />
+      <DisplayUnit name="mm" factor="1000.0" offset="0.0" />
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1" />
+      <DisplayUnit name="mm/s" factor="1000.0" offset="0.0" />
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2" />
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1" />
+      <DisplayUnit name="deg" factor="57.29577951308232" offset="0.0" />
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1" />
+      <DisplayUnit name="deg/s" factor="57.29577951308232" offset="0.0" />
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1" />
+      <DisplayUnit name="deg/s2" factor="57.29577951308232" offset="0.0" />
+    </Unit>
+    <Unit name="rad/s3">
+      <BaseUnit s="-3" rad="1" />
+      <DisplayUnit name="deg/s3" factor="57.29577951308232" offset="0.0" />
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1" />
+      <DisplayUnit name="ms" factor="1000.0" offset="0.0" />
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1" />
+      <DisplayUnit name="g" factor="1000.0" offset="0.0" />
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2" />
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2" />
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2" />
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1" />
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2" />
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1" />
+    </Unit>
+    <Unit name="N.m/rad">
+      <BaseUnit kg="1" m="2" s="-2" rad="-1" />
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2" />
+    </Unit>
+    <Unit name="N.m/(rad.s)">
+      <BaseUnit kg="1" m="2" s="-3" rad="-1" />
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusError" description="Errors: illegal call sequences, refused values, failed steps (always on)" />
+    <Category name="logStatusWarning" description="Warnings" />
+    <Category name="logCalls" description="Every FMI function call, by name" />
+    <Category name="logEvents" description="Program segments, magnet switching, initialization" />
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="4.73" tolerance="1e-6" stepSize="0.01" />
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" causality="independent" variability="continuous" description="Simulation time" unit="s" />
+    <Float64 name="R" valueReference="1" description="Base (static platform) circumradius R" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="0.0001" max="9.99" start="0.1" />
+    <Float64 name="r" valueReference="2" description="Moving-platform circumradius r" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="0.0001" max="9.99" start="0.0378" />
+    <Float64 name="L1" valueReference="3" description="Active arm length L1" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="0.0001" max="9.99" start="0.1172" />
+    <Float64 name="L2" valueReference="4" description="Passive arm (parallelogram) length L2" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="0.0001" max="9.99" start="0.2912" />
+    <Float64 name="D" valueReference="5" description="Motor axis below the base plane D" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="0.0" max="9.99" start="0.0262" />
+    <Float64 name="d" valueReference="6" description="Tool point below the platform centre d" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="0.0" max="9.99" start="0.05" />
+    <Float64 name="m_platform" valueReference="7" description="Platform plate mass" causality="parameter" variability="fixed" unit="kg" displayUnit="g" min="0.0" max="1000.0" start="0.1" />
+    <Float64 name="m_tool" valueReference="8" description="Tool (electromagnet) mass" causality="parameter" variability="fixed" unit="kg" displayUnit="g" min="0.0" max="1000.0" start="0.15" />
+    <Float64 name="tool_com_depth" valueReference="9" description="Tool centre of mass below the platform centre" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="0.0" max="9.99" start="0.03" />
+    <Float64 name="m_payload" valueReference="10" description="Payload mass, attached while the magnet is on" causality="parameter" variability="fixed" unit="kg" displayUnit="g" min="0.0" max="1000.0" start="0.15" />
+    <Float64 name="m_rod" valueReference="11" description="Mass of one parallelogram rod (lumped half at each end)" causality="parameter" variability="fixed" unit="kg" displayUnit="g" min="0.0" max="1000.0" start="0.015" />
+    <Float64 name="rod_width" valueReference="12" description="Parallelogram width (distance between its two rods)" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="0.0001" max="9.99" start="0.05" />
+    <Float64 name="m_arm" valueReference="13" description="Active arm mass" causality="parameter" variability="fixed" unit="kg" displayUnit="g" min="0.0" max="1000.0" start="0.06" />
+    <Float64 name="arm_com" valueReference="14" description="Active arm centre of mass from the motor axis" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="1e-6" max="9.99" start="0.0586" />
+    <Float64 name="I_arm" valueReference="15" description="Active arm inertia about the motor axis" causality="parameter" variability="fixed" unit="kg.m2" min="0.0" max="1000000000.0" start="0.000275" />
+    <Float64 name="I_rotor" valueReference="16" description="Motor rotor inertia (motor side)" causality="parameter" variability="fixed" unit="kg.m2" min="0.0" max="1000000000.0" start="3e-6" />
+    <Float64 name="gear_ratio" valueReference="17" description="Gear ratio (motor turns per arm turn)" causality="parameter" variability="fixed" min="1.0" max="10000.0" start="10.0" />
+    <Float64 name="I_gear" valueReference="18" description="Gearbox inertia referred to the arm" causality="parameter" variability="fixed" unit="kg.m2" min="0.0" max="1000000000.0" start="2e-5" />
+    <Float64 name="k_rod" valueReference="19" description="Axial stiffness of one rod (incl. pre-load-spring ball joints)" causality="parameter" variability="fixed" unit="N/m" min="1.0" max="1000000000000.0" start="30000.0" />
+    <Float64 name="c_rod" valueReference="20" description="Axial damping of one rod" causality="parameter" variability="fixed" unit="N.s/m" min="0.0" max="1000000000.0" start="3.5" />
+    <Float64 name="preload" valueReference="21" description="Pre-load of the springs holding each parallelogram's ball cups" causality="parameter" variability="fixed" unit="N" min="0.0" max="1000000.0" start="20.0" />
+    <Float64 name="friction_viscous" valueReference="22" description="Viscous joint friction" causality="parameter" variability="fixed" unit="N.m.s/rad" min="0.0" max="1000000.0" start="0.01" />
+    <Float64 name="friction_coulomb" valueReference="23" description="Coulomb joint friction (smoothed)" causality="parameter" variability="fixed" unit="N.m" min="0.0" max="1000000.0" start="0.05" />
+    <Float64 name="coulomb_smoothing" valueReference="24" description="Rate at which the smoothed Coulomb term reaches tanh(1)" causality="parameter" variability="fixed" unit="rad/s" displayUnit="deg/s" min="1e-9" max="1000000.0" start="0.1" />
+    <Float64 name="g" valueReference="25" description="Gravity along -Z" causality="parameter" variability="fixed" unit="m/s2" min="0.0" max="100.0" start="9.81" />
+    <Float64 name="kp" valueReference="26" description="Servo position gain (drive = 2)" causality="parameter" variability="fixed" unit="N.m/rad" min="0.0" max="1000000000.0" start="60.0" />
+    <Float64 name="kv" valueReference="27" description="Servo velocity gain (drive = 2)" causality="parameter" variability="fixed" unit="N.m.s/rad" min="0.0" max="1000000000.0" start="1.2" />
+    <Float64 name="ki" valueReference="28" description="Servo integral gain (drive = 2)" causality="parameter" variability="fixed" unit="N.m/(rad.s)" min="0.0" max="1000000000.0" start="600.0" />
+    <Float64 name="tau_max" valueReference="29" description="Servo peak torque (drive = 2)" causality="parameter" variability="fixed" unit="N.m" min="1e-9" max="1000000.0" start="6.0" />
+    <Float64 name="omega_max" valueReference="30" description="Servo no-load speed (drive = 2)" causality="parameter" variability="fixed" unit="rad/s" displayUnit="deg/s" min="1e-9" max="1000000.0" start="30.0" />
+    <Float64 name="h_max" valueReference="31" description="Largest internal integration step" causality="parameter" variability="fixed" unit="s" displayUnit="ms" min="1e-7" max="0.001" start="0.001" />
+    <Float64 name="theta_cmd" valueReference="32" description="Commanded joint angle, positive downward" causality="input" variability="continuous" unit="rad" displayUnit="deg" min="-3.141592653589793" max="3.141592653589793" start="0.0 0.0 0.0">
+      <Dimension start="3" />
+    </Float64>
+    <Float64 name="theta" valueReference="35" description="Joint angle (positive downward)" causality="output" variability="continuous" initial="calculated" unit="rad" displayUnit="deg">
+      <Dimension start="3" />
+    </Float64>
+    <Float64 name="omega" valueReference="38" description="Joint rate" causality="output" variability="continuous" initial="calculated" unit="rad/s" displayUnit="deg/s">
+      <Dimension start="3" />
+    </Float64>
+    <Float64 name="tau" valueReference="41" description="Drive torque on the arm side" causality="output" variability="continuous" initial="calculated" unit="N.m">
+      <Dimension start="3" />
+    </Float64>
+    <Float64 name="tool.x" valueReference="44" description="Actual tool point from the platform state" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" />
+    <Float64 name="tool.y" valueReference="45" description="Actual tool point from the platform state" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" />
+    <Float64 name="tool.z" valueReference="46" description="Actual tool point from the platform state" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" />
+    <Float64 name="tool_ideal.x" valueReference="47" description="Ideal tool point: forward kinematics of the joint angles" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" />
+    <Float64 name="tool_ideal.y" valueReference="48" description="Ideal tool point: forward kinematics of the joint angles" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" />
+    <Float64 name="tool_ideal.z" valueReference="49" description="Ideal tool point: forward kinematics of the joint angles" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" />
+    <Float64 name="deviation.x" valueReference="50" description="Actual minus ideal tool point" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" />
+    <Float64 name="deviation.y" valueReference="51" description="Actual minus ideal tool point" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" />
+    <Float64 name="deviation.z" valueReference="52" description="Actual minus ideal tool point" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" />
+    <Float64 name="tool_velocity.x" valueReference="53" description="Actual tool velocity" causality="output" variability="continuous" initial="calculated" unit="m/s" displayUnit="mm/s" />
+    <Float64 name="tool_velocity.y" valueReference="54" description="Actual tool velocity" causality="output" variability="continuous" initial="calculated" unit="m/s" displayUnit="mm/s" />
+    <Float64 name="tool_velocity.z" valueReference="55" description="Actual tool velocity" causality="output" variability="continuous" initial="calculated" unit="m/s" displayUnit="mm/s" />
+    <Float64 name="deviation_norm" valueReference="56" description="Euclidean norm of the deviation" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" />
+    <Float64 name="rod_force" valueReference="57" description="Rod tension: arm 1 rod +, arm 1 rod -, arm 2 rod +, ..." causality="output" variability="continuous" initial="calculated" unit="N">
+      <Dimension start="6" />
+    </Float64>
+    <Float64 name="tilt" valueReference="63" description="Platform tilt from horizontal" causality="output" variability="continuous" initial="calculated" unit="rad" displayUnit="deg" />
+    <Float64 name="energy_kinetic" valueReference="64" description="Kinetic energy of arms and platform" causality="output" variability="continuous" initial="calculated" unit="J" />
+    <Float64 name="energy_potential" valueReference="65" description="Gravity plus elastic potential energy" causality="output" variability="continuous" initial="calculated" unit="J" />
+    <Float64 name="zero_offset" valueReference="66" description="Encoder zero offset of arm 1: physical angle = reported angle + offset (assembly error; the planner and tool_ideal stay nominal)" causality="parameter" variability="fixed" unit="rad" displayUnit="deg" min="-0.5" max="0.5" start="0.0 0.0 0.0">
+      <Dimension start="3" />
+    </Float64>
+    <Float64 name="base_radial_error" valueReference="69" description="Radial position error of arm 1's base joint (motor axis), + outward (assembly error)" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0.0 0.0 0.0">
+      <Dimension start="3" />
+    </Float64>
+    <Float64 name="base_height_error" valueReference="72" description="Height error of arm 1's base joint (motor axis), + up (assembly error)" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0.0 0.0 0.0">
+      <Dimension start="3" />
+    </Float64>
+    <Float64 name="L1_error" valueReference="75" description="Length error of active (upper) arm 1: L1 + error (manufacturing error)" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0.0 0.0 0.0">
+      <Dimension start="3" />
+    </Float64>
+    <Float64 name="rod_length_error" valueReference="78" description="Length error of rod 1 (arm 1 rod +, arm 1 rod -, arm 2 rod +, ...): L2 + error; unequal rods of a parallelogram tilt the platform (manufacturing error)" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="-0.05" max="0.05" start="0.0 0.0 0.0 0.0 0.0 0.0">
+      <Dimension start="6" />
+    </Float64>
+    <Int32 name="drive" valueReference="84" description="1 = prescribed motion (Adams motion drive), 2 = servo motor" causality="parameter" variability="fixed" min="1" max="2" start="1" />
+    <Int32 name="input_interpolation" valueReference="85" description="1 = C1 cubic through the setpoints, two communication steps late, 2 = linear between the setpoints, one communication step late, 3 = each setpoint held over its step (the joints jump)" causality="parameter" variability="fixed" min="1" max="3" start="1" />
+    <Boolean name="feedforward" valueReference="86" description="Servo inertia/friction feed-forward (drive = 2)" causality="parameter" variability="fixed" start="true" />
+    <Boolean name="magnet" valueReference="87" description="Electromagnet command" causality="input" variability="discrete" start="false" />
+    <Boolean name="magnet_on" valueReference="88" description="Payload attached" causality="output" variability="discrete" initial="calculated" />
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="35" dependencies="" />
+    <Output valueReference="38" dependencies="" />
+    <Output valueReference="41" dependencies="" />
+    <Output valueReference="44" dependencies="" />
+    <Output valueReference="45" dependencies="" />
+    <Output valueReference="46" dependencies="" />
+    <Output valueReference="47" dependencies="" />
+    <Output valueReference="48" dependencies="" />
+    <Output valueReference="49" dependencies="" />
+    <Output valueReference="50" dependencies="" />
+    <Output valueReference="51" dependencies="" />
+    <Output valueReference="52" dependencies="" />
+    <Output valueReference="53" dependencies="" />
+    <Output valueReference="54" dependencies="" />
+    <Output valueReference="55" dependencies="" />
+    <Output valueReference="56" dependencies="" />
+    <Output valueReference="57" dependencies="" />
+    <Output valueReference="63" dependencies="" />
+    <Output valueReference="64" dependencies="" />
+    <Output valueReference="65" dependencies="" />
+    <Output valueReference="88" dependencies="" />
+    <InitialUnknown valueReference="35" dependencies="" />
+    <InitialUnknown valueReference="38" dependencies="" />
+    <InitialUnknown valueReference="41" dependencies="" />
+    <InitialUnknown valueReference="44" dependencies="" />
+    <InitialUnknown valueReference="45" dependencies="" />
+    <InitialUnknown valueReference="46" dependencies="" />
+    <InitialUnknown valueReference="47" dependencies="" />
+    <InitialUnknown valueReference="48" dependencies="" />
+    <InitialUnknown valueReference="49" dependencies="" />
+    <InitialUnknown valueReference="50" dependencies="" />
+    <InitialUnknown valueReference="51" dependencies="" />
+    <InitialUnknown valueReference="52" dependencies="" />
+    <InitialUnknown valueReference="53" dependencies="" />
+    <InitialUnknown valueReference="54" dependencies="" />
+    <InitialUnknown valueReference="55" dependencies="" />
+    <InitialUnknown valueReference="56" dependencies="" />
+    <InitialUnknown valueReference="57" dependencies="" />
+    <InitialUnknown valueReference="63" dependencies="" />
+    <InitialUnknown valueReference="64" dependencies="" />
+    <InitialUnknown valueReference="65" dependencies="" />
+    <InitialUnknown valueReference="88" dependencies="" />
+  </ModelStructure>
+</fmiModelDescription>
