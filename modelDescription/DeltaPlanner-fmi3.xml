@@ -65,6 +65,15 @@
       <BaseUnit kg="1" m="2" s="-3" rad="-1" />
     </Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <Float64Type name="m:mm" unit="m" displayUnit="mm" />
+    <Float64Type name="rad/s2:deg/s2" unit="rad/s2" displayUnit="deg/s2" />
+    <Float64Type name="rad/s3:deg/s3" unit="rad/s3" displayUnit="deg/s3" />
+    <Float64Type name="rad/s:deg/s" unit="rad/s" displayUnit="deg/s" />
+    <Float64Type name="rad:deg" unit="rad" displayUnit="deg" />
+    <Float64Type name="s" unit="s" />
+    <Float64Type name="s:ms" unit="s" displayUnit="ms" />
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logStatusError" description="Errors: illegal call sequences, refused values, failed steps (always on)" />
     <Category name="logStatusWarning" description="Warnings" />
@@ -73,24 +82,24 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="4.73" tolerance="1e-6" stepSize="0.01" />
   <ModelVariables>
-    <Float64 name="time" valueReference="0" causality="independent" variability="continuous" description="Simulation time" unit="s" />
-    <Float64 name="R" valueReference="1" description="Base (static platform) circumradius R" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="0.0001" max="9.99" start="0.1" />
-    <Float64 name="r" valueReference="2" description="Moving-platform circumradius r" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="0.0001" max="9.99" start="0.0378" />
-    <Float64 name="L1" valueReference="3" description="Active arm length L1" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="0.0001" max="9.99" start="0.1172" />
-    <Float64 name="L2" valueReference="4" description="Passive arm (parallelogram) length L2" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="0.0001" max="9.99" start="0.2912" />
-    <Float64 name="D" valueReference="5" description="Motor axis below the base plane D" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="0.0" max="9.99" start="0.0262" />
-    <Float64 name="d" valueReference="6" description="Tool point below the platform centre d" causality="parameter" variability="fixed" unit="m" displayUnit="mm" min="0.0" max="9.99" start="0.05" />
-    <Float64 name="v_max" valueReference="7" description="Planner joint speed limit of the leading axis" causality="parameter" variability="fixed" unit="rad/s" displayUnit="deg/s" min="1e-6" max="1000.0" start="1.5707963267948966" />
-    <Float64 name="T1" valueReference="8" description="Sine profile acceleration time T1; 0 = the smallest within a_max and j_max" causality="parameter" variability="fixed" unit="s" displayUnit="ms" min="0.0" max="100.0" start="0.2" />
-    <Float64 name="a_max" valueReference="9" description="Planner joint acceleration limit" causality="parameter" variability="fixed" unit="rad/s2" displayUnit="deg/s2" min="1e-6" max="10000000.0" start="15.707963267948966" />
-    <Float64 name="j_max" valueReference="10" description="Planner joint jerk limit" causality="parameter" variability="fixed" unit="rad/s3" displayUnit="deg/s3" min="1e-6" max="1000000000.0" start="246.7401100272339" />
-    <Float64 name="sample_interval" valueReference="11" description="Planner sampling interval (the paper's 0.01 s)" causality="parameter" variability="fixed" unit="s" displayUnit="ms" min="1e-6" max="10.0" start="0.01" />
-    <Float64 name="theta_cmd" valueReference="12" description="Commanded joint angle of the plan (positive downward); its first and second time derivatives are given by fmi2GetRealOutputDerivatives" causality="output" variability="continuous" initial="calculated" unit="rad" displayUnit="deg">
+    <Float64 name="time" valueReference="0" causality="independent" variability="continuous" description="Simulation time" declaredType="s" />
+    <Float64 name="R" valueReference="1" description="Base (static platform) circumradius R" causality="parameter" variability="fixed" declaredType="m:mm" min="0.0001" max="9.99" start="0.1" />
+    <Float64 name="r" valueReference="2" description="Moving-platform circumradius r" causality="parameter" variability="fixed" declaredType="m:mm" min="0.0001" max="9.99" start="0.0378" />
+    <Float64 name="L1" valueReference="3" description="Active arm length L1" causality="parameter" variability="fixed" declaredType="m:mm" min="0.0001" max="9.99" start="0.1172" />
+    <Float64 name="L2" valueReference="4" description="Passive arm (parallelogram) length L2" causality="parameter" variability="fixed" declaredType="m:mm" min="0.0001" max="9.99" start="0.2912" />
+    <Float64 name="D" valueReference="5" description="Motor axis below the base plane D" causality="parameter" variability="fixed" declaredType="m:mm" min="0.0" max="9.99" start="0.0262" />
+    <Float64 name="d" valueReference="6" description="Tool point below the platform centre d" causality="parameter" variability="fixed" declaredType="m:mm" min="0.0" max="9.99" start="0.05" />
+    <Float64 name="v_max" valueReference="7" description="Planner joint speed limit of the leading axis" causality="parameter" variability="fixed" declaredType="rad/s:deg/s" min="1e-6" max="1000.0" start="1.5707963267948966" />
+    <Float64 name="T1" valueReference="8" description="Sine profile acceleration time T1; 0 = the smallest within a_max and j_max" causality="parameter" variability="fixed" declaredType="s:ms" min="0.0" max="100.0" start="0.2" />
+    <Float64 name="a_max" valueReference="9" description="Planner joint acceleration limit" causality="parameter" variability="fixed" declaredType="rad/s2:deg/s2" min="1e-6" max="10000000.0" start="15.707963267948966" />
+    <Float64 name="j_max" valueReference="10" description="Planner joint jerk limit" causality="parameter" variability="fixed" declaredType="rad/s3:deg/s3" min="1e-6" max="1000000000.0" start="246.7401100272339" />
+    <Float64 name="sample_interval" valueReference="11" description="Planner sampling interval (the paper's 0.01 s)" causality="parameter" variability="fixed" declaredType="s:ms" min="1e-6" max="10.0" start="0.01" />
+    <Float64 name="theta_cmd" valueReference="12" description="Commanded joint angle of the plan (positive downward); its first and second time derivatives are given by fmi2GetRealOutputDerivatives" causality="output" variability="continuous" initial="calculated" declaredType="rad:deg">
       <Dimension start="3" />
     </Float64>
-    <Float64 name="tool_ref.x" valueReference="15" description="Tool point of the plan: forward kinematics of theta_cmd" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" />
-    <Float64 name="tool_ref.y" valueReference="16" description="Tool point of the plan: forward kinematics of theta_cmd" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" />
-    <Float64 name="tool_ref.z" valueReference="17" description="Tool point of the plan: forward kinematics of theta_cmd" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm" />
+    <Float64 name="tool_ref.x" valueReference="15" description="Tool point of the plan: forward kinematics of theta_cmd" causality="output" variability="continuous" initial="calculated" declaredType="m:mm" />
+    <Float64 name="tool_ref.y" valueReference="16" description="Tool point of the plan: forward kinematics of theta_cmd" causality="output" variability="continuous" initial="calculated" declaredType="m:mm" />
+    <Float64 name="tool_ref.z" valueReference="17" description="Tool point of the plan: forward kinematics of theta_cmd" causality="output" variability="continuous" initial="calculated" declaredType="m:mm" />
     <Int32 name="profile" valueReference="18" description="1 = sine, 2 = trapezoid, 3 = quintic, 4 = adams-step" causality="parameter" variability="fixed" min="1" max="4" start="1" />
     <Int32 name="substeps" valueReference="19" description="Sub-moves per move (Cartesian interpolation points; the paper's co-sim 2)" causality="parameter" variability="fixed" min="1" max="1000" start="1" />
     <Int32 name="segment" valueReference="20" description="Current program segment (1-based; 0 before the first move)" causality="output" variability="discrete" initial="calculated" />

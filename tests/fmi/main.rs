@@ -60,6 +60,7 @@ macro_rules! forward_to_dev_model {
 
 mod common;
 mod crate_importer;
+mod crate_importer3;
 mod layer;
 mod model_description;
 mod packaging;

@@ -195,6 +195,23 @@ pub fn generate_at<M: CoSimModel>(generated_at: Option<&str>) -> String {
         }
         let _ = writeln!(x, "  </UnitDefinitions>");
     }
+    let types = float_types(layout);
+    if !types.is_empty() {
+        let _ = writeln!(x, "  <TypeDefinitions>");
+        for (name, unit, display) in &types {
+            let _ = write!(
+                x,
+                r#"    <Float64Type name="{}" unit="{}""#,
+                esc(name),
+                esc(unit)
+            );
+            if let Some(d) = display {
+                let _ = write!(x, r#" displayUnit="{}""#, esc(d));
+            }
+            let _ = writeln!(x, " />");
+        }
+        let _ = writeln!(x, "  </TypeDefinitions>");
+    }
     let _ = writeln!(x, "  <LogCategories>");
     for c in fmi2_export::all_categories(M::info().log_categories) {
         let _ = writeln!(
@@ -217,7 +234,8 @@ pub fn generate_at<M: CoSimModel>(generated_at: Option<&str>) -> String {
     let _ = writeln!(x, "  <ModelVariables>");
     let _ = writeln!(
         x,
-        r#"    <Float64 name="time" valueReference="0" causality="independent" variability="continuous" description="Simulation time" unit="s" />"#
+        r#"    <Float64 name="time" valueReference="0" causality="independent" variability="continuous" description="Simulation time" declaredType="{}" />"#,
+        esc(&type_name("s", None))
     );
     for v in &layout.vars {
         let h = v.head();
@@ -242,11 +260,12 @@ pub fn generate_at<M: CoSimModel>(generated_at: Option<&str>) -> String {
                 }
             );
         }
-        if let Some(u) = h.unit {
-            let _ = write!(x, r#" unit="{}""#, esc(u));
-        }
-        if let Some(d) = h.display_unit {
-            let _ = write!(x, r#" displayUnit="{}""#, esc(d));
+        if let (Some(u), VarType::Real(_)) = (h.unit, h.ty) {
+            let _ = write!(
+                x,
+                r#" declaredType="{}""#,
+                esc(&type_name(u, h.display_unit))
+            );
         }
         if let Some(m) = h.min {
             let _ = write!(x, r#" min="{}""#, bound(h, m));
@@ -304,6 +323,36 @@ pub fn generate_at<M: CoSimModel>(generated_at: Option<&str>) -> String {
     let _ = writeln!(x, "  </ModelStructure>");
     let _ = writeln!(x, "</fmiModelDescription>");
     x
+}
+
+/// The `<Float64Type>` of a unit and display unit: `m`, `rad/s`, `m:mm` (unit `m`, display
+/// unit `mm`).
+fn type_name(unit: &str, display: Option<&str>) -> String {
+    match display {
+        Some(d) => format!("{unit}:{d}"),
+        None => unit.to_string(),
+    }
+}
+
+/// The `<TypeDefinitions>` of the Float64 variables: one `<Float64Type>` per unit and display
+/// unit, `time`'s `s` included, in order of the name. Units and display units are given by
+/// the declared type (`declaredType`), not on each variable: both are FMI 3.0, and the
+/// declared type is the form rust-fmi's `fmi-schema` 0.8 reads (it refuses `unit` and
+/// `displayUnit` on a variable).
+fn float_types(layout: &Layout) -> Vec<(String, String, Option<String>)> {
+    let mut out: Vec<(String, String, Option<String>)> =
+        vec![(type_name("s", None), "s".into(), None)];
+    for v in &layout.vars {
+        let h = v.head();
+        if let (Some(u), VarType::Real(_)) = (h.unit, h.ty) {
+            let name = type_name(u, h.display_unit);
+            if !out.iter().any(|t| t.0 == name) {
+                out.push((name, u.to_string(), h.display_unit.map(str::to_string)));
+            }
+        }
+    }
+    out.sort();
+    out
 }
 
 fn bound(v: &Variable, b: f64) -> String {
