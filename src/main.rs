@@ -3,6 +3,7 @@
 use clap::Parser;
 
 fn main() -> std::process::ExitCode {
+    deltafmu::cli::broken_pipe::terminate_on_broken_pipe();
     let cli = deltafmu::cli::Cli::parse();
     match deltafmu::cli::run(cli) {
         Ok(()) => std::process::ExitCode::SUCCESS,

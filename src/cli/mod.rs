@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 pub mod animate;
 pub mod args;
+pub mod broken_pipe;
 pub mod build_fmu;
 pub mod build_ssp;
 pub mod calibrate;
@@ -53,7 +54,7 @@ pub enum Command {
     Profiles(profiles::Args),
     /// Run planner + dynamics in-process and write the simulated trajectory.
     Run(run::Args),
-    /// Build DeltaRobot.fmu, DeltaPlant.fmu or DeltaPlanner.fmu (FMI 2.0 Co-Simulation).
+    /// Build DeltaRobot.fmu, DeltaPlant.fmu or DeltaPlanner.fmu (FMI 2.0 Co-Simulation; FMI 3.0 with --fmi 3).
     BuildFmu(build_fmu::Args),
     /// Build DeltaGate.ssp: DeltaPlanner.fmu driving DeltaPlant.fmu as an SSP 1.0 system.
     BuildSsp(build_ssp::Args),

@@ -562,3 +562,44 @@ fn gate_runs_the_servo_drive_through_the_whole_job() {
         );
     }
 }
+
+/// A reader that stops early (`deltafmu simulate X.fmu | head`) ends the program quietly, as
+/// it ends any Unix filter: killed by `SIGPIPE` (status 141 in a shell), nothing on standard
+/// error, no panic and no "Broken pipe" error report. The CSV of a whole gate run (~300 kB)
+/// overflows the pipe's buffer, so the program is still writing when the reader leaves.
+#[cfg(unix)]
+#[test]
+fn a_reader_that_leaves_early_ends_the_program_quietly() {
+    use std::io::Read;
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_deltafmu"))
+        .arg("simulate")
+        .arg(fmu())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut head = [0u8; 64];
+    child
+        .stdout
+        .as_mut()
+        .unwrap()
+        .read_exact(&mut head)
+        .unwrap();
+    assert!(
+        head.starts_with(b"time,"),
+        "{:?}",
+        String::from_utf8_lossy(&head)
+    );
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        out.status.signal(),
+        Some(libc::SIGPIPE),
+        "status {:?}, stderr: {stderr}",
+        out.status
+    );
+    assert!(stderr.is_empty(), "stderr: {stderr}");
+}
