@@ -456,20 +456,22 @@ fn last_commit_time() -> Option<u64> {
 /// `DeltaPlant.fmu` (the part Adams plays) through `theta_cmd[1..3]` and `magnet`, with the
 /// parameter set `resources/DeltaGate.ssv` that starts the plant at the program's start pose
 /// (so that a master which does not pass initial outputs on, as fmpy's SSP engine, still
-/// starts at rest). Builds both FMUs (unless `options.no_build`) and writes the archive
-/// [default: `out/DeltaGate.ssp`].
+/// starts at rest). Builds both FMUs (unless `options.no_build`), packages them next to the
+/// archive (`DeltaPlanner.fmu`, `DeltaPlant.fmu`: an unchanged FMU is not packaged again, see
+/// [`packaging::write_zip`]) and writes the archive [default: `out/DeltaGate.ssp`].
 pub fn build_gate_ssp(options: &BuildOptions) -> anyhow::Result<PathBuf> {
     use crate::cosim::{Causality, InstanceContext};
     use crate::master::ssp::{
         Component, Connection, Connector, ConnectorKind, ConnectorType, ParameterSet,
         ParameterSource, ParameterValue, SystemExperiment, SystemStructure,
     };
-    let scratch = tempfile::tempdir().context("cannot create a temporary directory")?;
+    let output = options
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join("DeltaGate.ssp"));
     let mut fmus = Vec::new();
     for kind in [FmuKind::DeltaPlanner, FmuKind::DeltaPlant] {
-        let path = scratch
-            .path()
-            .join(format!("{}.fmu", kind.model_identifier()));
+        let path = output.with_file_name(format!("{}.fmu", kind.model_identifier()));
         build(
             kind,
             &BuildOptions {
@@ -569,10 +571,6 @@ pub fn build_gate_ssp(options: &BuildOptions) -> anyhow::Result<PathBuf> {
             data: std::fs::read(path).with_context(|| format!("reading {}", path.display()))?,
         });
     }
-    let output = options
-        .output
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join("DeltaGate.ssp"));
     packaging::write_zip(&entries, &output)?;
     Ok(output)
 }
