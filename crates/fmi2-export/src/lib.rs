@@ -49,7 +49,7 @@ pub mod unload;
 mod uri;
 
 pub use error::{ErrorKind, Fmi2Error};
-pub use instance::Instance;
+pub use instance::{effective_initial, Instance};
 pub use logging::{all_categories, CallbackLogger, Fmi2LoggerCallback, Fmi3LoggerCallback};
 pub use serialization::{FORMAT_VERSION, MAGIC};
 

@@ -329,19 +329,25 @@ impl Function {
     /// Whether [`Function::name`] is `name` (usable in `const` assertions,
     /// as [`crate::export_fmi2!`] does for every symbol it exports).
     pub const fn is_named(self, name: &str) -> bool {
-        let (a, b) = (self.name().as_bytes(), name.as_bytes());
-        if a.len() != b.len() {
+        same_name(self.name(), name)
+    }
+}
+
+/// Whether two names are equal, in a `const` context (the export macros' compile-time check
+/// that each symbol is its function's C name).
+pub const fn same_name(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
             return false;
         }
-        let mut i = 0;
-        while i < a.len() {
-            if a[i] != b[i] {
-                return false;
-            }
-            i += 1;
-        }
-        true
+        i += 1;
     }
+    true
 }
 
 #[cfg(test)]

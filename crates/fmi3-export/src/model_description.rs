@@ -7,10 +7,8 @@
 
 use std::fmt::Write as _;
 
-use sha2::{Digest, Sha256};
-
 use crate::layout::{Layout, Var3};
-use fmu_model::{Causality, CoSimModel, Initial, VarType, Variability, Variable};
+use fmu_model::{Causality, CoSimModel, Initial, VarType, Variable};
 
 /// The FMI version written.
 pub const FMI_VERSION: &str = "3.0";
@@ -43,20 +41,9 @@ pub fn capabilities<M: CoSimModel>() -> Vec<(&'static str, String)> {
     ]
 }
 
-/// The `initial` in force (FMI 3.0 defaults, as in FMI 2.0 for these combinations).
-pub fn effective_initial(v: &Variable) -> Option<Initial> {
-    v.initial.or(match v.causality {
-        Causality::Parameter => Some(Initial::Exact),
-        Causality::Input => None,
-        Causality::CalculatedParameter | Causality::Output | Causality::Local => {
-            if v.variability == Variability::Constant {
-                Some(Initial::Exact)
-            } else {
-                Some(Initial::Calculated)
-            }
-        }
-    })
-}
+/// The `initial` in force: FMI 3.0's defaults are FMI 2.0's for every combination a table
+/// can declare.
+pub use fmi2_export::effective_initial;
 
 /// The instantiation token: `{uuid}` from the SHA-256 of the FMI 3.0 interface (version,
 /// capabilities, per variable name, value reference, type, dimension, causality,
@@ -80,16 +67,7 @@ pub fn instantiation_token<M: CoSimModel>() -> String {
             h.max
         );
     }
-    let d = Sha256::digest(canon.as_bytes());
-    let h: String = d[..16].iter().map(|b| format!("{b:02x}")).collect();
-    format!(
-        "{{{}-{}-{}-{}-{}}}",
-        &h[0..8],
-        &h[8..12],
-        &h[12..16],
-        &h[16..20],
-        &h[20..32]
-    )
+    fmi2_export::model_description::uuid_of(&canon)
 }
 
 fn esc(s: &str) -> String {

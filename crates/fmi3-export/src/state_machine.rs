@@ -190,18 +190,7 @@ impl Function {
 
     /// Whether `name` is the C name (for the export macro's compile-time check).
     pub const fn is_named(self, name: &str) -> bool {
-        let (a, b) = (self.name().as_bytes(), name.as_bytes());
-        if a.len() != b.len() {
-            return false;
-        }
-        let mut i = 0;
-        while i < a.len() {
-            if a[i] != b[i] {
-                return false;
-            }
-            i += 1;
-        }
-        true
+        fmi2_export::state_machine::same_name(self.name(), name)
     }
 }
 

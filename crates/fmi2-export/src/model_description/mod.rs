@@ -89,6 +89,12 @@ pub fn guid<M: CoSimModel>() -> String {
             v.max
         );
     }
+    uuid_of(&canon)
+}
+
+/// `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}` from the first 16 bytes of the SHA-256 of
+/// `canon` (the GUID here, the FMI 3.0 layer's instantiation token).
+pub fn uuid_of(canon: &str) -> String {
     let d = Sha256::digest(canon.as_bytes());
     let h: String = d[..16].iter().map(|b| format!("{b:02x}")).collect();
     format!(
