@@ -29,8 +29,8 @@ pub enum DescriptionError {
     /// Not well-formed or not shaped like an FMI model description.
     #[error("malformed modelDescription.xml: {0}")]
     Xml(String),
-    /// A version other than 2.0.
-    #[error("unsupported FMI version {found:?}: only FMI 2.0 is supported")]
+    /// A version other than 2.0 and 3.0.
+    #[error("unsupported FMI version {found:?}: only FMI 2.0 and FMI 3.0 are supported")]
     Version {
         /// The `fmiVersion` attribute.
         found: String,
@@ -249,6 +249,111 @@ pub struct CoSimulationCaps {
     pub can_serialize_fmu_state: bool,
     /// fmi2GetDirectionalDerivative is supported.
     pub provides_directional_derivative: bool,
+    /// FMI 3.0 `providesIntermediateUpdate` (the master never asks for intermediate
+    /// updates; always false for FMI 2.0).
+    pub provides_intermediate_update: bool,
+    /// FMI 3.0 `mightReturnEarlyFromDoStep` (the master does not allow early return).
+    pub might_return_early_from_do_step: bool,
+    /// FMI 3.0 `hasEventMode` (the master instantiates with `eventModeUsed = false`).
+    pub has_event_mode: bool,
+    /// FMI 3.0 `fixedInternalStepSize`, s.
+    pub fixed_internal_step_size: Option<f64>,
+}
+
+/// The FMI version of a model description (its `fmiVersion` attribute).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FmiVersion {
+    /// FMI 2.0.
+    V2,
+    /// FMI 3.0.
+    V3,
+}
+
+impl std::fmt::Display for FmiVersion {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::V2 => "2.0",
+            Self::V3 => "3.0",
+        })
+    }
+}
+
+/// The FMI 3.0 type of a variable (each maps onto a [`VariableKind`]: the floats onto
+/// `Real`, the integers onto `Integer`, `Boolean` and `String` onto themselves).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[allow(missing_docs)]
+pub enum Fmi3Type {
+    Float64,
+    Float32,
+    Int8,
+    UInt8,
+    Int16,
+    UInt16,
+    Int32,
+    UInt32,
+    Int64,
+    UInt64,
+    Boolean,
+    String,
+}
+
+impl Fmi3Type {
+    /// The element name, e.g. `Float64`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Float64 => "Float64",
+            Self::Float32 => "Float32",
+            Self::Int8 => "Int8",
+            Self::UInt8 => "UInt8",
+            Self::Int16 => "Int16",
+            Self::UInt16 => "UInt16",
+            Self::Int32 => "Int32",
+            Self::UInt32 => "UInt32",
+            Self::Int64 => "Int64",
+            Self::UInt64 => "UInt64",
+            Self::Boolean => "Boolean",
+            Self::String => "String",
+        }
+    }
+
+    /// The type for an element name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Some(match name {
+            "Float64" => Self::Float64,
+            "Float32" => Self::Float32,
+            "Int8" => Self::Int8,
+            "UInt8" => Self::UInt8,
+            "Int16" => Self::Int16,
+            "UInt16" => Self::UInt16,
+            "Int32" => Self::Int32,
+            "UInt32" => Self::UInt32,
+            "Int64" => Self::Int64,
+            "UInt64" => Self::UInt64,
+            "Boolean" => Self::Boolean,
+            "String" => Self::String,
+            _ => return None,
+        })
+    }
+}
+
+/// Where a scalar of an FMI 3.0 FMU lives: the FMU's value reference of its variable, its
+/// (0-based, row-major) index in that variable's array and the array's length (1 for a
+/// scalar variable). FMI 3.0 gets and sets whole arrays, so the master groups scalars per
+/// value reference.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Fmi3Element {
+    /// The FMU's value reference of the (array) variable.
+    pub value_reference: u32,
+    /// The element's 0-based index in the flattened array.
+    pub index: usize,
+    /// The number of elements of the array (1 for a scalar).
+    pub length: usize,
+    /// The fixed dimensions (empty for a scalar variable).
+    pub dimensions: Vec<u64>,
+    /// The FMI 3.0 type.
+    pub ty: Fmi3Type,
+    /// The FMI 3.0 variable's name (`u` for the scalar `u[2]`).
+    pub variable: String,
 }
 
 /// A display unit: `display = factor * value + offset`.
@@ -381,16 +486,23 @@ pub struct ScalarVariable {
     pub initial: Option<Initial>,
     /// The type and its attributes.
     pub kind: VariableKind,
+    /// For an FMI 3.0 FMU, the variable and array element this scalar is (`None` for FMI
+    /// 2.0).
+    pub fmi3: Option<Fmi3Element>,
 }
 
-/// A validated FMI 2.0 Co-Simulation model description.
+/// A validated FMI 2.0 or FMI 3.0 Co-Simulation model description, in the FMI 2.0 scalar
+/// view: an FMI 3.0 array variable `u` of 3 elements is the scalars `u[1]`, `u[2]`, `u[3]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelDescription {
-    /// `fmiVersion` (always `2.0`).
+    /// `fmiVersion` as written (`2.0`, `3.0`).
     pub fmi_version: String,
+    /// The FMI version.
+    pub version: FmiVersion,
     /// Model name.
     pub model_name: String,
-    /// GUID, passed to fmi2Instantiate.
+    /// GUID, passed to fmi2Instantiate (FMI 3.0: the `instantiationToken`, passed to
+    /// fmi3InstantiateCoSimulation).
     pub guid: String,
     /// Description.
     pub description: Option<String>,
@@ -404,15 +516,21 @@ pub struct ModelDescription {
     pub units: Vec<Unit>,
     /// Default experiment.
     pub default_experiment: DefaultExperiment,
-    /// Variables in document order (index `i` is FMI's 1-based `i + 1`).
+    /// Variables in document order (index `i` is FMI's 1-based `i + 1`). For FMI 3.0 the
+    /// array elements follow each other, and a scalar's `value_reference` is its index
+    /// here (the master's scalar reference; the FMU's own is in [`ScalarVariable::fmi3`]).
     pub variables: Vec<ScalarVariable>,
     /// Indices (0-based) of the outputs listed in `<ModelStructure><Outputs>`.
     pub structure_outputs: Vec<usize>,
 }
 
 impl ModelDescription {
-    /// Parse and validate the text of a `modelDescription.xml`.
+    /// Parse and validate the text of a `modelDescription.xml` (FMI 2.0 or 3.0, from its
+    /// `fmiVersion`).
     pub fn parse(xml: &str) -> Result<Self, DescriptionError> {
+        if super::description3::is_fmi3(xml) {
+            return super::description3::parse(xml);
+        }
         let raw: RawModelDescription =
             serde_xml_rs::from_str(xml).map_err(|e| DescriptionError::Xml(e.to_string()))?;
         if raw.fmi_version.trim() != "2.0" {
@@ -467,6 +585,10 @@ impl ModelDescription {
                 "providesDirectionalDerivative",
                 &cs.provides_directional_derivative,
             )?,
+            provides_intermediate_update: false,
+            might_return_early_from_do_step: false,
+            has_event_mode: false,
+            fixed_internal_step_size: None,
             model_identifier: cs.model_identifier,
         };
         let units = match raw.unit_definitions {
@@ -532,6 +654,7 @@ impl ModelDescription {
         }
         Ok(Self {
             fmi_version: raw.fmi_version,
+            version: FmiVersion::V2,
             model_name: raw.model_name,
             guid: raw.guid,
             description: raw.description,
@@ -676,10 +799,11 @@ fn convert_variable(rv: RawScalarVariable) -> Result<ScalarVariable, Description
         variability,
         initial,
         kind,
+        fmi3: None,
     })
 }
 
-fn check_unique(variables: &[ScalarVariable]) -> Result<(), DescriptionError> {
+pub(crate) fn check_unique(variables: &[ScalarVariable]) -> Result<(), DescriptionError> {
     let mut names = std::collections::HashSet::new();
     for v in variables {
         if !names.insert(v.name.as_str()) {
@@ -692,7 +816,7 @@ fn check_unique(variables: &[ScalarVariable]) -> Result<(), DescriptionError> {
     Ok(())
 }
 
-fn parse_bool_attr(
+pub(crate) fn parse_bool_attr(
     element: &str,
     attribute: &'static str,
     value: &Option<String>,
@@ -710,7 +834,7 @@ fn parse_bool_attr(
     }
 }
 
-fn parse_f64_attr(
+pub(crate) fn parse_f64_attr(
     element: &str,
     attribute: &'static str,
     value: &Option<String>,

@@ -27,6 +27,7 @@
 
 mod archive;
 mod description;
+mod description3;
 mod error;
 mod input_table;
 mod instance;
@@ -38,9 +39,10 @@ mod system;
 
 pub use archive::{extract, safe_relative_path, ArchiveError, ExtractLimits};
 pub use description::{
-    Causality, CoSimulationCaps, DefaultExperiment, DescriptionError, DisplayUnit,
-    ModelDescription, ScalarVariable, Unit, VariableKind,
+    Causality, CoSimulationCaps, DefaultExperiment, DescriptionError, DisplayUnit, Fmi3Element,
+    Fmi3Type, FmiVersion, ModelDescription, ScalarVariable, Unit, VariableKind,
 };
+pub use description3::MAX_FMI3_SCALARS;
 pub use error::MasterError;
 pub use input_table::{InputError, InputTable, MAX_INPUT_TABLE_BYTES};
 pub use instance::{parse_value, Fmu, Instance, StateHandle, StepStatus, Value};
