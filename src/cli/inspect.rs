@@ -1,5 +1,10 @@
 //! `deltafmu inspect`: print an FMU's model description in readable form
 //! (like `fmpy info`). The binary is not loaded.
+//!
+//! FMI 3.0: the capabilities are listed under their FMI 3.0 names, an array variable is
+//! listed as its element scalars (`x[1]`, `x[2]`, ...: the names the master reads, writes and
+//! records), the Type column shows the FMI 3.0 type (`Float64`, `Int32`, ...) and the VR column
+//! the FMU's value reference with the 1-based element in brackets (`2[3]`).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -7,7 +12,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 
 use crate::master::Fmu;
-use crate::master::{Causality, ModelDescription, VariableKind};
+use crate::master::{Causality, FmiVersion, ModelDescription, VariableKind};
 
 /// Arguments of `deltafmu inspect`.
 ///
@@ -78,7 +83,33 @@ pub fn render(md: &ModelDescription, platforms: &[String], all: bool) -> String 
         let _ = writeln!(s, "  {k:<20} {}", opt(v));
     }
     let _ = writeln!(s, "\nCo-Simulation Capabilities\n");
-    for (k, v) in [
+    let caps3 = [
+        (
+            "canHandleVariableCommunicationStepSize",
+            cs.can_handle_variable_communication_step_size,
+        ),
+        ("canGetAndSetFMUState", cs.can_get_and_set_fmu_state),
+        ("canSerializeFMUState", cs.can_serialize_fmu_state),
+        (
+            "providesDirectionalDerivatives",
+            cs.provides_directional_derivative,
+        ),
+        (
+            "providesIntermediateUpdate",
+            cs.provides_intermediate_update,
+        ),
+        (
+            "mightReturnEarlyFromDoStep",
+            cs.might_return_early_from_do_step,
+        ),
+        ("hasEventMode", cs.has_event_mode),
+        (
+            "canBeInstantiatedOnlyOncePerProcess",
+            cs.can_be_instantiated_only_once_per_process,
+        ),
+        ("needsExecutionTool", cs.needs_execution_tool),
+    ];
+    let caps2 = [
         (
             "canHandleVariableCommunicationStepSize",
             cs.can_handle_variable_communication_step_size,
@@ -100,8 +131,16 @@ pub fn render(md: &ModelDescription, platforms: &[String], all: bool) -> String 
             cs.can_not_use_memory_management_functions,
         ),
         ("needsExecutionTool", cs.needs_execution_tool),
-    ] {
+    ];
+    let caps: &[(&str, bool)] = match md.version {
+        FmiVersion::V2 => &caps2,
+        FmiVersion::V3 => &caps3,
+    };
+    for &(k, v) in caps {
         let _ = writeln!(s, "  {k:<40} {}", yes_no(v));
+    }
+    if let Some(h) = cs.fixed_internal_step_size {
+        let _ = writeln!(s, "  {:<40} {h}", "fixedInternalStepSize");
     }
     let _ = writeln!(
         s,
@@ -163,8 +202,15 @@ pub fn render(md: &ModelDescription, platforms: &[String], all: bool) -> String 
             v.name.clone(),
             v.causality.name().into(),
             v.variability.name().into(),
-            v.kind.type_name().into(),
-            v.value_reference.to_string(),
+            v.fmi3
+                .as_ref()
+                .map_or(v.kind.type_name(), |e| e.ty.name())
+                .into(),
+            match &v.fmi3 {
+                None => v.value_reference.to_string(),
+                Some(e) if e.dimensions.is_empty() => e.value_reference.to_string(),
+                Some(e) => format!("{}[{}]", e.value_reference, e.index + 1),
+            },
             unit,
             v.kind.start_text(),
             v.description.clone().unwrap_or_default(),

@@ -9,17 +9,35 @@
 //! `fmi2Warning` becomes an error carrying the FMU's logged messages, except
 //! that `fmi2DoStep` reports `fmi2Discard` and `fmi2Pending` as
 //! [`StepStatus`] values, since a master is expected to handle them.
+//!
+//! An FMI 3.0 Co-Simulation FMU opens through the same [`Fmu::open`] and its
+//! [`Instance`] has the same methods, dispatched on the description's
+//! [`FmiVersion`]: `fmi3InstantiateCoSimulation` (instantiation token, resource path
+//! `<dir>/resources/`, no event mode, no early return, no intermediate update);
+//! [`Instance::setup_experiment`] stores the experiment that
+//! [`Instance::enter_initialization`] passes to `fmi3EnterInitializationMode`; the raw
+//! typed calls ([`Instance::get_real`], [`Instance::set_integer`], ...) take the master's
+//! scalar references ([`ScalarVariable::value_reference`], an index into the
+//! description's scalars) and call `fmi3Get/SetFloat64`, `Float32`, the integer types,
+//! `Boolean` and `String` once per type with whole arrays (a set of part of an array reads
+//! the array first); `fmi3DoStep`'s `terminateSimulation` is a [`StepStatus::Discard`] with
+//! [`Instance::terminated_status`] true and [`Instance::last_successful_time`] its
+//! `lastSuccessfulTime`; FMU states and output derivatives map onto their FMI 3.0
+//! functions; input derivatives do not exist in FMI 3.0 Co-Simulation and are an error.
 
 use std::ffi::{CStr, CString};
 use std::path::{Path, PathBuf};
 
+use std::ffi::c_void;
+
 use fmi_sys::fmi2 as sys;
+use fmi_sys::fmi3 as sys3;
 
 use super::archive::{self, ExtractLimits};
-use super::description::{ModelDescription, ScalarVariable, VariableKind};
+use super::description::{Fmi3Type, FmiVersion, ModelDescription, ScalarVariable, VariableKind};
 use super::error::MasterError;
 use super::library::Library;
-use super::logger::{self, status_name};
+use super::logger::{self, status_name, status_name3};
 
 pub use fmu_model::Value;
 
@@ -97,7 +115,11 @@ impl Fmu {
         let dir = private_dir("deltafmu-fmu-", parent, path)?;
         archive::extract(path, dir.path(), limits)?;
         let description = read_model_description(dir.path())?;
-        let library = Library::load(dir.path(), &description.co_simulation.model_identifier)?;
+        let library = Library::load_version(
+            dir.path(),
+            &description.co_simulation.model_identifier,
+            description.version,
+        )?;
         Ok(Self {
             library,
             description,
@@ -184,13 +206,16 @@ impl Fmu {
         Ok(inst)
     }
 
-    /// `fmi2Instantiate` as Co-Simulation.
+    /// `fmi2Instantiate` as Co-Simulation (FMI 3.0: `fmi3InstantiateCoSimulation`).
     pub fn instantiate(
         &self,
         name: &str,
         visible: bool,
         logging_on: bool,
     ) -> Result<Instance<'_>, MasterError> {
+        if self.description.version == FmiVersion::V3 {
+            return self.instantiate3(name, visible, logging_on);
+        }
         let c_name = c_string(name, "instance name")?;
         let guid = c_string(&self.description.guid, "guid")?;
         let resources = c_string(&self.resource_uri(), "resource location")?;
@@ -220,11 +245,80 @@ impl Fmu {
         Ok(Instance {
             fmu: self,
             component,
-            _callbacks: callbacks,
+            _callbacks: Some(callbacks),
             log,
             name: name.to_string(),
             states: Vec::new(),
             fatal: std::cell::Cell::new(false),
+            version: FmiVersion::V2,
+            experiment: None,
+            step_end: (false, 0.0),
+        })
+    }
+
+    /// The absolute path of the `resources` directory with a trailing `/` (FMI 3.0's
+    /// `resourcePath`), if the archive has one.
+    pub fn resource_path(&self) -> Option<String> {
+        let dir = self.dir.path().join("resources");
+        dir.is_dir()
+            .then(|| format!("{}/", dir.to_string_lossy().trim_end_matches('/')))
+    }
+
+    fn instantiate3(
+        &self,
+        name: &str,
+        visible: bool,
+        logging_on: bool,
+    ) -> Result<Instance<'_>, MasterError> {
+        let c_name = c_string(name, "instance name")?;
+        let token = c_string(&self.description.guid, "instantiationToken")?;
+        let resources = self
+            .resource_path()
+            .map(|p| c_string(&p, "resource path"))
+            .transpose()?;
+        let log = Box::new(logger::LogBuffer::default());
+        let f = self
+            .library
+            .functions3()
+            .instantiate_co_simulation
+            .expect("required");
+        let env = &*log as *const logger::LogBuffer as *mut c_void;
+        // SAFETY: the strings are NUL-terminated (or NULL for an absent resources directory)
+        // and outlive the call; the log buffer (the instance environment) is boxed and kept
+        // alive by the returned Instance; no intermediate variables are requested.
+        let component = unsafe {
+            f(
+                c_name.as_ptr(),
+                token.as_ptr(),
+                resources.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()),
+                visible,
+                logging_on,
+                false,
+                false,
+                std::ptr::null(),
+                0,
+                env,
+                Some(logger::log_message3),
+                None,
+            )
+        };
+        if component.is_null() {
+            return Err(MasterError::Instantiate {
+                instance: name.to_string(),
+                log: log.take(),
+            });
+        }
+        Ok(Instance {
+            fmu: self,
+            component,
+            _callbacks: None,
+            log,
+            name: name.to_string(),
+            states: Vec::new(),
+            fatal: std::cell::Cell::new(false),
+            version: FmiVersion::V3,
+            experiment: None,
+            step_end: (false, 0.0),
         })
     }
 }
@@ -283,11 +377,19 @@ fn c_string(s: &str, what: &str) -> Result<CString, MasterError> {
 /// One instantiated Co-Simulation slave.
 pub struct Instance<'a> {
     fmu: &'a Fmu,
-    component: sys::fmi2Component,
-    _callbacks: Box<sys::fmi2CallbackFunctions>,
+    /// The `fmi2Component` or `fmi3Instance`.
+    component: *mut c_void,
+    /// FMI 2.0 only (FMI 3.0 takes the log callback directly).
+    _callbacks: Option<Box<sys::fmi2CallbackFunctions>>,
     log: Box<logger::LogBuffer>,
     name: String,
-    states: Vec<Option<sys::fmi2FMUstate>>,
+    /// `fmi2FMUstate`s or `fmi3FMUState`s.
+    states: Vec<Option<*mut c_void>>,
+    version: FmiVersion,
+    /// FMI 3.0: the experiment of `setup_experiment`, passed on by `enter_initialization`.
+    experiment: Option<(Option<f64>, f64, Option<f64>)>,
+    /// FMI 3.0: `terminateSimulation` and `lastSuccessfulTime` of the last `fmi3DoStep`.
+    step_end: (bool, f64),
     /// Set once any call returned `fmi2Fatal`: FMI 2.0 (section 2.1.3) then
     /// allows no further call on the instance, not even `fmi2FreeInstance`,
     /// so `Drop` leaves the component (and its states) alone.
@@ -337,6 +439,33 @@ impl<'a> Instance<'a> {
         }
     }
 
+    /// The FMI version of the instance.
+    pub fn fmi_version(&self) -> FmiVersion {
+        self.version
+    }
+
+    fn v3(&self) -> bool {
+        self.version == FmiVersion::V3
+    }
+
+    fn check3(&self, function: &'static str, status: sys3::fmi3Status) -> Result<(), MasterError> {
+        if status == sys3::fmi3Status_fmi3Fatal {
+            self.fatal.set(true);
+        }
+        match status {
+            sys3::fmi3Status_fmi3OK | sys3::fmi3Status_fmi3Warning => Ok(()),
+            other => Err(MasterError::Call {
+                function,
+                status: status_name3(other),
+                log: self.take_log(),
+            }),
+        }
+    }
+
+    fn functions3(&self) -> &super::library::Functions3 {
+        self.fmu.library.functions3()
+    }
+
     fn check(&self, function: &'static str, status: sys::fmi2Status) -> Result<(), MasterError> {
         self.note_status(status);
         match status {
@@ -351,6 +480,12 @@ impl<'a> Instance<'a> {
 
     /// `fmi2SetDebugLogging` for all categories.
     pub fn set_debug_logging(&mut self, on: bool) -> Result<(), MasterError> {
+        if self.v3() {
+            let f = self.functions3().set_debug_logging.expect("required");
+            // SAFETY: valid instance; zero categories means "all".
+            let s = unsafe { f(self.component, on, 0, std::ptr::null()) };
+            return self.check3("fmi3SetDebugLogging", s);
+        }
         let f = self.functions().set_debug_logging.expect("required");
         // SAFETY: valid component; zero categories means "all".
         let s = unsafe { f(self.component, i32::from(on), 0, std::ptr::null()) };
@@ -364,6 +499,11 @@ impl<'a> Instance<'a> {
         start: f64,
         stop: Option<f64>,
     ) -> Result<(), MasterError> {
+        if self.v3() {
+            // FMI 3.0 has no setup call: fmi3EnterInitializationMode takes the experiment.
+            self.experiment = Some((tolerance, start, stop));
+            return Ok(());
+        }
         let f = self.functions().setup_experiment.expect("required");
         // SAFETY: valid component, plain values.
         let s = unsafe {
@@ -381,6 +521,25 @@ impl<'a> Instance<'a> {
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization(&mut self) -> Result<(), MasterError> {
+        if self.v3() {
+            let (tolerance, start, stop) = self.experiment.unwrap_or((None, 0.0, None));
+            let f = self
+                .functions3()
+                .enter_initialization_mode
+                .expect("required");
+            // SAFETY: valid instance, plain values.
+            let s = unsafe {
+                f(
+                    self.component,
+                    tolerance.is_some(),
+                    tolerance.unwrap_or(0.0),
+                    start,
+                    stop.is_some(),
+                    stop.unwrap_or(0.0),
+                )
+            };
+            return self.check3("fmi3EnterInitializationMode", s);
+        }
         let f = self
             .functions()
             .enter_initialization_mode
@@ -392,6 +551,15 @@ impl<'a> Instance<'a> {
 
     /// `fmi2ExitInitializationMode`.
     pub fn exit_initialization(&mut self) -> Result<(), MasterError> {
+        if self.v3() {
+            let f = self
+                .functions3()
+                .exit_initialization_mode
+                .expect("required");
+            // SAFETY: valid instance.
+            let s = unsafe { f(self.component) };
+            return self.check3("fmi3ExitInitializationMode", s);
+        }
         let f = self.functions().exit_initialization_mode.expect("required");
         // SAFETY: valid component.
         let s = unsafe { f(self.component) };
@@ -400,6 +568,12 @@ impl<'a> Instance<'a> {
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<(), MasterError> {
+        if self.v3() {
+            let f = self.functions3().terminate.expect("required");
+            // SAFETY: valid instance.
+            let s = unsafe { f(self.component) };
+            return self.check3("fmi3Terminate", s);
+        }
         let f = self.functions().terminate.expect("required");
         // SAFETY: valid component.
         let s = unsafe { f(self.component) };
@@ -408,6 +582,12 @@ impl<'a> Instance<'a> {
 
     /// `fmi2Reset`.
     pub fn reset(&mut self) -> Result<(), MasterError> {
+        if self.v3() {
+            let f = self.functions3().reset.expect("required");
+            // SAFETY: valid instance.
+            let s = unsafe { f(self.component) };
+            return self.check3("fmi3Reset", s);
+        }
         let f = self.functions().reset.expect("required");
         // SAFETY: valid component.
         let s = unsafe { f(self.component) };
@@ -417,6 +597,10 @@ impl<'a> Instance<'a> {
     /// `fmi2SetReal`. `vrs` and `values` must have the same length.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), MasterError> {
         same_len(vrs.len(), values.len())?;
+        if self.v3() {
+            let values: Vec<Value> = values.iter().map(|&x| Value::Real(x)).collect();
+            return self.write3(vrs, &values);
+        }
         let f = self.functions().set_real.expect("required");
         // SAFETY: both arrays hold vrs.len() elements.
         let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
@@ -425,6 +609,12 @@ impl<'a> Instance<'a> {
 
     /// `fmi2GetReal`.
     pub fn get_real(&mut self, vrs: &[u32]) -> Result<Vec<f64>, MasterError> {
+        if self.v3() {
+            return self.read3_as(vrs, "Real", |v| match v {
+                Value::Real(x) => Some(x),
+                _ => None,
+            });
+        }
         let mut out = vec![0.0; vrs.len()];
         let f = self.functions().get_real.expect("required");
         // SAFETY: out holds vrs.len() elements.
@@ -436,6 +626,10 @@ impl<'a> Instance<'a> {
     /// `fmi2SetInteger`.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), MasterError> {
         same_len(vrs.len(), values.len())?;
+        if self.v3() {
+            let values: Vec<Value> = values.iter().map(|&x| Value::Integer(x)).collect();
+            return self.write3(vrs, &values);
+        }
         let f = self.functions().set_integer.expect("required");
         // SAFETY: both arrays hold vrs.len() elements.
         let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
@@ -444,6 +638,12 @@ impl<'a> Instance<'a> {
 
     /// `fmi2GetInteger`.
     pub fn get_integer(&mut self, vrs: &[u32]) -> Result<Vec<i32>, MasterError> {
+        if self.v3() {
+            return self.read3_as(vrs, "Integer", |v| match v {
+                Value::Integer(x) => Some(x),
+                _ => None,
+            });
+        }
         let mut out = vec![0; vrs.len()];
         let f = self.functions().get_integer.expect("required");
         // SAFETY: out holds vrs.len() elements.
@@ -455,6 +655,10 @@ impl<'a> Instance<'a> {
     /// `fmi2SetBoolean`.
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), MasterError> {
         same_len(vrs.len(), values.len())?;
+        if self.v3() {
+            let values: Vec<Value> = values.iter().map(|&x| Value::Boolean(x)).collect();
+            return self.write3(vrs, &values);
+        }
         let raw: Vec<i32> = values.iter().map(|&b| i32::from(b)).collect();
         let f = self.functions().set_boolean.expect("required");
         // SAFETY: both arrays hold vrs.len() elements.
@@ -464,6 +668,12 @@ impl<'a> Instance<'a> {
 
     /// `fmi2GetBoolean`.
     pub fn get_boolean(&mut self, vrs: &[u32]) -> Result<Vec<bool>, MasterError> {
+        if self.v3() {
+            return self.read3_as(vrs, "Boolean", |v| match v {
+                Value::Boolean(x) => Some(x),
+                _ => None,
+            });
+        }
         let mut out = vec![0; vrs.len()];
         let f = self.functions().get_boolean.expect("required");
         // SAFETY: out holds vrs.len() elements.
@@ -475,6 +685,10 @@ impl<'a> Instance<'a> {
     /// `fmi2SetString`.
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), MasterError> {
         same_len(vrs.len(), values.len())?;
+        if self.v3() {
+            let values: Vec<Value> = values.iter().map(|&x| Value::String(x.into())).collect();
+            return self.write3(vrs, &values);
+        }
         let owned = values
             .iter()
             .map(|s| c_string(s, "String value"))
@@ -488,6 +702,12 @@ impl<'a> Instance<'a> {
 
     /// `fmi2GetString` (copied out immediately, as the standard requires).
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, MasterError> {
+        if self.v3() {
+            return self.read3_as(vrs, "String", |v| match v {
+                Value::String(x) => Some(x),
+                _ => None,
+            });
+        }
         let mut out: Vec<sys::fmi2String> = vec![std::ptr::null(); vrs.len()];
         let f = self.functions().get_string.expect("required");
         // SAFETY: out holds vrs.len() elements.
@@ -567,6 +787,13 @@ impl<'a> Instance<'a> {
     ) -> Result<(), MasterError> {
         same_len(vrs.len(), orders.len())?;
         same_len(vrs.len(), values.len())?;
+        if self.v3() {
+            return Err(MasterError::Unsupported {
+                function:
+                    "input derivatives (FMI 3.0 Co-Simulation has no fmi3SetRealInputDerivatives)",
+                what: "interpolating inputs",
+            });
+        }
         let f = self
             .functions()
             .set_real_input_derivatives
@@ -595,6 +822,9 @@ impl<'a> Instance<'a> {
         orders: &[i32],
     ) -> Result<Vec<f64>, MasterError> {
         same_len(vrs.len(), orders.len())?;
+        if self.v3() {
+            return self.output_derivatives3(vrs, orders);
+        }
         let f = self
             .functions()
             .get_real_output_derivatives
@@ -625,6 +855,9 @@ impl<'a> Instance<'a> {
         h: f64,
         no_set_fmu_state_prior: bool,
     ) -> Result<StepStatus, MasterError> {
+        if self.v3() {
+            return self.do_step3(t, h, no_set_fmu_state_prior);
+        }
         let f = self.functions().do_step.expect("required");
         // SAFETY: valid component, plain values.
         let s = unsafe { f(self.component, t, h, i32::from(no_set_fmu_state_prior)) };
@@ -645,6 +878,9 @@ impl<'a> Instance<'a> {
     /// `fmi2GetBooleanStatus(fmi2Terminated)`: after a Discard, whether the
     /// slave wants to end the simulation.
     pub fn terminated_status(&mut self) -> Result<bool, MasterError> {
+        if self.v3() {
+            return Ok(self.step_end.0);
+        }
         let f = self
             .functions()
             .get_boolean_status
@@ -661,6 +897,9 @@ impl<'a> Instance<'a> {
 
     /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`.
     pub fn last_successful_time(&mut self) -> Result<f64, MasterError> {
+        if self.v3() {
+            return Ok(self.step_end.1);
+        }
         let f = self
             .functions()
             .get_real_status
@@ -681,7 +920,7 @@ impl<'a> Instance<'a> {
         Ok(v)
     }
 
-    fn live_state(&self, handle: &StateHandle) -> Result<sys::fmi2FMUstate, MasterError> {
+    fn live_state(&self, handle: &StateHandle) -> Result<*mut c_void, MasterError> {
         self.states
             .get(handle.0)
             .copied()
@@ -689,13 +928,27 @@ impl<'a> Instance<'a> {
             .ok_or(MasterError::StaleState(handle.0))
     }
 
-    fn keep_state(&mut self, state: sys::fmi2FMUstate) -> StateHandle {
+    fn keep_state(&mut self, state: *mut c_void) -> StateHandle {
         self.states.push(Some(state));
         StateHandle(self.states.len() - 1)
     }
 
     /// `fmi2GetFMUstate`: snapshot the slave.
     pub fn get_state(&mut self) -> Result<StateHandle, MasterError> {
+        if self.v3() {
+            let f = self
+                .functions3()
+                .get_fmu_state
+                .ok_or(MasterError::Unsupported {
+                    function: "fmi3GetFMUState",
+                    what: "state snapshots",
+                })?;
+            let mut state: sys3::fmi3FMUState = std::ptr::null_mut();
+            // SAFETY: a null state asks the FMU to allocate a new one.
+            let s = unsafe { f(self.component, &mut state) };
+            self.check3("fmi3GetFMUState", s)?;
+            return Ok(self.keep_state(state));
+        }
         let f = self
             .functions()
             .get_fmu_state
@@ -713,6 +966,18 @@ impl<'a> Instance<'a> {
     /// `fmi2SetFMUstate`: restore a snapshot.
     pub fn set_state(&mut self, handle: &StateHandle) -> Result<(), MasterError> {
         let state = self.live_state(handle)?;
+        if self.v3() {
+            let f = self
+                .functions3()
+                .set_fmu_state
+                .ok_or(MasterError::Unsupported {
+                    function: "fmi3SetFMUState",
+                    what: "state restore",
+                })?;
+            // SAFETY: the state was created by this instance and is live.
+            let s = unsafe { f(self.component, state) };
+            return self.check3("fmi3SetFMUState", s);
+        }
         let f = self
             .functions()
             .set_fmu_state
@@ -729,6 +994,18 @@ impl<'a> Instance<'a> {
     pub fn free_state(&mut self, handle: &StateHandle) -> Result<(), MasterError> {
         let mut state = self.live_state(handle)?;
         self.states[handle.0] = None;
+        if self.v3() {
+            let f = self
+                .functions3()
+                .free_fmu_state
+                .ok_or(MasterError::Unsupported {
+                    function: "fmi3FreeFMUState",
+                    what: "freeing a state",
+                })?;
+            // SAFETY: the state was created by this instance and is live.
+            let s = unsafe { f(self.component, &mut state) };
+            return self.check3("fmi3FreeFMUState", s);
+        }
         let f = self
             .functions()
             .free_fmu_state
@@ -748,6 +1025,32 @@ impl<'a> Instance<'a> {
             function,
             what: "state serialization",
         };
+        if self.v3() {
+            let size_fn = self
+                .functions3()
+                .serialized_fmu_state_size
+                .ok_or(unsupported("fmi3SerializedFMUStateSize"))?;
+            let ser_fn = self
+                .functions3()
+                .serialize_fmu_state
+                .ok_or(unsupported("fmi3SerializeFMUState"))?;
+            let mut size = 0usize;
+            // SAFETY: live state, valid out pointer.
+            let s = unsafe { size_fn(self.component, state, &mut size) };
+            self.check3("fmi3SerializedFMUStateSize", s)?;
+            if size > MAX_SERIALIZED_STATE_BYTES {
+                return Err(MasterError::InvalidValue {
+                    name: "fmi3SerializedFMUStateSize".into(),
+                    value: size.to_string(),
+                    reason: format!("more than {MAX_SERIALIZED_STATE_BYTES} bytes"),
+                });
+            }
+            let mut buf = vec![0u8; size];
+            // SAFETY: buf holds `size` bytes as the FMU requested.
+            let s = unsafe { ser_fn(self.component, state, buf.as_mut_ptr(), size) };
+            self.check3("fmi3SerializeFMUState", s)?;
+            return Ok(buf);
+        }
         let size_fn = self
             .functions()
             .serialized_fmu_state_size
@@ -769,6 +1072,20 @@ impl<'a> Instance<'a> {
 
     /// `fmi2DeSerializeFMUstate`: a new state from bytes.
     pub fn deserialize_state(&mut self, bytes: &[u8]) -> Result<StateHandle, MasterError> {
+        if self.v3() {
+            let f = self
+                .functions3()
+                .deserialize_fmu_state
+                .ok_or(MasterError::Unsupported {
+                    function: "fmi3DeserializeFMUState",
+                    what: "state deserialization",
+                })?;
+            let mut state: sys3::fmi3FMUState = std::ptr::null_mut();
+            // SAFETY: bytes.len() bytes are readable; a null state asks for a new one.
+            let s = unsafe { f(self.component, bytes.as_ptr(), bytes.len(), &mut state) };
+            self.check3("fmi3DeserializeFMUState", s)?;
+            return Ok(self.keep_state(state));
+        }
         let f = self
             .functions()
             .deserialize_fmu_state
@@ -819,6 +1136,21 @@ impl Drop for Instance<'_> {
             );
             return;
         }
+        if self.v3() {
+            let funcs = *self.functions3();
+            if let Some(free_state) = funcs.free_fmu_state {
+                for state in self.states.iter_mut().filter_map(Option::take) {
+                    let mut state = state;
+                    // SAFETY: each live state belongs to this instance.
+                    unsafe { free_state(self.component, &mut state) };
+                }
+            }
+            if let Some(free) = funcs.free_instance {
+                // SAFETY: the instance is valid and freed exactly once.
+                unsafe { free(self.component) };
+            }
+            return;
+        }
         let funcs = *self.functions();
         if let Some(free_state) = funcs.free_fmu_state {
             for state in self.states.iter_mut().filter_map(Option::take) {
@@ -831,5 +1163,541 @@ impl Drop for Instance<'_> {
             // SAFETY: the component is valid and freed exactly once.
             unsafe { free(self.component) };
         }
+    }
+}
+
+/// The largest FMU state an FMI 3.0 FMU may ask the master to allocate for serialization.
+pub const MAX_SERIALIZED_STATE_BYTES: usize = 1 << 30;
+
+/// Requested scalars of one FMI 3.0 variable (a whole array is read or written).
+#[derive(Debug, Clone)]
+struct Group {
+    vr: u32,
+    ty: Fmi3Type,
+    length: usize,
+    /// The scalar reference of element 0.
+    base: usize,
+}
+
+/// A value as the FMU's type holds it, before narrowing to a [`Value`].
+enum Wide {
+    F(f64),
+    I(i128),
+    B(bool),
+    S(String),
+}
+
+impl<'a> Instance<'a> {
+    fn scalar3(&self, r: u32) -> Result<(&'a ScalarVariable, Group, usize), MasterError> {
+        let fmu: &'a Fmu = self.fmu;
+        let v = fmu.description.variables.get(r as usize).ok_or_else(|| {
+            MasterError::UnknownVariable {
+                name: format!("(scalar reference {r})"),
+            }
+        })?;
+        let e = v
+            .fmi3
+            .as_ref()
+            .ok_or_else(|| MasterError::UnknownVariable {
+                name: format!("(scalar reference {r} is not an FMI 3.0 variable)"),
+            })?;
+        let group = Group {
+            vr: e.value_reference,
+            ty: e.ty,
+            length: e.length,
+            base: r as usize - e.index,
+        };
+        Ok((v, group, e.index))
+    }
+
+    /// The groups of `refs` (first-seen order) and, per reference, (group, element index).
+    #[allow(clippy::type_complexity)]
+    fn group3(
+        &self,
+        refs: &[u32],
+    ) -> Result<(Vec<Group>, Vec<(&'a ScalarVariable, usize, usize)>), MasterError> {
+        let mut groups: Vec<Group> = Vec::new();
+        let mut by_vr = std::collections::HashMap::new();
+        let mut positions = Vec::with_capacity(refs.len());
+        for &r in refs {
+            let (v, group, index) = self.scalar3(r)?;
+            let g = *by_vr.entry(group.vr).or_insert_with(|| {
+                groups.push(group);
+                groups.len() - 1
+            });
+            positions.push((v, g, index));
+        }
+        Ok((groups, positions))
+    }
+
+    /// Read the whole arrays of `groups`, one FMI call per type.
+    fn read_groups3(&mut self, groups: &[Group]) -> Result<Vec<Vec<Value>>, MasterError> {
+        let mut out: Vec<Vec<Value>> = vec![Vec::new(); groups.len()];
+        let mut types: Vec<Fmi3Type> = groups.iter().map(|g| g.ty).collect();
+        types.dedup();
+        types.sort_by_key(|t| t.name());
+        types.dedup();
+        for ty in types {
+            let idx: Vec<usize> = (0..groups.len()).filter(|&g| groups[g].ty == ty).collect();
+            let vrs: Vec<u32> = idx.iter().map(|&g| groups[g].vr).collect();
+            let total: usize = idx.iter().map(|&g| groups[g].length).sum();
+            let flat = self.get_typed3(ty, &vrs, total)?;
+            let mut flat = flat.into_iter();
+            for &g in &idx {
+                let group = &groups[g];
+                let mut values = Vec::with_capacity(group.length);
+                for k in 0..group.length {
+                    let wide = flat.next().ok_or_else(|| MasterError::InvalidValue {
+                        name: "values".into(),
+                        value: total.to_string(),
+                        reason: "fewer values than requested".into(),
+                    })?;
+                    let name = &self.fmu.description.variables[group.base + k].name;
+                    values.push(narrow(name, wide)?);
+                }
+                out[g] = values;
+            }
+        }
+        Ok(out)
+    }
+
+    fn get_typed3(
+        &mut self,
+        ty: Fmi3Type,
+        vrs: &[u32],
+        total: usize,
+    ) -> Result<Vec<Wide>, MasterError> {
+        macro_rules! numeric {
+            ($field:ident, $name:literal, $t:ty, $wrap:expr) => {{
+                let f = self.functions3().$field.ok_or(MasterError::Unsupported {
+                    function: $name,
+                    what: "reading variables of this type",
+                })?;
+                let mut buf: Vec<$t> = vec![<$t>::default(); total];
+                // SAFETY: buf holds `total` values, the summed lengths of the arrays of vrs.
+                let s = unsafe {
+                    f(
+                        self.component,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        buf.as_mut_ptr(),
+                        total,
+                    )
+                };
+                self.check3($name, s)?;
+                buf.into_iter().map($wrap).collect()
+            }};
+        }
+        Ok(match ty {
+            Fmi3Type::Float64 => numeric!(get_float64, "fmi3GetFloat64", f64, Wide::F),
+            Fmi3Type::Float32 => {
+                numeric!(get_float32, "fmi3GetFloat32", f32, |x| Wide::F(f64::from(
+                    x
+                )))
+            }
+            Fmi3Type::Int8 => numeric!(get_int8, "fmi3GetInt8", i8, |x| Wide::I(x.into())),
+            Fmi3Type::UInt8 => numeric!(get_uint8, "fmi3GetUInt8", u8, |x| Wide::I(x.into())),
+            Fmi3Type::Int16 => numeric!(get_int16, "fmi3GetInt16", i16, |x| Wide::I(x.into())),
+            Fmi3Type::UInt16 => {
+                numeric!(get_uint16, "fmi3GetUInt16", u16, |x| Wide::I(x.into()))
+            }
+            Fmi3Type::Int32 => numeric!(get_int32, "fmi3GetInt32", i32, |x| Wide::I(x.into())),
+            Fmi3Type::UInt32 => {
+                numeric!(get_uint32, "fmi3GetUInt32", u32, |x| Wide::I(x.into()))
+            }
+            Fmi3Type::Int64 => numeric!(get_int64, "fmi3GetInt64", i64, |x| Wide::I(x.into())),
+            Fmi3Type::UInt64 => {
+                numeric!(get_uint64, "fmi3GetUInt64", u64, |x| Wide::I(x.into()))
+            }
+            Fmi3Type::Boolean => {
+                let f = self
+                    .functions3()
+                    .get_boolean
+                    .ok_or(MasterError::Unsupported {
+                        function: "fmi3GetBoolean",
+                        what: "reading Boolean variables",
+                    })?;
+                // Bytes, not `bool`: a value other than 0/1 from the FMU is not UB.
+                let mut buf = vec![0u8; total];
+                // SAFETY: buf holds `total` one-byte C booleans.
+                let s = unsafe {
+                    f(
+                        self.component,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        buf.as_mut_ptr().cast(),
+                        total,
+                    )
+                };
+                self.check3("fmi3GetBoolean", s)?;
+                buf.into_iter().map(|b| Wide::B(b != 0)).collect()
+            }
+            Fmi3Type::String => {
+                let f = self
+                    .functions3()
+                    .get_string
+                    .ok_or(MasterError::Unsupported {
+                        function: "fmi3GetString",
+                        what: "reading String variables",
+                    })?;
+                let mut buf: Vec<sys3::fmi3String> = vec![std::ptr::null(); total];
+                // SAFETY: buf holds `total` string pointers.
+                let s = unsafe {
+                    f(
+                        self.component,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        buf.as_mut_ptr(),
+                        total,
+                    )
+                };
+                self.check3("fmi3GetString", s)?;
+                buf.into_iter()
+                    .map(|p| {
+                        Wide::S(if p.is_null() {
+                            String::new()
+                        } else {
+                            // SAFETY: the FMU returned a NUL-terminated string valid until
+                            // the next call; it is copied now.
+                            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+                        })
+                    })
+                    .collect()
+            }
+        })
+    }
+
+    /// Read the scalars `refs` (scalar references) as values.
+    fn read3(&mut self, refs: &[u32]) -> Result<Vec<Value>, MasterError> {
+        let (groups, positions) = self.group3(refs)?;
+        let arrays = self.read_groups3(&groups)?;
+        Ok(positions
+            .iter()
+            .map(|&(_, g, k)| arrays[g][k].clone())
+            .collect())
+    }
+
+    fn read3_as<T>(
+        &mut self,
+        refs: &[u32],
+        expected: &'static str,
+        unwrap: impl Fn(Value) -> Option<T>,
+    ) -> Result<Vec<T>, MasterError> {
+        let values = self.read3(refs)?;
+        values
+            .into_iter()
+            .zip(refs)
+            .map(|(v, &r)| {
+                let found = v.type_name();
+                unwrap(v).ok_or_else(|| MasterError::TypeMismatch {
+                    name: self.fmu.description.variables[r as usize].name.clone(),
+                    expected: found,
+                    found: expected,
+                })
+            })
+            .collect()
+    }
+
+    /// Write `values` to the scalars `refs`: whole arrays, the elements not given read from
+    /// the FMU first (or, if it refuses that read, taken from their start values).
+    fn write3(&mut self, refs: &[u32], values: &[Value]) -> Result<(), MasterError> {
+        let (groups, positions) = self.group3(refs)?;
+        let mut full: Vec<Vec<Option<Value>>> =
+            groups.iter().map(|g| vec![None; g.length]).collect();
+        for (&(v, g, k), value) in positions.iter().zip(values) {
+            check_type(v, value)?;
+            full[g][k] = Some(value.clone());
+        }
+        let partial: Vec<usize> = (0..groups.len())
+            .filter(|&g| full[g].iter().any(Option::is_none))
+            .collect();
+        if !partial.is_empty() {
+            let sub: Vec<Group> = partial.iter().map(|&g| groups[g].clone()).collect();
+            let current = match self.read_groups3(&sub) {
+                Ok(current) => current,
+                Err(read_error) => {
+                    let starts: Option<Vec<Vec<Value>>> = sub
+                        .iter()
+                        .map(|g| {
+                            (0..g.length)
+                                .map(|k| start_value(&self.fmu.description.variables[g.base + k]))
+                                .collect()
+                        })
+                        .collect();
+                    starts.ok_or(read_error)?
+                }
+            };
+            for (&g, cur) in partial.iter().zip(current) {
+                for (slot, c) in full[g].iter_mut().zip(cur) {
+                    if slot.is_none() {
+                        *slot = Some(c);
+                    }
+                }
+            }
+        }
+        let mut types: Vec<Fmi3Type> = groups.iter().map(|g| g.ty).collect();
+        types.sort_by_key(|t| t.name());
+        types.dedup();
+        for ty in types {
+            let idx: Vec<usize> = (0..groups.len()).filter(|&g| groups[g].ty == ty).collect();
+            let vrs: Vec<u32> = idx.iter().map(|&g| groups[g].vr).collect();
+            let mut flat: Vec<(&str, Value)> = Vec::new();
+            for &g in &idx {
+                for (k, v) in full[g].iter().enumerate() {
+                    let name = self.fmu.description.variables[groups[g].base + k]
+                        .name
+                        .as_str();
+                    flat.push((name, v.clone().unwrap_or(Value::Real(0.0))));
+                }
+            }
+            self.set_typed3(ty, &vrs, &flat)?;
+        }
+        Ok(())
+    }
+
+    fn set_typed3(
+        &mut self,
+        ty: Fmi3Type,
+        vrs: &[u32],
+        flat: &[(&str, Value)],
+    ) -> Result<(), MasterError> {
+        fn out_of_range(name: &str, value: &Value, ty: Fmi3Type) -> MasterError {
+            MasterError::InvalidValue {
+                name: name.to_string(),
+                value: format!("{value:?}"),
+                reason: format!("outside the range of the FMI 3.0 type {}", ty.name()),
+            }
+        }
+        macro_rules! integer {
+            ($field:ident, $name:literal, $t:ty) => {{
+                let buf = flat
+                    .iter()
+                    .map(|(name, v)| match v {
+                        Value::Integer(x) => {
+                            <$t>::try_from(*x).map_err(|_| out_of_range(name, v, ty))
+                        }
+                        _ => Err(out_of_range(name, v, ty)),
+                    })
+                    .collect::<Result<Vec<$t>, _>>()?;
+                numeric!($field, $name, buf)
+            }};
+        }
+        macro_rules! numeric {
+            ($field:ident, $name:literal, $buf:expr) => {{
+                let f = self.functions3().$field.ok_or(MasterError::Unsupported {
+                    function: $name,
+                    what: "writing variables of this type",
+                })?;
+                let buf = $buf;
+                // SAFETY: buf holds the summed lengths of the arrays of vrs.
+                let s = unsafe {
+                    f(
+                        self.component,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        buf.as_ptr(),
+                        buf.len(),
+                    )
+                };
+                self.check3($name, s)
+            }};
+        }
+        let real = |(name, v): &(&str, Value)| match v {
+            Value::Real(x) => Ok(*x),
+            _ => Err(out_of_range(name, v, ty)),
+        };
+        match ty {
+            Fmi3Type::Float64 => {
+                let buf = flat.iter().map(real).collect::<Result<Vec<f64>, _>>()?;
+                numeric!(set_float64, "fmi3SetFloat64", buf)
+            }
+            Fmi3Type::Float32 => {
+                let buf = flat
+                    .iter()
+                    .map(|p| {
+                        let x = real(p)?;
+                        let y = x as f32;
+                        if x.is_finite() && !y.is_finite() {
+                            Err(out_of_range(p.0, &p.1, ty))
+                        } else {
+                            Ok(y)
+                        }
+                    })
+                    .collect::<Result<Vec<f32>, _>>()?;
+                numeric!(set_float32, "fmi3SetFloat32", buf)
+            }
+            Fmi3Type::Int8 => integer!(set_int8, "fmi3SetInt8", i8),
+            Fmi3Type::UInt8 => integer!(set_uint8, "fmi3SetUInt8", u8),
+            Fmi3Type::Int16 => integer!(set_int16, "fmi3SetInt16", i16),
+            Fmi3Type::UInt16 => integer!(set_uint16, "fmi3SetUInt16", u16),
+            Fmi3Type::Int32 => integer!(set_int32, "fmi3SetInt32", i32),
+            Fmi3Type::UInt32 => integer!(set_uint32, "fmi3SetUInt32", u32),
+            Fmi3Type::Int64 => integer!(set_int64, "fmi3SetInt64", i64),
+            Fmi3Type::UInt64 => integer!(set_uint64, "fmi3SetUInt64", u64),
+            Fmi3Type::Boolean => {
+                let buf = flat
+                    .iter()
+                    .map(|(name, v)| match v {
+                        Value::Boolean(b) => Ok(*b),
+                        _ => Err(out_of_range(name, v, ty)),
+                    })
+                    .collect::<Result<Vec<bool>, _>>()?;
+                numeric!(set_boolean, "fmi3SetBoolean", buf)
+            }
+            Fmi3Type::String => {
+                let owned = flat
+                    .iter()
+                    .map(|(name, v)| match v {
+                        Value::String(s) => c_string(s, name),
+                        _ => Err(out_of_range(name, v, ty)),
+                    })
+                    .collect::<Result<Vec<CString>, _>>()?;
+                let buf: Vec<sys3::fmi3String> = owned.iter().map(|c| c.as_ptr()).collect();
+                numeric!(set_string, "fmi3SetString", buf)
+            }
+        }
+    }
+
+    fn output_derivatives3(
+        &mut self,
+        refs: &[u32],
+        orders: &[i32],
+    ) -> Result<Vec<f64>, MasterError> {
+        let f = self
+            .functions3()
+            .get_output_derivatives
+            .ok_or(MasterError::Unsupported {
+                function: "fmi3GetOutputDerivatives",
+                what: "output derivatives",
+            })?;
+        let mut pairs: Vec<(u32, i32, usize)> = Vec::new();
+        let mut by_pair = std::collections::HashMap::new();
+        let mut picks = Vec::with_capacity(refs.len());
+        for (&r, &order) in refs.iter().zip(orders) {
+            let (v, group, k) = self.scalar3(r)?;
+            if !matches!(v.kind, VariableKind::Real { .. }) {
+                return Err(MasterError::TypeMismatch {
+                    name: v.name.clone(),
+                    expected: v.kind.type_name(),
+                    found: "Real (output derivatives)",
+                });
+            }
+            let p = *by_pair.entry((group.vr, order)).or_insert_with(|| {
+                pairs.push((group.vr, order, group.length));
+                pairs.len() - 1
+            });
+            picks.push((p, k));
+        }
+        let mut offsets = Vec::with_capacity(pairs.len());
+        let mut total = 0usize;
+        for &(_, _, len) in &pairs {
+            offsets.push(total);
+            total += len;
+        }
+        let vrs: Vec<u32> = pairs.iter().map(|p| p.0).collect();
+        let ords: Vec<i32> = pairs.iter().map(|p| p.1).collect();
+        let mut values = vec![0.0; total];
+        // SAFETY: vrs and ords hold vrs.len() elements, values the summed array lengths.
+        let s = unsafe {
+            f(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                ords.as_ptr(),
+                values.as_mut_ptr(),
+                total,
+            )
+        };
+        self.check3("fmi3GetOutputDerivatives", s)?;
+        Ok(picks.iter().map(|&(p, k)| values[offsets[p] + k]).collect())
+    }
+
+    fn do_step3(&mut self, t: f64, h: f64, no_set_prior: bool) -> Result<StepStatus, MasterError> {
+        let f = self.functions3().do_step.expect("required");
+        // Bytes, not `bool`: a value other than 0/1 from the FMU is not UB.
+        let (mut event, mut terminate, mut early) = (0u8, 0u8, 0u8);
+        let mut last = t;
+        // SAFETY: valid instance; the out pointers point to live one-byte booleans and an f64.
+        let s = unsafe {
+            f(
+                self.component,
+                t,
+                h,
+                no_set_prior,
+                (&mut event as *mut u8).cast(),
+                (&mut terminate as *mut u8).cast(),
+                (&mut early as *mut u8).cast(),
+                &mut last,
+            )
+        };
+        if s == sys3::fmi3Status_fmi3Fatal {
+            self.fatal.set(true);
+        }
+        let last = if last.is_finite() { last } else { t };
+        self.step_end = (terminate != 0, last);
+        match s {
+            sys3::fmi3Status_fmi3OK | sys3::fmi3Status_fmi3Warning
+                if terminate != 0 || early != 0 =>
+            {
+                Ok(StepStatus::Discard)
+            }
+            sys3::fmi3Status_fmi3OK => Ok(StepStatus::Ok),
+            sys3::fmi3Status_fmi3Warning => Ok(StepStatus::Warning),
+            sys3::fmi3Status_fmi3Discard => Ok(StepStatus::Discard),
+            other => Err(MasterError::Call {
+                function: "fmi3DoStep",
+                status: status_name3(other),
+                log: self.take_log(),
+            }),
+        }
+    }
+}
+
+/// `wide` as the [`Value`] of the scalar `name` (an integer outside 32 bits is an error).
+fn narrow(name: &str, wide: Wide) -> Result<Value, MasterError> {
+    Ok(match wide {
+        Wide::F(x) => Value::Real(x),
+        Wide::I(x) => Value::Integer(i32::try_from(x).map_err(|_| MasterError::InvalidValue {
+            name: name.to_string(),
+            value: x.to_string(),
+            reason: "the FMU's value is outside the master's 32-bit Integer range".into(),
+        })?),
+        Wide::B(b) => Value::Boolean(b),
+        Wide::S(s) => Value::String(s),
+    })
+}
+
+/// A value for `variable` of the type its kind reads.
+fn check_type(variable: &ScalarVariable, value: &Value) -> Result<(), MasterError> {
+    let ok = matches!(
+        (&variable.kind, value),
+        (VariableKind::Real { .. }, Value::Real(_))
+            | (
+                VariableKind::Integer { .. } | VariableKind::Enumeration { .. },
+                Value::Integer(_)
+            )
+            | (VariableKind::Boolean { .. }, Value::Boolean(_))
+            | (VariableKind::String { .. }, Value::String(_))
+    );
+    if ok {
+        Ok(())
+    } else {
+        Err(MasterError::TypeMismatch {
+            name: variable.name.clone(),
+            expected: variable.kind.type_name(),
+            found: value.type_name(),
+        })
+    }
+}
+
+/// The start value of `variable`, if it has one.
+fn start_value(variable: &ScalarVariable) -> Option<Value> {
+    match &variable.kind {
+        VariableKind::Real { start, .. } => start.map(Value::Real),
+        VariableKind::Integer { start, .. } | VariableKind::Enumeration { start, .. } => {
+            start.map(Value::Integer)
+        }
+        VariableKind::Boolean { start } => start.map(Value::Boolean),
+        VariableKind::String { start } => start.clone().map(Value::String),
     }
 }

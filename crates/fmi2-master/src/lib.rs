@@ -45,8 +45,10 @@ pub use description::{
 pub use description3::MAX_FMI3_SCALARS;
 pub use error::MasterError;
 pub use input_table::{InputError, InputTable, MAX_INPUT_TABLE_BYTES};
-pub use instance::{parse_value, Fmu, Instance, StateHandle, StepStatus, Value};
-pub use library::{preload_global, LibraryError, PLATFORM};
+pub use instance::{
+    parse_value, Fmu, Instance, StateHandle, StepStatus, Value, MAX_SERIALIZED_STATE_BYTES,
+};
+pub use library::{preload_global, LibraryError, PLATFORM, PLATFORM3};
 pub use logger::{install as install_logger, FmuMessage, KEEP as LOG_KEEP};
 pub use simulation::{
     parse_param, simulate, simulate_to, Collected, CsvSink, InputDerivatives, Progress, RowSink,

@@ -1,4 +1,12 @@
-//! Loading an FMU's shared library and resolving its FMI 2.0 functions.
+//! Loading an FMU's shared library and resolving its FMI 2.0 or FMI 3.0 functions.
+//!
+//! FMI 2.0: `binaries/linux64/<modelIdentifier>.so`; FMI 3.0:
+//! `binaries/<arch>-linux/<modelIdentifier>.so` (the FMI 3.0 platform tuple, e.g.
+//! `x86_64-linux`), whose `fmi3GetVersion()` must start with `3.`. For FMI 3.0 the functions
+//! the master always calls (instantiate, initialisation, doStep, terminate, reset, free,
+//! debug logging) are required; the typed get/set functions, FMU state, serialization and
+//! output derivatives are resolved when present and named in the error when a call needs an
+//! absent one.
 //!
 //! The functions the Co-Simulation master always calls are *required*: a
 //! missing one refuses the FMU with an error naming it. The capability
@@ -12,6 +20,9 @@
 use std::path::{Path, PathBuf};
 
 use fmi_sys::fmi2 as sys;
+use fmi_sys::fmi3 as sys3;
+
+use super::description::FmiVersion;
 
 /// Why a library could not be used.
 #[derive(Debug, thiserror::Error)]
@@ -83,20 +94,34 @@ pub fn preload_global(path: &Path) -> Result<(), LibraryError> {
     Ok(())
 }
 
-/// The platform directory under `binaries/`.
+/// The platform directory under `binaries/` of an FMI 2.0 FMU.
 pub const PLATFORM: &str = "linux64";
 
-/// The shared-library path of `model_identifier` inside an extracted FMU.
-pub fn binary_path(root: &Path, model_identifier: &str) -> PathBuf {
+/// The platform directory under `binaries/` of an FMI 3.0 FMU (the FMI 3.0 platform tuple).
+#[cfg(target_arch = "x86_64")]
+pub const PLATFORM3: &str = "x86_64-linux";
+/// The platform directory under `binaries/` of an FMI 3.0 FMU (the FMI 3.0 platform tuple).
+#[cfg(target_arch = "aarch64")]
+pub const PLATFORM3: &str = "aarch64-linux";
+/// The platform directory under `binaries/` of an FMI 3.0 FMU (the FMI 3.0 platform tuple).
+#[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
+pub const PLATFORM3: &str = "unknown-linux";
+
+/// The shared-library path of `model_identifier` inside an extracted FMU of `version`.
+pub fn binary_path(root: &Path, model_identifier: &str, version: FmiVersion) -> PathBuf {
+    let platform = match version {
+        FmiVersion::V2 => PLATFORM,
+        FmiVersion::V3 => PLATFORM3,
+    };
     root.join("binaries")
-        .join(PLATFORM)
+        .join(platform)
         .join(format!("{model_identifier}.so"))
 }
 
 /// The resolved FMI 2.0 functions of one loaded library. Required functions
 /// are stored as `Some`; optional ones may be `None`.
 #[allow(missing_docs)]
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Default)]
 pub struct Functions {
     pub get_types_platform: sys::fmi2GetTypesPlatformTYPE,
     pub get_version: sys::fmi2GetVersionTYPE,
@@ -135,10 +160,62 @@ pub struct Functions {
     pub get_string_status: sys::fmi2GetStringStatusTYPE,
 }
 
+/// The resolved FMI 3.0 Co-Simulation functions of one loaded library; required ones are
+/// `Some`.
+#[allow(missing_docs)]
+#[derive(Clone, Copy, Default)]
+pub struct Functions3 {
+    pub get_version: sys3::fmi3GetVersionTYPE,
+    pub set_debug_logging: sys3::fmi3SetDebugLoggingTYPE,
+    pub instantiate_co_simulation: sys3::fmi3InstantiateCoSimulationTYPE,
+    pub free_instance: sys3::fmi3FreeInstanceTYPE,
+    pub enter_initialization_mode: sys3::fmi3EnterInitializationModeTYPE,
+    pub exit_initialization_mode: sys3::fmi3ExitInitializationModeTYPE,
+    pub terminate: sys3::fmi3TerminateTYPE,
+    pub reset: sys3::fmi3ResetTYPE,
+    pub do_step: sys3::fmi3DoStepTYPE,
+    // Optional (type- or capability-dependent).
+    pub get_float32: sys3::fmi3GetFloat32TYPE,
+    pub get_float64: sys3::fmi3GetFloat64TYPE,
+    pub get_int8: sys3::fmi3GetInt8TYPE,
+    pub get_uint8: sys3::fmi3GetUInt8TYPE,
+    pub get_int16: sys3::fmi3GetInt16TYPE,
+    pub get_uint16: sys3::fmi3GetUInt16TYPE,
+    pub get_int32: sys3::fmi3GetInt32TYPE,
+    pub get_uint32: sys3::fmi3GetUInt32TYPE,
+    pub get_int64: sys3::fmi3GetInt64TYPE,
+    pub get_uint64: sys3::fmi3GetUInt64TYPE,
+    pub get_boolean: sys3::fmi3GetBooleanTYPE,
+    pub get_string: sys3::fmi3GetStringTYPE,
+    pub set_float32: sys3::fmi3SetFloat32TYPE,
+    pub set_float64: sys3::fmi3SetFloat64TYPE,
+    pub set_int8: sys3::fmi3SetInt8TYPE,
+    pub set_uint8: sys3::fmi3SetUInt8TYPE,
+    pub set_int16: sys3::fmi3SetInt16TYPE,
+    pub set_uint16: sys3::fmi3SetUInt16TYPE,
+    pub set_int32: sys3::fmi3SetInt32TYPE,
+    pub set_uint32: sys3::fmi3SetUInt32TYPE,
+    pub set_int64: sys3::fmi3SetInt64TYPE,
+    pub set_uint64: sys3::fmi3SetUInt64TYPE,
+    pub set_boolean: sys3::fmi3SetBooleanTYPE,
+    pub set_string: sys3::fmi3SetStringTYPE,
+    pub get_fmu_state: sys3::fmi3GetFMUStateTYPE,
+    pub set_fmu_state: sys3::fmi3SetFMUStateTYPE,
+    pub free_fmu_state: sys3::fmi3FreeFMUStateTYPE,
+    pub serialized_fmu_state_size: sys3::fmi3SerializedFMUStateSizeTYPE,
+    pub serialize_fmu_state: sys3::fmi3SerializeFMUStateTYPE,
+    pub deserialize_fmu_state: sys3::fmi3DeserializeFMUStateTYPE,
+    pub get_output_derivatives: sys3::fmi3GetOutputDerivativesTYPE,
+}
+
 /// A loaded FMU shared library with its resolved functions.
 pub struct Library {
     path: PathBuf,
+    version: FmiVersion,
+    /// FMI 2.0 functions (all `None` for an FMI 3.0 library).
     functions: Functions,
+    /// FMI 3.0 functions (all `None` for an FMI 2.0 library).
+    functions3: Functions3,
     // Dropped last: the function pointers above point into it.
     _lib: libloading::Library,
 }
@@ -150,19 +227,125 @@ impl std::fmt::Debug for Library {
 }
 
 impl Library {
-    /// Load `binaries/linux64/<model_identifier>.so` under `root` and resolve
-    /// its functions.
-    pub fn load(root: &Path, model_identifier: &str) -> Result<Self, LibraryError> {
-        let path = binary_path(root, model_identifier);
+    /// Load the binary of an FMU of `version` and resolve its functions.
+    pub fn load_version(
+        root: &Path,
+        model_identifier: &str,
+        version: FmiVersion,
+    ) -> Result<Self, LibraryError> {
+        match version {
+            FmiVersion::V2 => Self::load(root, model_identifier),
+            FmiVersion::V3 => Self::load3(root, model_identifier),
+        }
+    }
+
+    fn open(path: &Path) -> Result<libloading::Library, LibraryError> {
         if !path.is_file() {
-            return Err(LibraryError::MissingBinary { path });
+            return Err(LibraryError::MissingBinary {
+                path: path.to_path_buf(),
+            });
         }
         // SAFETY: loading runs the library's initialisers; an FMU binary is
         // trusted code by the nature of co-simulation (the archive was checked).
-        let lib = unsafe { libloading::Library::new(&path) }.map_err(|e| LibraryError::Load {
-            path: path.clone(),
+        unsafe { libloading::Library::new(path) }.map_err(|e| LibraryError::Load {
+            path: path.to_path_buf(),
             reason: error_chain(&e),
-        })?;
+        })
+    }
+
+    /// Load `binaries/<arch>-linux/<model_identifier>.so` under `root` and resolve its FMI
+    /// 3.0 Co-Simulation functions.
+    pub fn load3(root: &Path, model_identifier: &str) -> Result<Self, LibraryError> {
+        let path = binary_path(root, model_identifier, FmiVersion::V3);
+        let lib = Self::open(&path)?;
+        macro_rules! resolve {
+            ($name:literal) => {{
+                // SAFETY: the symbol is typed with the fmi-sys binding of the
+                // FMI 3.0 header for this very function name.
+                match unsafe { lib.get(concat!($name, "\0").as_bytes()) } {
+                    Ok(sym) => *sym,
+                    Err(_) => None,
+                }
+            }};
+        }
+        macro_rules! require {
+            ($name:literal) => {{
+                let f = resolve!($name);
+                if f.is_none() {
+                    return Err(LibraryError::MissingFunction {
+                        path: path.clone(),
+                        function: $name,
+                    });
+                }
+                f
+            }};
+        }
+        let functions3 = Functions3 {
+            get_version: require!("fmi3GetVersion"),
+            set_debug_logging: require!("fmi3SetDebugLogging"),
+            instantiate_co_simulation: require!("fmi3InstantiateCoSimulation"),
+            free_instance: require!("fmi3FreeInstance"),
+            enter_initialization_mode: require!("fmi3EnterInitializationMode"),
+            exit_initialization_mode: require!("fmi3ExitInitializationMode"),
+            terminate: require!("fmi3Terminate"),
+            reset: require!("fmi3Reset"),
+            do_step: require!("fmi3DoStep"),
+            get_float32: resolve!("fmi3GetFloat32"),
+            get_float64: resolve!("fmi3GetFloat64"),
+            get_int8: resolve!("fmi3GetInt8"),
+            get_uint8: resolve!("fmi3GetUInt8"),
+            get_int16: resolve!("fmi3GetInt16"),
+            get_uint16: resolve!("fmi3GetUInt16"),
+            get_int32: resolve!("fmi3GetInt32"),
+            get_uint32: resolve!("fmi3GetUInt32"),
+            get_int64: resolve!("fmi3GetInt64"),
+            get_uint64: resolve!("fmi3GetUInt64"),
+            get_boolean: resolve!("fmi3GetBoolean"),
+            get_string: resolve!("fmi3GetString"),
+            set_float32: resolve!("fmi3SetFloat32"),
+            set_float64: resolve!("fmi3SetFloat64"),
+            set_int8: resolve!("fmi3SetInt8"),
+            set_uint8: resolve!("fmi3SetUInt8"),
+            set_int16: resolve!("fmi3SetInt16"),
+            set_uint16: resolve!("fmi3SetUInt16"),
+            set_int32: resolve!("fmi3SetInt32"),
+            set_uint32: resolve!("fmi3SetUInt32"),
+            set_int64: resolve!("fmi3SetInt64"),
+            set_uint64: resolve!("fmi3SetUInt64"),
+            set_boolean: resolve!("fmi3SetBoolean"),
+            set_string: resolve!("fmi3SetString"),
+            get_fmu_state: resolve!("fmi3GetFMUState"),
+            set_fmu_state: resolve!("fmi3SetFMUState"),
+            free_fmu_state: resolve!("fmi3FreeFMUState"),
+            serialized_fmu_state_size: resolve!("fmi3SerializedFMUStateSize"),
+            serialize_fmu_state: resolve!("fmi3SerializeFMUState"),
+            deserialize_fmu_state: resolve!("fmi3DeserializeFMUState"),
+            get_output_derivatives: resolve!("fmi3GetOutputDerivatives"),
+        };
+        let library = Self {
+            path,
+            version: FmiVersion::V3,
+            functions: Functions::default(),
+            functions3,
+            _lib: lib,
+        };
+        let version = library.version();
+        if !version.starts_with("3.") {
+            return Err(LibraryError::Mismatch {
+                path: library.path.clone(),
+                what: "fmi3GetVersion",
+                found: version,
+                expected: "3.x",
+            });
+        }
+        Ok(library)
+    }
+
+    /// Load `binaries/linux64/<model_identifier>.so` under `root` and resolve
+    /// its FMI 2.0 functions.
+    pub fn load(root: &Path, model_identifier: &str) -> Result<Self, LibraryError> {
+        let path = binary_path(root, model_identifier, FmiVersion::V2);
+        let lib = Self::open(&path)?;
         macro_rules! resolve {
             ($name:literal) => {{
                 // SAFETY: the symbol is typed with the fmi-sys binding of the
@@ -223,7 +406,9 @@ impl Library {
         };
         let library = Self {
             path,
+            version: FmiVersion::V2,
             functions,
+            functions3: Functions3::default(),
             _lib: lib,
         };
         let version = library.version();
@@ -253,9 +438,19 @@ impl Library {
         static_string(self.functions.get_types_platform.map(|f| unsafe { f() }))
     }
 
-    /// The resolved functions.
+    /// The resolved FMI 2.0 functions (all `None` for an FMI 3.0 library).
     pub fn functions(&self) -> &Functions {
         &self.functions
+    }
+
+    /// The resolved FMI 3.0 functions (all `None` for an FMI 2.0 library).
+    pub fn functions3(&self) -> &Functions3 {
+        &self.functions3
+    }
+
+    /// The FMI version of the binary's functions.
+    pub fn fmi_version(&self) -> FmiVersion {
+        self.version
     }
 
     /// The loaded file.
@@ -263,10 +458,14 @@ impl Library {
         &self.path
     }
 
-    /// `fmi2GetVersion()` of the binary.
+    /// `fmi2GetVersion()` (`fmi3GetVersion()`) of the binary.
     pub fn version(&self) -> String {
-        // SAFETY: fmi2GetVersion takes no arguments and returns a static C string.
-        static_string(self.functions.get_version.map(|f| unsafe { f() }))
+        match self.version {
+            // SAFETY: fmi2GetVersion takes no arguments and returns a static C string.
+            FmiVersion::V2 => static_string(self.functions.get_version.map(|f| unsafe { f() })),
+            // SAFETY: fmi3GetVersion takes no arguments and returns a static C string.
+            FmiVersion::V3 => static_string(self.functions3.get_version.map(|f| unsafe { f() })),
+        }
     }
 }
 

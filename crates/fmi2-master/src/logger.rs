@@ -18,6 +18,11 @@
 //! facade with target `fmu` at a level derived from its status: OK and
 //! Pending -> info, Warning and Discard -> warn, Error and Fatal -> error.
 //!
+//! FMI 3.0's `fmi3LogMessageCallback` is not variadic (environment, status, category,
+//! message): [`log_message3`] is a plain Rust `extern "C"` function whose instance
+//! environment is the instance's [`LogBuffer`] too; its messages carry the `fmi3*` status
+//! names.
+//!
 //! Memory callbacks are the C library's `calloc` and `free`, as the standard
 //! intends. [`install`] sets up a minimal stderr logger for the CLI.
 
@@ -26,6 +31,7 @@ use std::ffi::{c_char, c_uint, c_void, CStr};
 use std::sync::Mutex;
 
 use fmi_sys::fmi2 as sys;
+use fmi_sys::fmi3 as sys3;
 
 unsafe extern "C" {
     fn calloc(nobj: usize, size: usize) -> *mut c_void;
@@ -125,6 +131,54 @@ pub fn status_name(status: sys::fmi2Status) -> &'static str {
         sys::fmi2Status_fmi2Pending => "fmi2Pending",
         _ => "invalid fmi2Status",
     }
+}
+
+/// The name of an `fmi3Status` value.
+pub fn status_name3(status: sys3::fmi3Status) -> &'static str {
+    match status {
+        sys3::fmi3Status_fmi3OK => "fmi3OK",
+        sys3::fmi3Status_fmi3Warning => "fmi3Warning",
+        sys3::fmi3Status_fmi3Discard => "fmi3Discard",
+        sys3::fmi3Status_fmi3Error => "fmi3Error",
+        sys3::fmi3Status_fmi3Fatal => "fmi3Fatal",
+        _ => "invalid fmi3Status",
+    }
+}
+
+/// The `fmi3LogMessageCallback` handed to `fmi3InstantiateCoSimulation`; `env` must be the
+/// instance's [`LogBuffer`] (or NULL: the message is only forwarded to `log`).
+///
+/// # Safety
+/// `category` and `message` are NULL or NUL-terminated; `env` is NULL or points to a live
+/// `LogBuffer`.
+pub unsafe extern "C" fn log_message3(
+    env: sys3::fmi3InstanceEnvironment,
+    status: sys3::fmi3Status,
+    category: sys3::fmi3String,
+    message: sys3::fmi3String,
+) {
+    // Never unwind into C.
+    let _ = std::panic::catch_unwind(|| {
+        // SAFETY: per this function's contract.
+        let (category, message) = unsafe { (text(category), text(message)) };
+        let message = if message.is_empty() {
+            "(null message)".to_string()
+        } else {
+            message
+        };
+        // FMI 3.0 status values order as FMI 2.0's (OK, Warning, Discard, Error, Fatal).
+        log::log!(target: "fmu", level(status), "{message}");
+        if !env.is_null() {
+            // SAFETY: the master sets env to the instance's boxed LogBuffer, which outlives
+            // the instance.
+            let buffer = unsafe { &*(env as *const LogBuffer) };
+            buffer.push(FmuMessage {
+                status: status_name3(status),
+                category,
+                text: message,
+            });
+        }
+    });
 }
 
 fn level(status: sys::fmi2Status) -> log::Level {
@@ -301,6 +355,37 @@ mod tests {
         assert_eq!(got[1].status, "fmi2Fatal");
         assert_eq!(got[1].text, "(null message)");
         assert_eq!(got[1].to_string(), "[fmi2Fatal] (null message)");
+    }
+
+    #[test]
+    fn the_fmi3_callback_keeps_messages_and_tolerates_null() {
+        let buffer = LogBuffer::default();
+        let env = &buffer as *const LogBuffer as *mut c_void;
+        // SAFETY: NUL-terminated strings or NULL, env is a live LogBuffer or NULL.
+        unsafe {
+            log_message3(
+                env,
+                sys3::fmi3Status_fmi3Error,
+                c"logStatusError".as_ptr(),
+                c"bad u[2]".as_ptr(),
+            );
+            log_message3(
+                env,
+                sys3::fmi3Status_fmi3OK,
+                std::ptr::null(),
+                std::ptr::null(),
+            );
+            log_message3(
+                std::ptr::null_mut(),
+                sys3::fmi3Status_fmi3OK,
+                std::ptr::null(),
+                c"dropped".as_ptr(),
+            );
+        }
+        let got = buffer.take();
+        assert_eq!(got.len(), 2, "{got:?}");
+        assert_eq!(got[0].to_string(), "[fmi3Error logStatusError] bad u[2]");
+        assert_eq!(got[1].to_string(), "[fmi3OK] (null message)");
     }
 
     /// glibc prints a NULL `%p` as `(nil)`; other C libraries print `0x0` or `0`.

@@ -377,6 +377,16 @@ pub fn simulate_to(
         md.co_simulation.can_handle_variable_communication_step_size && !options.fixed_grid;
     let pass_derivatives = options.input_derivatives == InputDerivatives::Auto
         && md.co_simulation.can_interpolate_inputs;
+    let (do_step_name, discard_text) = match md.version {
+        super::description::FmiVersion::V2 => (
+            "fmi2DoStep",
+            "fmi2Discard (step not accepted, simulation not terminated)",
+        ),
+        super::description::FmiVersion::V3 => (
+            "fmi3DoStep",
+            "fmi3Discard (step not accepted, simulation not terminated)",
+        ),
+    };
     let span = g.stop - g.start;
     let mut t = g.start;
     let mut k: u64 = 0;
@@ -426,14 +436,14 @@ pub fn simulate_to(
                     break;
                 }
                 return Err(MasterError::Call {
-                    function: "fmi2DoStep",
-                    status: "fmi2Discard (step not accepted, simulation not terminated)",
+                    function: do_step_name,
+                    status: discard_text,
                     log: inst.take_log(),
                 });
             }
             StepStatus::Pending => {
                 return Err(MasterError::Call {
-                    function: "fmi2DoStep",
+                    function: do_step_name,
                     status: "fmi2Pending (asynchronous stepping is not supported)",
                     log: inst.take_log(),
                 })
