@@ -1,9 +1,10 @@
-//! The FMI 2.0 master: hostile archives, the CLI on a C FMU, DeltaRobot.fmu and a pythonfmu FMU against fmpy.
+//! The FMI 2.0 and FMI 3.0 master: hostile archives, the CLI on C FMUs (FMI 2.0 and 3.0), DeltaRobot.fmu and a pythonfmu FMU against fmpy.
 
 mod archive;
 mod cli;
 mod deltarobot;
 mod dev_model;
+mod fmi3;
 mod hostile;
 mod pythonfmu;
 mod support;

@@ -528,8 +528,10 @@ impl ModelDescription {
     /// Parse and validate the text of a `modelDescription.xml` (FMI 2.0 or 3.0, from its
     /// `fmiVersion`).
     pub fn parse(xml: &str) -> Result<Self, DescriptionError> {
-        if super::description3::is_fmi3(xml) {
-            return super::description3::parse(xml);
+        match super::description3::sniff_version(xml) {
+            Some(v) if v.starts_with('3') => return super::description3::parse(xml),
+            Some(v) if v != "2.0" => return Err(DescriptionError::Version { found: v }),
+            _ => {}
         }
         let raw: RawModelDescription =
             serde_xml_rs::from_str(xml).map_err(|e| DescriptionError::Xml(e.to_string()))?;

@@ -28,20 +28,18 @@ use fmu_model::{Initial, Variability};
 /// The most scalars (array elements counted) an FMI 3.0 description may declare.
 pub const MAX_FMI3_SCALARS: usize = 1 << 20;
 
-/// Whether `xml` declares an FMI 3.x model description (`fmiVersion` starting with `3`).
-pub(crate) fn is_fmi3(xml: &str) -> bool {
-    roxmltree::Document::parse(xml).is_ok_and(|doc| {
-        doc.root_element()
-            .attribute("fmiVersion")
-            .is_some_and(|v| v.trim().starts_with('3'))
-    })
+/// The `fmiVersion` of a well-formed `xml` (None if it is not well-formed or has none).
+pub(crate) fn sniff_version(xml: &str) -> Option<String> {
+    let doc = roxmltree::Document::parse(xml).ok()?;
+    let version = doc.root_element().attribute("fmiVersion")?;
+    Some(version.trim().to_string())
 }
 
 fn xml_error(e: impl std::fmt::Display) -> DescriptionError {
     DescriptionError::Xml(e.to_string())
 }
 
-/// Parse an FMI 3.0 description (the caller checked [`is_fmi3`]).
+/// Parse an FMI 3.0 description (the caller checked that `fmiVersion` starts with 3).
 pub(crate) fn parse(xml: &str) -> Result<ModelDescription, DescriptionError> {
     let doc = roxmltree::Document::parse(xml).map_err(xml_error)?;
     let root = doc.root_element();
