@@ -588,3 +588,79 @@ with open(out, "w") as f:
     let worst = master_support::assert_tables_close(&Table::read(&ours), &reference, 1e-12);
     eprintln!("fmpy vs deltafmu on integrator3: largest difference {worst:e}");
 }
+
+/// An SSP system of the FMI 3.0 fixture and the FMI 2.0 one in a loop: A.x[2] (held at
+/// x0[2] = 1) drives B.u, B.y = t feeds back into the array element A.u[3] (a partial array
+/// set on every step); against the closed form of the Jacobi scheme.
+#[test]
+fn a_system_mixes_fmi3_and_fmi2_components() {
+    let work = tempfile::tempdir().unwrap();
+    let (Some(a), Some(b)) = (
+        build_integrator3(work.path()),
+        crate::cli::build_integrator(work.path()),
+    ) else {
+        master_support::skip(
+            "a_system_mixes_fmi3_and_fmi2_components",
+            "no C compiler (cc) available",
+        );
+        return;
+    };
+    let ssd = r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="Mixed">
+  <ssd:System name="Mixed">
+    <ssd:Elements>
+      <ssd:Component name="A" source="resources/A.fmu"><ssd:Connectors>
+        <ssd:Connector name="u[3]" kind="input"/><ssd:Connector name="x[2]" kind="output"/><ssd:Connector name="x[3]" kind="output"/>
+      </ssd:Connectors></ssd:Component>
+      <ssd:Component name="B" source="resources/B.fmu"><ssd:Connectors>
+        <ssd:Connector name="u" kind="input"/><ssd:Connector name="y" kind="output"/>
+      </ssd:Connectors></ssd:Component>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="A" startConnector="x[2]" endElement="B" endConnector="u"/>
+      <ssd:Connection startElement="B" startConnector="y" endElement="A" endConnector="u[3]"/>
+    </ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="1"/>
+</ssd:SystemStructureDescription>"#;
+    let ssp = work.path().join("mixed.ssp");
+    let (a, b) = (std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+    make_zip(
+        &ssp,
+        &[
+            Entry::File("SystemStructure.ssd", ssd.as_bytes()),
+            Entry::File("resources/A.fmu", &a),
+            Entry::File("resources/B.fmu", &b),
+        ],
+    );
+    let o = deltafmu(&[
+        "simulate",
+        ssp.to_str().unwrap(),
+        "--step",
+        "0.1",
+        "-p",
+        "A.x0[2]=1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t = Table::parse(&String::from_utf8_lossy(&o.stdout));
+    let h = 0.1;
+    assert_eq!(t.rows.len(), 11);
+    for (m, ((x2, x3), (u3, y))) in t
+        .column("A.x[2]")
+        .into_iter()
+        .zip(t.column("A.x[3]"))
+        .zip(t.column("A.u[3]").into_iter().zip(t.column("B.y")))
+        .enumerate()
+    {
+        let m_f = m as f64;
+        assert_eq!(x2, 1.0, "A.x[2] row {m}");
+        assert!((y - m_f * h).abs() < 1e-12, "B.y row {m}: {y}");
+        let fed = if m == 0 { 0.0 } else { (m_f - 1.0) * h };
+        assert!((u3 - fed).abs() < 1e-12, "A.u[3] row {m}: {u3}");
+        let exact = h * h * (m_f - 1.0).max(0.0) * m_f / 2.0;
+        assert!(
+            (x3 - exact).abs() < 1e-12,
+            "A.x[3] row {m}: {x3} vs {exact}"
+        );
+    }
+}
