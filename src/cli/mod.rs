@@ -57,7 +57,7 @@ pub enum Command {
     BuildFmu(build_fmu::Args),
     /// Build DeltaGate.ssp: DeltaPlanner.fmu driving DeltaPlant.fmu as an SSP 1.0 system.
     BuildSsp(build_ssp::Args),
-    /// Co-simulate any FMI 2.0 CS FMU, or an SSP system of them, with the built-in master.
+    /// Co-simulate any FMI 2.0 or FMI 3.0 CS FMU, or an SSP system of them, with the built-in master.
     Simulate(simulate::Args),
     /// Print an FMU's model description in readable form.
     Inspect(inspect::Args),

@@ -25,7 +25,7 @@ use crate::master::{
                   (SI for DeltaRobot.fmu: m, rad, s), not converted to mm/deg as elsewhere in deltafmu."
 )]
 pub struct Args {
-    /// The FMU archive (.fmu), FMI 2.0 Co-Simulation, linux64 binary; or an SSP 1.0 system
+    /// The FMU archive (.fmu), FMI 2.0 (linux64 binary) or FMI 3.0 (x86_64-linux binary; arrays as scalars u[1], u[2], ...) Co-Simulation; or an SSP 1.0 system
     /// of such FMUs (.ssp, e.g. out/DeltaGate.ssp), run by a fixed-step master that forwards
     /// output derivatives to input derivatives (parameters then as Component.variable=VALUE).
     pub fmu: PathBuf,

@@ -1,16 +1,27 @@
-//! An FMI 2.0 Co-Simulation importer and master, built on `libloading`.
+//! An FMI 2.0 and FMI 3.0 Co-Simulation importer and master, built on `libloading`.
+//!
+//! FMI 3.0 Co-Simulation FMUs open through the same [`Fmu::open`] (the version read from
+//! `fmiVersion`, [`ModelDescription::version`]) and run through the same [`Instance`],
+//! [`simulate`] and [`SystemArchive`]: their variables in the FMI 2.0 scalar view (an array
+//! `u` of 3 is `u[1]`, `u[2]`, `u[3]`, each with its [`Fmi3Element`]; a scalar's
+//! `value_reference` is then the master's scalar reference, its index in
+//! [`ModelDescription::variables`]), the calls dispatched on the version (see `instance.rs`
+//! and `docs/fmi.md`, "FMI 3.0 in the master").
 //!
 //! The pipeline, one (private) module per concept, its API re-exported here:
 //! - `archive.rs`: safe extraction of the `.fmu` zip into a private temporary
 //!   directory (absolute paths, `..`, links, zip bombs are refused).
 //! - `description.rs`: the *import-side* `modelDescription.xml` model, parsed
 //!   with serde-xml-rs and validated into typed structs.
-//! - `library.rs`: loading `binaries/linux64/<modelIdentifier>.so` and resolving
-//!   the FMI 2.0 CS functions (typed with `fmi-sys`).
+//! - `description3.rs`: FMI 3.0 model descriptions into the same model (rust-fmi's
+//!   `fmi-schema` 0.8 for all but `<ModelVariables>`, which roxmltree reads).
+//! - `library.rs`: loading `binaries/linux64/<modelIdentifier>.so` (FMI 3.0:
+//!   `binaries/x86_64-linux/`) and resolving the FMI 2.0 (3.0) CS functions (typed with
+//!   `fmi-sys`).
 //! - `logger.rs`: the `fmi2CallbackFunctions` handed to the FMU; the variadic
 //!   logger is a C shim (`logger.c`, compiled by `build.rs`) that formats with
-//!   `vsnprintf`; messages are kept per instance for error reports and
-//!   forwarded to the `log` facade.
+//!   `vsnprintf` (FMI 3.0's log callback is not variadic: plain Rust); messages are
+//!   kept per instance for error reports and forwarded to the `log` facade.
 //! - `instance.rs`: the safe API ([`Fmu`], [`Instance`], [`Value`]).
 //! - `input_table.rs`: CSV input signals (`time` + one column per input).
 //! - `simulation.rs`: the fixed-step stepping loop used by `deltafmu simulate`
