@@ -8,7 +8,12 @@
 //! `Float64`/`Float32` have no `quantity`, `unit`, `displayUnit`, `relativeQuantity`,
 //! `unbounded` or `nominal` attribute and refuse a variable that has one (`unknown field "unit"
 //! in element "FmiFloat64"`), and the master shows units. The `<ModelVariables>` element is cut
-//! out of the text fmi-schema reads.
+//! out of the text fmi-schema reads, and so are two more things it refuses in valid files and
+//! the master does not use: `<BaseUnit>` (fmi-schema 0.8 spells the ampere and kelvin exponents
+//! `a` and `k` and refuses the standard `A="1"`, `K="1"`) and every `<Annotations>` element
+//! (it refuses an `<Annotation>` with element content, the usual form of tool annotations).
+//! Their typed attributes (and those of the other parts fmi-schema reads) are checked first with
+//! roxmltree, so a bad value is refused naming the element, attribute and value.
 //!
 //! Each FMI 3.0 variable becomes one [`ScalarVariable`] per array element: `Float64` and
 //! `Float32` are `Real`, the integer types `Integer` (a start value outside the 32-bit range is
@@ -56,13 +61,29 @@ pub(crate) fn parse(xml: &str) -> Result<ModelDescription, DescriptionError> {
     let model_variables = root
         .children()
         .find(|n| n.is_element() && n.tag_name().name() == "ModelVariables");
-    let rest = match model_variables {
-        Some(mv) => {
-            let r = mv.range();
-            format!("{}{}", &xml[..r.start], &xml[r.end..])
+    check_typed_attributes(root)?;
+    // fmi-schema reads the document without the parts it cannot read (see the module docs).
+    let mut cut: Vec<std::ops::Range<usize>> = root
+        .descendants()
+        .filter(|n| {
+            n.is_element()
+                && matches!(
+                    n.tag_name().name(),
+                    "ModelVariables" | "Annotations" | "BaseUnit"
+                )
+        })
+        .map(|n| n.range())
+        .collect();
+    cut.sort_by_key(|r| r.start);
+    let mut rest = String::with_capacity(xml.len());
+    let mut at = 0;
+    for r in cut {
+        if r.start >= at {
+            rest.push_str(&xml[at..r.start]);
+            at = r.end;
         }
-        None => xml.to_string(),
-    };
+    }
+    rest.push_str(&xml[at..]);
     let schema: fmi_schema::fmi3::Fmi3ModelDescription = fmi_schema::deserialize(&rest)
         .map_err(|e| DescriptionError::Xml(format!("{e} (FMI 3.0, read with fmi-schema 0.8)")))?;
     let cs = schema
@@ -180,6 +201,124 @@ pub(crate) fn parse(xml: &str) -> Result<ModelDescription, DescriptionError> {
         variables,
         structure_outputs,
     })
+}
+
+#[derive(Clone, Copy)]
+enum AttrType {
+    Bool,
+    U32,
+    I32,
+    F64,
+}
+
+/// Check the typed attributes of the elements fmi-schema reads, so that a bad value is
+/// refused naming the element, attribute and value (hard-xml's own errors name neither, and it
+/// takes `yes`, `on`, `t`... as booleans, which XML Schema's `xs:boolean` does not).
+fn check_typed_attributes(root: roxmltree::Node<'_, '_>) -> Result<(), DescriptionError> {
+    use AttrType::{Bool, F64, I32, U32};
+    const CO_SIMULATION: &[(&str, AttrType)] = &[
+        ("needsExecutionTool", Bool),
+        ("canBeInstantiatedOnlyOncePerProcess", Bool),
+        ("canGetAndSetFMUState", Bool),
+        ("canSerializeFMUState", Bool),
+        ("providesDirectionalDerivatives", Bool),
+        ("providesAdjointDerivatives", Bool),
+        ("providesPerElementDependencies", Bool),
+        ("canHandleVariableCommunicationStepSize", Bool),
+        ("providesIntermediateUpdate", Bool),
+        ("mightReturnEarlyFromDoStep", Bool),
+        ("canReturnEarlyAfterIntermediateUpdate", Bool),
+        ("hasEventMode", Bool),
+        ("providesEvaluateDiscreteStates", Bool),
+        ("maxOutputDerivativeOrder", U32),
+        ("fixedInternalStepSize", F64),
+        ("recommendedIntermediateInputSmoothness", I32),
+    ];
+    const DEFAULT_EXPERIMENT: &[(&str, AttrType)] = &[
+        ("startTime", F64),
+        ("stopTime", F64),
+        ("tolerance", F64),
+        ("stepSize", F64),
+    ];
+    const DISPLAY_UNIT: &[(&str, AttrType)] =
+        &[("factor", F64), ("offset", F64), ("inverse", Bool)];
+    const BASE_UNIT: &[(&str, AttrType)] = &[
+        ("kg", I32),
+        ("m", I32),
+        ("s", I32),
+        ("A", I32),
+        ("K", I32),
+        ("mol", I32),
+        ("cd", I32),
+        ("rad", I32),
+        ("factor", F64),
+        ("offset", F64),
+    ];
+    const UNKNOWN: &[(&str, AttrType)] = &[("valueReference", U32)];
+    let check = |node: roxmltree::Node<'_, '_>,
+                 element: String,
+                 table: &[(&'static str, AttrType)]|
+     -> Result<(), DescriptionError> {
+        for &(attribute, ty) in table {
+            let Some(value) = node.attribute(attribute) else {
+                continue;
+            };
+            let v = value.trim();
+            let (ok, reason) = match ty {
+                Bool => (
+                    matches!(v, "true" | "false" | "1" | "0"),
+                    "not an XML boolean (true/false/1/0)",
+                ),
+                U32 => (v.parse::<u32>().is_ok(), "not an unsigned 32-bit integer"),
+                I32 => (v.parse::<i32>().is_ok(), "not a 32-bit integer"),
+                F64 => (v.parse::<f64>().is_ok_and(|x| !x.is_nan()), "not a number"),
+            };
+            if !ok {
+                return Err(DescriptionError::Attribute {
+                    element,
+                    attribute,
+                    value: value.to_string(),
+                    reason,
+                });
+            }
+        }
+        Ok(())
+    };
+    for child in root.children().filter(roxmltree::Node::is_element) {
+        match child.tag_name().name() {
+            "CoSimulation" => check(child, "<CoSimulation>".into(), CO_SIMULATION)?,
+            "DefaultExperiment" => check(child, "<DefaultExperiment>".into(), DEFAULT_EXPERIMENT)?,
+            "UnitDefinitions" => {
+                for unit in child.children().filter(roxmltree::Node::is_element) {
+                    let name = unit.attribute("name").unwrap_or_default();
+                    for part in unit.children().filter(roxmltree::Node::is_element) {
+                        match part.tag_name().name() {
+                            "BaseUnit" => {
+                                check(part, format!("<Unit name={name:?}><BaseUnit>"), BASE_UNIT)?
+                            }
+                            "DisplayUnit" => check(
+                                part,
+                                format!(
+                                    "<DisplayUnit name={:?}>",
+                                    part.attribute("name").unwrap_or_default()
+                                ),
+                                DISPLAY_UNIT,
+                            )?,
+                            _ => {}
+                        }
+                    }
+                }
+            }
+            "ModelStructure" => {
+                for unknown in child.children().filter(roxmltree::Node::is_element) {
+                    let element = format!("<ModelStructure><{}>", unknown.tag_name().name());
+                    check(unknown, element, UNKNOWN)?;
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 fn attribute_error(
@@ -539,12 +678,12 @@ mod tests {
     const XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="M" instantiationToken="{tok}" generationTool="hand">
   <CoSimulation modelIdentifier="m3" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" maxOutputDerivativeOrder="1" providesIntermediateUpdate="false"/>
-  <UnitDefinitions><Unit name="m"><BaseUnit m="1"/><DisplayUnit name="mm" factor="1000"/></Unit></UnitDefinitions>
-  <DefaultExperiment startTime="0" stopTime="2" stepSize="0.1"/>
+  <UnitDefinitions><Unit name="m"><BaseUnit m="1"/><DisplayUnit name="mm" factor="1000"/></Unit><Unit name="K"><BaseUnit K="1"/></Unit></UnitDefinitions>
+  <DefaultExperiment startTime="0" stopTime="2" stepSize="0.1"><Annotations><Annotation type="tool"><setting a="1"/></Annotation></Annotations></DefaultExperiment>
   <ModelVariables>
     <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
     <Float64 name="u" valueReference="1" causality="input" start="1 2 3" unit="m" displayUnit="mm"><Dimension start="3"/></Float64>
-    <Float64 name="x" valueReference="2" causality="output"><Dimension start="3"/></Float64>
+    <Float64 name="x" valueReference="2" causality="output"><Dimension start="3"/><Annotations><Annotation type="t"><x/></Annotation></Annotations></Float64>
     <UInt64 name="n" valueReference="3" causality="parameter" variability="constant" start="2"/>
     <Int32 name="k" valueReference="4" causality="parameter" variability="fixed" start="7" min="0"/>
     <Boolean name="A" valueReference="5" causality="local" start="true false true false"><Dimension valueReference="3"/><Dimension start="2"/></Boolean>
@@ -562,6 +701,7 @@ mod tests {
         assert_eq!(md.co_simulation.max_output_derivative_order, 1);
         assert!(md.co_simulation.can_serialize_fmu_state);
         assert!(!md.co_simulation.can_interpolate_inputs);
+        assert_eq!(md.units.len(), 2, "BaseUnit K=\"1\" is read");
         assert_eq!(md.units[0].display_units[0].factor, 1000.0);
         let names: Vec<&str> = md.variables.iter().map(|v| v.name.as_str()).collect();
         assert_eq!(
