@@ -136,7 +136,11 @@ fn simulate_and_inspect_an_fmi3_c_fmu() {
         "-p",
         "gain=2",
         "-p",
+        "x0[1]=7",
+        "-p",
         "x0[2]=0.5",
+        "-p",
+        "x0[1]=0",
         "-p",
         "label=changed",
         "--outputs",
@@ -257,16 +261,26 @@ fn the_library_api_on_an_fmi3_fmu() {
     inst.setup_experiment(None, 0.0, Some(1.0)).unwrap();
     // A whole array, then one element of it (the others are read back first).
     let x0_refs = refs(&fmu, &["x0[1]", "x0[2]", "x0[3]"]);
+    // (Before initialisation FMI 3.0 allows no get, and the fixture refuses it: the master
+    // completes a partial set from what it wrote before, else from the start values.)
     inst.set_real(&x0_refs, &[1.0, 2.0, 3.0]).unwrap();
     inst.set("x0[2]", Value::Real(5.0)).unwrap();
+    let e = inst.get_real(&x0_refs).unwrap_err().to_string();
+    assert!(
+        e.contains("fmi3GetFloat64") && e.contains("state Instantiated"),
+        "{e}"
+    );
+    inst.set("gain", Value::Real(2.0)).unwrap();
+    inst.set("label", Value::String("set".into())).unwrap();
+    inst.enter_initialization().unwrap();
     assert_eq!(inst.get_real(&x0_refs).unwrap(), [1.0, 5.0, 3.0]);
     // Elements in any order, of two arrays and a scalar in one call.
     let mixed = refs(&fmu, &["x0[3]", "gain", "x0[1]"]);
-    assert_eq!(inst.get_real(&mixed).unwrap(), [3.0, 1.0, 1.0]);
-    inst.set("gain", Value::Real(2.0)).unwrap();
-    inst.set("label", Value::String("set".into())).unwrap();
+    assert_eq!(inst.get_real(&mixed).unwrap(), [3.0, 2.0, 1.0]);
     assert_eq!(inst.get("label").unwrap(), Value::String("set".into()));
-    inst.enter_initialization().unwrap();
+    // In initialisation mode a partial set reads the array from the FMU.
+    inst.set("x0[3]", Value::Real(3.5)).unwrap();
+    assert_eq!(inst.get_real(&x0_refs).unwrap(), [1.0, 5.0, 3.5]);
     // Part of the input array: u[2] keeps its value 0.
     let u = refs(&fmu, &["u[3]", "u[1]"]);
     inst.set_real(&u, &[-1.5, 0.25]).unwrap();
@@ -283,7 +297,7 @@ fn the_library_api_on_an_fmi3_fmu() {
     assert_eq!(inst.do_step(0.0, h, true).unwrap(), StepStatus::Ok);
     let x = refs(&fmu, &["x[1]", "x[2]", "x[3]"]);
     let after1 = inst.get_real(&x).unwrap();
-    let expect = [1.0 + 2.0 * 0.25 * h, 5.0, 3.0 + 2.0 * -1.5 * h];
+    let expect = [1.0 + 2.0 * 0.25 * h, 5.0, 3.5 + 2.0 * -1.5 * h];
     for (a, e) in after1.iter().zip(expect) {
         assert!((a - e).abs() < 1e-15, "{after1:?} vs {expect:?}");
     }
@@ -356,7 +370,12 @@ fn the_library_api_on_an_fmi3_fmu() {
     assert!(!inst.terminated_status().unwrap());
     inst.terminate().unwrap();
     inst.reset().unwrap();
+    // Reset: Instantiated again, start values again.
+    inst.set("x0[1]", Value::Real(-1.0)).unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.enter_initialization().unwrap();
     assert_eq!(inst.get("gain").unwrap(), Value::Real(1.0));
+    assert_eq!(inst.get_real(&x0_refs).unwrap(), [-1.0, 0.0, 0.0]);
     drop(inst);
 
     // Another instance starts from the start values.

@@ -20,7 +20,8 @@
 //! scalar references ([`ScalarVariable::value_reference`], an index into the
 //! description's scalars) and call `fmi3Get/SetFloat64`, `Float32`, the integer types,
 //! `Boolean` and `String` once per type with whole arrays (a set of part of an array reads
-//! the array first); `fmi3DoStep`'s `terminateSimulation` is a [`StepStatus::Discard`] with
+//! the array first, or before initialisation, where FMI 3.0 allows no get, completes it
+//! from what the master wrote before, else from the start values); `fmi3DoStep`'s `terminateSimulation` is a [`StepStatus::Discard`] with
 //! [`Instance::terminated_status`] true and [`Instance::last_successful_time`] its
 //! `lastSuccessfulTime`; FMU states and output derivatives map onto their FMI 3.0
 //! functions; input derivatives do not exist in FMI 3.0 Co-Simulation and are an error.
@@ -253,6 +254,7 @@ impl Fmu {
             version: FmiVersion::V2,
             experiment: None,
             step_end: (false, 0.0),
+            written: None,
         })
     }
 
@@ -319,6 +321,7 @@ impl Fmu {
             version: FmiVersion::V3,
             experiment: None,
             step_end: (false, 0.0),
+            written: Some(std::collections::HashMap::new()),
         })
     }
 }
@@ -390,6 +393,11 @@ pub struct Instance<'a> {
     experiment: Option<(Option<f64>, f64, Option<f64>)>,
     /// FMI 3.0: `terminateSimulation` and `lastSuccessfulTime` of the last `fmi3DoStep`.
     step_end: (bool, f64),
+    /// FMI 3.0, while the instance is in the Instantiated state (before
+    /// `fmi3EnterInitializationMode`, again after `fmi3Reset`), where `fmi3Get*` is not
+    /// allowed: the whole arrays the master wrote, by the FMU's value reference, so that a
+    /// set of part of an array keeps the elements set before (the others: start values).
+    written: Option<std::collections::HashMap<u32, Vec<Value>>>,
     /// Set once any call returned `fmi2Fatal`: FMI 2.0 (section 2.1.3) then
     /// allows no further call on the instance, not even `fmi2FreeInstance`,
     /// so `Drop` leaves the component (and its states) alone.
@@ -538,7 +546,9 @@ impl<'a> Instance<'a> {
                     stop.unwrap_or(0.0),
                 )
             };
-            return self.check3("fmi3EnterInitializationMode", s);
+            self.check3("fmi3EnterInitializationMode", s)?;
+            self.written = None;
+            return Ok(());
         }
         let f = self
             .functions()
@@ -586,7 +596,9 @@ impl<'a> Instance<'a> {
             let f = self.functions3().reset.expect("required");
             // SAFETY: valid instance.
             let s = unsafe { f(self.component) };
-            return self.check3("fmi3Reset", s);
+            self.check3("fmi3Reset", s)?;
+            self.written = Some(std::collections::HashMap::new());
+            return Ok(());
         }
         let f = self.functions().reset.expect("required");
         // SAFETY: valid component.
@@ -1399,7 +1411,8 @@ impl<'a> Instance<'a> {
     }
 
     /// Write `values` to the scalars `refs`: whole arrays, the elements not given read from
-    /// the FMU first (or, if it refuses that read, taken from their start values).
+    /// the FMU first (before initialisation, where FMI 3.0 allows no get: the values the master
+    /// wrote before, else the start values).
     fn write3(&mut self, refs: &[u32], values: &[Value]) -> Result<(), MasterError> {
         let (groups, positions) = self.group3(refs)?;
         let mut full: Vec<Vec<Option<Value>>> =
@@ -1413,19 +1426,28 @@ impl<'a> Instance<'a> {
             .collect();
         if !partial.is_empty() {
             let sub: Vec<Group> = partial.iter().map(|&g| groups[g].clone()).collect();
-            let current = match self.read_groups3(&sub) {
-                Ok(current) => current,
-                Err(read_error) => {
-                    let starts: Option<Vec<Vec<Value>>> = sub
-                        .iter()
-                        .map(|g| {
-                            (0..g.length)
-                                .map(|k| start_value(&self.fmu.description.variables[g.base + k]))
-                                .collect()
-                        })
-                        .collect();
-                    starts.ok_or(read_error)?
-                }
+            let current: Vec<Vec<Value>> = match &self.written {
+                // Instantiated: no fmi3Get*; what the master wrote, else the start values.
+                Some(written) => sub
+                    .iter()
+                    .map(|g| match written.get(&g.vr) {
+                        Some(values) => Ok(values.clone()),
+                        None => (0..g.length)
+                            .map(|k| {
+                                let v = &self.fmu.description.variables[g.base + k];
+                                start_value(v).ok_or_else(|| MasterError::InvalidValue {
+                                    name: v.name.clone(),
+                                    value: "(no start value)".into(),
+                                    reason: format!(
+                                        "setting part of the FMI 3.0 array {:?} before initialisation needs a start value for every other element: set the whole array",
+                                        v.fmi3.as_ref().map_or("", |e| e.variable.as_str())
+                                    ),
+                                })
+                            })
+                            .collect(),
+                    })
+                    .collect::<Result<_, MasterError>>()?,
+                None => self.read_groups3(&sub)?,
             };
             for (&g, cur) in partial.iter().zip(current) {
                 for (slot, c) in full[g].iter_mut().zip(cur) {
@@ -1451,6 +1473,11 @@ impl<'a> Instance<'a> {
                 }
             }
             self.set_typed3(ty, &vrs, &flat)?;
+        }
+        if let Some(written) = &mut self.written {
+            for (g, values) in groups.iter().zip(full) {
+                written.insert(g.vr, values.into_iter().flatten().collect());
+            }
         }
         Ok(())
     }
