@@ -436,6 +436,12 @@ fn broken_and_hostile_fmi3_archives_are_refused_by_name() {
         matches!(&e, MasterError::Library(LibraryError::MissingFunction { function, .. }) if *function == "fmi3DoStep"),
         "{e}"
     );
+    let e = open("v2bin", &xml, &[r#"FIXTURE_VERSION="2.0""#]);
+    assert!(
+        matches!(&e, MasterError::Library(LibraryError::Mismatch { what, found, .. })
+            if *what == "fmi3GetVersion" && found == "2.0"),
+        "{e}"
+    );
     let e = open(
         "noinst",
         &xml,
