@@ -279,7 +279,7 @@ impl std::fmt::Display for FmiVersion {
 }
 
 /// The FMI 3.0 type of a variable (each maps onto a [`VariableKind`]: the floats onto
-/// `Real`, the integers onto `Integer`, `Boolean` and `String` onto themselves).
+/// `Real`, the integers onto `Integer`, `Boolean`, `String` and `Enumeration` onto themselves).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[allow(missing_docs)]
 pub enum Fmi3Type {
@@ -295,6 +295,8 @@ pub enum Fmi3Type {
     UInt64,
     Boolean,
     String,
+    /// Accessed as `Int64` (FMI 3.0 `fmi3Get/SetInt64`), seen as `Enumeration`.
+    Enumeration,
 }
 
 impl Fmi3Type {
@@ -313,6 +315,7 @@ impl Fmi3Type {
             Self::UInt64 => "UInt64",
             Self::Boolean => "Boolean",
             Self::String => "String",
+            Self::Enumeration => "Enumeration",
         }
     }
 
@@ -331,6 +334,7 @@ impl Fmi3Type {
             "UInt64" => Self::UInt64,
             "Boolean" => Self::Boolean,
             "String" => Self::String,
+            "Enumeration" => Self::Enumeration,
             _ => return None,
         })
     }

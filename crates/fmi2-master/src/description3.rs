@@ -17,7 +17,7 @@
 //!
 //! Each FMI 3.0 variable becomes one [`ScalarVariable`] per array element: `Float64` and
 //! `Float32` are `Real`, the integer types `Integer` (a start value outside the 32-bit range is
-//! refused), `Boolean` and `String` themselves. An array `u` with `<Dimension start="3"/>` is
+//! refused), `Boolean`, `String` and `Enumeration` (accessed as `Int64`) themselves. An array `u` with `<Dimension start="3"/>` is
 //! the scalars `u[1]`, `u[2]`, `u[3]` (several dimensions: `A[1,1]`, `A[1,2]`, ..., row-major),
 //! each with its [`Fmi3Element`]. A dimension given by a `valueReference` is resolved when that
 //! variable is a `constant` `UInt64` with a start value; structural parameters, `Binary` and
@@ -626,10 +626,33 @@ fn element_kinds(
             }
         }
     };
+    let int_start = |start: &Option<String>| -> Result<Option<i32>, DescriptionError> {
+        match start {
+            None => Ok(None),
+            Some(t) => {
+                let wide: i128 = t
+                    .trim()
+                    .parse()
+                    .map_err(|_| attribute_error(name, "start", t, "not an integer"))?;
+                Ok(Some(i32::try_from(wide).map_err(|_| {
+                    attribute_error(
+                        name,
+                        "start",
+                        t,
+                        "outside the master's 32-bit Integer range",
+                    )
+                })?))
+            }
+        }
+    };
     starts
         .into_iter()
         .map(|start| {
             Ok(match ty {
+                Fmi3Type::Enumeration => VariableKind::Enumeration {
+                    start: int_start(&start)?,
+                    declared_type: attr("declaredType"),
+                },
                 Fmi3Type::Float64 | Fmi3Type::Float32 => VariableKind::Real {
                     start: parse_f64_attr(&el, "start", &start)?,
                     unit: attr("unit"),
@@ -646,23 +669,7 @@ fn element_kinds(
                 },
                 Fmi3Type::String => VariableKind::String { start },
                 _ => VariableKind::Integer {
-                    start: match &start {
-                        None => None,
-                        Some(t) => {
-                            let wide: i128 = t
-                                .trim()
-                                .parse()
-                                .map_err(|_| attribute_error(name, "start", t, "not an integer"))?;
-                            Some(i32::try_from(wide).map_err(|_| {
-                                attribute_error(
-                                    name,
-                                    "start",
-                                    t,
-                                    "outside the master's 32-bit Integer range",
-                                )
-                            })?)
-                        }
-                    },
+                    start: int_start(&start)?,
                     min: int_bound("min")?,
                     max: int_bound("max")?,
                 },
@@ -688,6 +695,7 @@ mod tests {
     <Int32 name="k" valueReference="4" causality="parameter" variability="fixed" start="7" min="0"/>
     <Boolean name="A" valueReference="5" causality="local" start="true false true false"><Dimension valueReference="3"/><Dimension start="2"/></Boolean>
     <String name="s" valueReference="6" causality="parameter" variability="fixed"><Start value="hi"/></String>
+    <Enumeration name="e" valueReference="7" declaredType="E" causality="parameter" variability="fixed" start="2"/>
   </ModelVariables>
   <ModelStructure><Output valueReference="2"/><InitialUnknown valueReference="2"/></ModelStructure>
 </fmiModelDescription>"#;
@@ -708,7 +716,7 @@ mod tests {
             names,
             [
                 "time", "u[1]", "u[2]", "u[3]", "x[1]", "x[2]", "x[3]", "n", "k", "A[1,1]",
-                "A[1,2]", "A[2,1]", "A[2,2]", "s"
+                "A[1,2]", "A[2,1]", "A[2,2]", "s", "e"
             ]
         );
         for (i, v) in md.variables.iter().enumerate() {
@@ -729,6 +737,13 @@ mod tests {
         );
         assert_eq!(md.variable("k").unwrap().kind.start_text(), "7");
         assert_eq!(md.variable("s").unwrap().kind.start_text(), "\"hi\"");
+        assert_eq!(
+            md.variable("e").unwrap().kind,
+            VariableKind::Enumeration {
+                start: Some(2),
+                declared_type: Some("E".into()),
+            }
+        );
         assert_eq!(md.structure_outputs, vec![4, 5, 6]);
     }
 

@@ -1317,7 +1317,9 @@ impl<'a> Instance<'a> {
             Fmi3Type::UInt32 => {
                 numeric!(get_uint32, "fmi3GetUInt32", u32, |x| Wide::I(x.into()))
             }
-            Fmi3Type::Int64 => numeric!(get_int64, "fmi3GetInt64", i64, |x| Wide::I(x.into())),
+            Fmi3Type::Int64 | Fmi3Type::Enumeration => {
+                numeric!(get_int64, "fmi3GetInt64", i64, |x| Wide::I(x.into()))
+            }
             Fmi3Type::UInt64 => {
                 numeric!(get_uint64, "fmi3GetUInt64", u64, |x| Wide::I(x.into()))
             }
@@ -1559,7 +1561,7 @@ impl<'a> Instance<'a> {
             Fmi3Type::UInt16 => integer!(set_uint16, "fmi3SetUInt16", u16),
             Fmi3Type::Int32 => integer!(set_int32, "fmi3SetInt32", i32),
             Fmi3Type::UInt32 => integer!(set_uint32, "fmi3SetUInt32", u32),
-            Fmi3Type::Int64 => integer!(set_int64, "fmi3SetInt64", i64),
+            Fmi3Type::Int64 | Fmi3Type::Enumeration => integer!(set_int64, "fmi3SetInt64", i64),
             Fmi3Type::UInt64 => integer!(set_uint64, "fmi3SetUInt64", u64),
             Fmi3Type::Boolean => {
                 let buf = flat
