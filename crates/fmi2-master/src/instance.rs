@@ -278,7 +278,7 @@ impl Fmu {
             .resource_path()
             .map(|p| c_string(&p, "resource path"))
             .transpose()?;
-        let log = Box::new(logger::LogBuffer::default());
+        let log = Box::new(logger::LogBuffer::named(name));
         let f = self
             .library
             .functions3()

@@ -86,6 +86,8 @@ pub struct LogBuffer {
     // Must stay the first field: the C shim calls it through the pointer.
     sink: Sink,
     messages: Mutex<VecDeque<FmuMessage>>,
+    /// The instance name, for FMI 3.0 messages (whose callback does not pass it).
+    name: String,
 }
 
 impl Default for LogBuffer {
@@ -93,6 +95,7 @@ impl Default for LogBuffer {
         Self {
             sink: log_sink,
             messages: Mutex::default(),
+            name: String::new(),
         }
     }
 }
@@ -104,6 +107,14 @@ impl std::fmt::Debug for LogBuffer {
 }
 
 impl LogBuffer {
+    /// A buffer for the instance `name` (shown in the `log` lines of FMI 3.0 messages).
+    pub fn named(name: &str) -> Self {
+        Self {
+            name: name.to_string(),
+            ..Self::default()
+        }
+    }
+
     /// Append, dropping the oldest message beyond [`KEEP`].
     pub fn push(&self, message: FmuMessage) {
         let mut q = self.messages.lock().unwrap_or_else(|e| e.into_inner());
@@ -166,12 +177,14 @@ pub unsafe extern "C" fn log_message3(
         } else {
             message
         };
-        // FMI 3.0 status values order as FMI 2.0's (OK, Warning, Discard, Error, Fatal).
-        log::log!(target: "fmu", level(status), "{message}");
-        if !env.is_null() {
+        if env.is_null() {
+            // FMI 3.0 status values order as FMI 2.0's (OK, Warning, Discard, Error, Fatal).
+            log::log!(target: "fmu", level(status), "{message}");
+        } else {
             // SAFETY: the master sets env to the instance's boxed LogBuffer, which outlives
             // the instance.
             let buffer = unsafe { &*(env as *const LogBuffer) };
+            log::log!(target: "fmu", level(status), "[{}] {message}", buffer.name);
             buffer.push(FmuMessage {
                 status: status_name3(status),
                 category,
