@@ -94,7 +94,7 @@
     <Float64 name="a_max" valueReference="9" description="Planner joint acceleration limit" causality="parameter" variability="fixed" declaredType="rad/s2:deg/s2" min="1e-6" max="10000000.0" start="15.707963267948966" />
     <Float64 name="j_max" valueReference="10" description="Planner joint jerk limit" causality="parameter" variability="fixed" declaredType="rad/s3:deg/s3" min="1e-6" max="1000000000.0" start="246.7401100272339" />
     <Float64 name="sample_interval" valueReference="11" description="Planner sampling interval (the paper's 0.01 s)" causality="parameter" variability="fixed" declaredType="s:ms" min="1e-6" max="10.0" start="0.01" />
-    <Float64 name="theta_cmd" valueReference="12" description="Commanded joint angle of the plan (positive downward); its first and second time derivatives are given by fmi2GetRealOutputDerivatives" causality="output" variability="continuous" initial="calculated" declaredType="rad:deg">
+    <Float64 name="theta_cmd" valueReference="12" description="Commanded joint angle of the plan (positive downward); its first and second time derivatives are given as output derivatives (orders 1 and 2)" causality="output" variability="continuous" initial="calculated" declaredType="rad:deg">
       <Dimension start="3" />
     </Float64>
     <Float64 name="tool_ref.x" valueReference="15" description="Tool point of the plan: forward kinematics of theta_cmd" causality="output" variability="continuous" initial="calculated" declaredType="m:mm" />

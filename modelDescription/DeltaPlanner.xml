@@ -106,13 +106,13 @@
     <ScalarVariable name="sample_interval" valueReference="10" description="Planner sampling interval (the paper&apos;s 0.01 s)" causality="parameter" variability="fixed">
       <Real unit="s" displayUnit="ms" min="0.000001" max="10" start="0.01" />
     </ScalarVariable>
-    <ScalarVariable name="theta_cmd[1]" valueReference="11" description="Commanded joint angle of the plan (positive downward); its first and second time derivatives are given by fmi2GetRealOutputDerivatives" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="theta_cmd[1]" valueReference="11" description="Commanded joint angle of the plan (positive downward); its first and second time derivatives are given as output derivatives (orders 1 and 2)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad" displayUnit="deg" />
     </ScalarVariable>
-    <ScalarVariable name="theta_cmd[2]" valueReference="12" description="Commanded joint angle of the plan (positive downward); its first and second time derivatives are given by fmi2GetRealOutputDerivatives" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="theta_cmd[2]" valueReference="12" description="Commanded joint angle of the plan (positive downward); its first and second time derivatives are given as output derivatives (orders 1 and 2)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad" displayUnit="deg" />
     </ScalarVariable>
-    <ScalarVariable name="theta_cmd[3]" valueReference="13" description="Commanded joint angle of the plan (positive downward); its first and second time derivatives are given by fmi2GetRealOutputDerivatives" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="theta_cmd[3]" valueReference="13" description="Commanded joint angle of the plan (positive downward); its first and second time derivatives are given as output derivatives (orders 1 and 2)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad" displayUnit="deg" />
     </ScalarVariable>
     <ScalarVariable name="tool_ref.x" valueReference="14" description="Tool point of the plan: forward kinematics of theta_cmd" causality="output" variability="continuous" initial="calculated">

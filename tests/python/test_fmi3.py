@@ -547,7 +547,7 @@ def test_fmi3_output_derivatives_refused_without_max_order(fmus, inst3):
     init3(s)
     s.doStep(0.0, H)
     refused(s, output_derivatives, s, [s.built.vr("theta")], [1], 3,
-            says=["fmi3GetOutputDerivatives", "order 1", "theta"])
+            says=["fmi3GetOutputDerivatives", "no output derivatives", "maxOutputDerivativeOrder = 0"])
 
 
 # ------------------------------------------------------------------------------------------
@@ -586,7 +586,14 @@ def test_fmi3_fmu_state_get_set_serialize_into_a_fresh_instance_and_free(fmus, w
     s.setFMUState(state)
     assert read3(s) == at_k0
     assert steps3(s, k0, k1, commands) == a
-    # once more from the same state (setting it does not consume it)
+    # once more from the same state (setting it does not consume it), and from Terminated
+    # and from Instantiated (after fmi3Reset): the state brings Step Mode back
+    s.setFMUState(state)
+    assert steps3(s, k0, k1, commands) == a
+    s.terminate()
+    s.setFMUState(state)
+    assert steps3(s, k0, k1, commands) == a
+    s.reset()
     s.setFMUState(state)
     assert steps3(s, k0, k1, commands) == a
 
@@ -711,18 +718,17 @@ def test_fmi3_illegal_calls_are_refused_with_their_reason_and_change_nothing(fmu
     refused(s, s.doStep, 0.0, H, says=["fmi3DoStep", "InitializationMode"])
     # nothing of the refused values stuck
     assert s.getFloat64([vr("k_rod")]) == [30000.0]
-    # The shared layer's documented rule (fmi2-export `set_values`): values before a refused
-    # one stay set, so the refused array set above left theta_cmd[1] = 0.1 (only element 2
-    # was out of range) and element 3 at its start value.
-    assert s.getFloat64([vr("theta_cmd")], nValues=3) == [0.1, 0.0, 0.0]
+    # A refused call changes nothing: the array set above, refused for its element 2, left
+    # the whole array at its start values.
+    assert s.getFloat64([vr("theta_cmd")], nValues=3) == [0.0, 0.0, 0.0]
     assert s.getInt32([vr("mode")]) == [1]
     assert s.getString([vr("program")]) == ["gate"]
     s.exitInitializationMode()
     # Step Mode
-    refused(s, s.setFloat64, [vr("k_rod")], [5000.0], says=["fmi3SetFloat64", "k_rod", "StepComplete"])
+    refused(s, s.setFloat64, [vr("k_rod")], [5000.0], says=["fmi3SetFloat64", "k_rod", "StepMode"])
     refused(s, s.doStep, 1.0, H, says=["fmi3DoStep", "currentCommunicationPoint = 1"])
     refused(s, s.doStep, 0.0, -H, says=["fmi3DoStep", "communicationStepSize = -0.01 must be > 0"])
-    refused(s, s.enterInitializationMode, says=["fmi3EnterInitializationMode", "StepComplete"])
+    refused(s, s.enterInitializationMode, says=["fmi3EnterInitializationMode", "StepMode"])
     # functions this FMU does not provide, each with its reason
     refused(s, s.enterEventMode, says=["fmi3EnterEventMode", "no Event Mode"])
     refused(s, s.fmi3SetTime, s.component, 0.0, says=["fmi3SetTime", "Co-Simulation only, not Model Exchange"])

@@ -184,58 +184,83 @@ impl<M: CoSimModel> Instance<M> {
         })
     }
 
-    /// Common part of the four setters: look each value reference up, check
-    /// that it may be set now and write it. Values before a refused one stay
-    /// set.
+    /// Common part of the four setters: look every value reference up and check that it may
+    /// be set now and that its value passes `check`, then write them all. A call refused by
+    /// these checks changes nothing (an FMI 3.0 array is never left half set); only a
+    /// refusal by the model itself, while writing, leaves the values before it set.
     fn set_values<T: Copy>(
         &mut self,
         kind: BaseType,
         vrs: &[u32],
         values: &[T],
+        check: impl Fn(&'static Variable, T) -> Result<(), Fmi2Error>,
         mut write: impl FnMut(&mut Self, &'static Variable, T) -> Result<(), Fmi2Error>,
     ) -> Result<(), Fmi2Error> {
+        let mut checked = Vec::with_capacity(vrs.len());
         for (r, x) in vrs.iter().zip(values) {
             let var = self.variable(kind, *r)?;
-            check_settable(var, self.state)?;
-            write(self, var, *x)?;
+            check_settable(var, self.state, self.state_name)?;
+            check(var, *x)?;
+            checked.push((var, *x));
+        }
+        for (var, x) in checked {
+            write(self, var, x)?;
         }
         Ok(())
     }
 
     /// `fmi2SetReal`: refuses values outside `[min, max]` and non-finite ones.
     pub fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), Fmi2Error> {
-        self.set_values(BaseType::Real, vrs, values, |i, v, x| {
-            check_range(v, x)?;
+        self.set_values(BaseType::Real, vrs, values, check_range, |i, v, x| {
             i.model.set_real(v.vr, x).map_err(Fmi2Error::refused)
         })
     }
 
     /// `fmi2SetInteger`: refuses values outside `[min, max]`.
     pub fn set_integers(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), Fmi2Error> {
-        self.set_values(BaseType::Integer, vrs, values, |i, v, x| {
-            check_range(v, f64::from(x))?;
-            i.model.set_integer(v.vr, x).map_err(Fmi2Error::refused)
-        })
+        self.set_values(
+            BaseType::Integer,
+            vrs,
+            values,
+            |v, x| check_range(v, f64::from(x)),
+            |i, v, x| i.model.set_integer(v.vr, x).map_err(Fmi2Error::refused),
+        )
     }
 
     /// `fmi2SetBoolean` (any non-zero value is true).
     pub fn set_booleans(&mut self, vrs: &[u32], values: &[fmi2Boolean]) -> Result<(), Fmi2Error> {
-        self.set_values(BaseType::Boolean, vrs, values, |i, v, x| {
-            i.model
-                .set_boolean(v.vr, x != 0)
-                .map_err(Fmi2Error::refused)
-        })
+        self.set_values(
+            BaseType::Boolean,
+            vrs,
+            values,
+            |_, _| Ok(()),
+            |i, v, x| {
+                i.model
+                    .set_boolean(v.vr, x != 0)
+                    .map_err(Fmi2Error::refused)
+            },
+        )
     }
 
-    /// `fmi2SetString`; a `None` value (the C string was NULL or not UTF-8)
-    /// is refused when its turn comes.
+    /// `fmi2SetString`; a `None` value (the C string was NULL or not UTF-8) is refused.
     pub fn set_strings(&mut self, vrs: &[u32], values: &[Option<&str>]) -> Result<(), Fmi2Error> {
-        self.set_values(BaseType::String, vrs, values, |i, v, x| {
-            let s = x.ok_or_else(|| {
-                Fmi2Error::refused(format!("{} = NULL or non-UTF-8 string", v.name))
-            })?;
-            i.model.set_string(v.vr, s).map_err(Fmi2Error::refused)
-        })
+        self.set_values(
+            BaseType::String,
+            vrs,
+            values,
+            |v, x| match x {
+                Some(_) => Ok(()),
+                None => Err(Fmi2Error::refused(format!(
+                    "{} = NULL or non-UTF-8 string",
+                    v.name
+                ))),
+            },
+            |i, v, x| {
+                i.model
+                    .set_string(v.vr, x.unwrap_or_default())
+                    .map_err(Fmi2Error::refused)
+            },
+        )
     }
 
     /// `fmi2GetFMUstate`: a new state if `into` is NULL, otherwise overwrite
@@ -361,6 +386,11 @@ impl<M: CoSimModel> Instance<M> {
             let var = self.variable(BaseType::Real, *r)?;
             if var.causality != Causality::Output {
                 return Err(Fmi2Error::refused(format!("{} is not an output", var.name)));
+            }
+            if max == 0 {
+                return Err(Fmi2Error::refused(
+                    "this FMU provides no output derivatives (maxOutputDerivativeOrder = 0)",
+                ));
             }
             let order = u32::try_from(*o)
                 .ok()
@@ -551,10 +581,13 @@ mod tests {
         assert_eq!(e.message(), "no Real variable has value reference 99");
         let e = inst.set_strings(&[0], &[None]).unwrap_err();
         assert_eq!(e.message(), "label = NULL or non-UTF-8 string");
-        // Values before a refused one stay set.
-        assert!(inst.set_reals(&[RATE, GAIN], &[2.0, -1.0]).is_err());
-        assert_eq!(inst.model.get_real(RATE), Ok(2.0));
+        // A refused call changes nothing, not even the values before the refused one.
+        let rate = inst.model.get_real(RATE).unwrap();
+        assert!(inst.set_reals(&[RATE, GAIN], &[rate + 2.0, -1.0]).is_err());
+        assert_eq!(inst.model.get_real(RATE), Ok(rate));
         assert_eq!(inst.model.get_real(GAIN), Ok(1.0));
+        assert!(inst.set_strings(&[0, 0], &[Some("a"), None]).is_err());
+        assert_ne!(inst.model.get_string(0).as_deref(), Ok("a"));
         assert_eq!(inst.state, State::Instantiated);
         let e = inst.setup_experiment(None, 1.0, Some(0.5)).unwrap_err();
         assert_eq!(e.message(), "stopTime = 0.5 is before startTime = 1");

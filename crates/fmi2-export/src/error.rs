@@ -111,8 +111,13 @@ impl Fmi2Error {
     }
     /// The `illegal call sequence` refusal of a call in `state`.
     pub fn illegal_call(state: State) -> Self {
+        Fmi2Error::illegal_call_in(state.name())
+    }
+
+    /// The `illegal call sequence` refusal of a call in the state named `state`.
+    pub fn illegal_call_in(state: &str) -> Self {
         Fmi2Error::refused(format!(
-            "illegal call sequence, not allowed in state {state:?}"
+            "illegal call sequence, not allowed in state {state}"
         ))
     }
 

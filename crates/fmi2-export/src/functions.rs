@@ -101,7 +101,8 @@ pub unsafe fn call_checked<M: CoSimModel>(
     let result = guarded(|| {
         let inst = &mut *inst;
         if !allowed_in(inst.state) {
-            return inst.report_as(name, &Fmi2Error::illegal_call(inst.state));
+            let state = (inst.state_name)(inst.state);
+            return inst.report_as(name, &Fmi2Error::illegal_call_in(state));
         }
         if inst.logger.is_enabled("logCalls") {
             inst.logger.call(name);

@@ -98,8 +98,13 @@ pub fn effective_initial(v: &Variable) -> Option<Initial> {
     })
 }
 
-/// Whether `v` may be set in `state`; `Err` says why not.
-pub fn check_settable(v: &Variable, state: State) -> Result<(), Fmi2Error> {
+/// Whether `v` may be set in `state`; `Err` says why not, naming the state with
+/// `state_name` (the FMI version's names).
+pub fn check_settable(
+    v: &Variable,
+    state: State,
+    state_name: fn(State) -> &'static str,
+) -> Result<(), Fmi2Error> {
     if v.variability == Variability::Constant {
         return Err(Fmi2Error::refused(format!("{} is a constant", v.name)));
     }
@@ -126,8 +131,11 @@ pub fn check_settable(v: &Variable, state: State) -> Result<(), Fmi2Error> {
         Ok(())
     } else {
         Err(Fmi2Error::refused(format!(
-            "{} ({:?} {:?}) cannot be set in state {state:?}",
-            v.name, v.causality, v.variability
+            "{} ({:?} {:?}) cannot be set in state {}",
+            v.name,
+            v.causality,
+            v.variability,
+            state_name(state)
         )))
     }
 }
@@ -150,6 +158,9 @@ pub struct Instance<M: CoSimModel> {
     pub logger: CallbackLogger,
     /// FMI state.
     pub state: State,
+    /// How messages name the states ([`State::name`]; the FMI 3.0 layer names them as
+    /// FMI 3.0 does).
+    pub state_name: fn(State) -> &'static str,
     /// The model.
     pub model: M,
     /// What the model was created with (kept for `fmi2Reset`).
@@ -183,6 +194,7 @@ impl<M: CoSimModel> Instance<M> {
         Instance {
             logger,
             state: State::Instantiated,
+            state_name: State::name,
             model: M::new(&context),
             context,
             experiment: Experiment::default(),

@@ -57,6 +57,22 @@ impl State {
         Mask(1 << self as u16)
     }
 
+    /// The state's name in FMI 2.0 messages (`StepComplete`, as the standard names it).
+    pub const fn name(self) -> &'static str {
+        match self {
+            State::StartAndEnd => "StartAndEnd",
+            State::Instantiated => "Instantiated",
+            State::InitializationMode => "InitializationMode",
+            State::StepComplete => "StepComplete",
+            State::StepInProgress => "StepInProgress",
+            State::StepFailed => "StepFailed",
+            State::StepCanceled => "StepCanceled",
+            State::Terminated => "Terminated",
+            State::Error => "Error",
+            State::Fatal => "Fatal",
+        }
+    }
+
     /// Decode from the byte stored in a serialised state.
     pub fn from_u8(b: u8) -> Option<State> {
         State::ALL.get(usize::from(b)).copied()

@@ -21,7 +21,8 @@
 //! the scalars `u[1]`, `u[2]`, `u[3]` (several dimensions: `A[1,1]`, `A[1,2]`, ..., row-major),
 //! each with its [`Fmi3Element`]. A dimension given by a `valueReference` is resolved when that
 //! variable is a `constant` `UInt64` with a start value; structural parameters, `Binary` and
-//! `Clock` variables are refused by name. `<Alias>` children and declared types are ignored.
+//! `Clock` variables are refused by name. `<Alias>` children are ignored; a Float variable
+//! without its own unit takes its declared type's unit and display unit.
 
 use super::description::{
     check_unique, parse_bool_attr, parse_f64_attr, Causality, CoSimulationCaps, DefaultExperiment,
@@ -157,10 +158,11 @@ pub(crate) fn parse(xml: &str) -> Result<ModelDescription, DescriptionError> {
             step_size: d.step_size,
         })
         .unwrap_or_default();
-    let variables = match model_variables {
+    let mut variables = match model_variables {
         Some(mv) => read_variables(mv)?,
         None => Vec::new(),
     };
+    inherit_declared_units(&mut variables, schema.type_definitions.as_ref());
     check_unique(&variables)?;
     let mut structure_outputs = Vec::new();
     for unknown in &schema.model_structure.unknowns {
@@ -201,6 +203,48 @@ pub(crate) fn parse(xml: &str) -> Result<ModelDescription, DescriptionError> {
         variables,
         structure_outputs,
     })
+}
+
+/// A Float64/Float32 variable without its own `unit` / `displayUnit` takes those of its
+/// `declaredType` (a `<Float64Type>` or `<Float32Type>` of `<TypeDefinitions>`), as FMI 3.0
+/// says; the variable's own attributes win.
+fn inherit_declared_units(
+    variables: &mut [ScalarVariable],
+    types: Option<&fmi_schema::fmi3::TypeDefinitions>,
+) {
+    use fmi_schema::fmi3::TypeDefinition;
+    let Some(types) = types else {
+        return;
+    };
+    let lookup = |name: &str| {
+        types.type_definitions.iter().find_map(|t| match t {
+            TypeDefinition::Float64(f) if f.name == name => {
+                Some((f.unit.clone(), f.display_unit.clone()))
+            }
+            TypeDefinition::Float32(f) if f.name == name => {
+                Some((f.unit.clone(), f.display_unit.clone()))
+            }
+            _ => None,
+        })
+    };
+    for v in variables {
+        if let VariableKind::Real {
+            unit,
+            display_unit,
+            declared_type: Some(t),
+            ..
+        } = &mut v.kind
+        {
+            if let Some((u, d)) = lookup(t) {
+                if unit.is_none() {
+                    *unit = u;
+                }
+                if display_unit.is_none() {
+                    *display_unit = d;
+                }
+            }
+        }
+    }
 }
 
 #[derive(Clone, Copy)]

@@ -138,7 +138,8 @@ pub unsafe extern "C" fn instantiate_co_simulation<M: CoSimModel>(
         })();
         match checked {
             Ok(context) => {
-                let inst = Box::new(Instance::<M>::new(logger, context));
+                let mut inst = Box::new(Instance::<M>::new(logger, context));
+                inst.state_name = crate::state_machine::state_name;
                 Box::into_raw(inst).cast::<c_void>()
             }
             Err(e) => {

@@ -182,6 +182,17 @@ functions! {
     ActivateModelPartition => "fmi3ActivateModelPartition", WITH_INSTANCE, SE;
 }
 
+/// The FMI 3.0 name of a state, for messages (`StepMode` for the FMI 2.0 layer's
+/// `StepComplete`).
+pub const fn state_name(state: State) -> &'static str {
+    match state {
+        StepComplete => "StepMode",
+        StepFailed => "StepMode (after a discarded step)",
+        StepInProgress | StepCanceled => "StepMode",
+        other => other.name(),
+    }
+}
+
 impl Function {
     /// Whether the function may be called in `state`.
     pub const fn allowed_in(self, state: State) -> bool {

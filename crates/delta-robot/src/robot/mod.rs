@@ -543,7 +543,7 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
         if k >= 3 {
             return Err(ModelError::BadValue {
                 name: "input derivative",
-                value: format!("vr {vr}"),
+                value: V::table().real_name(vr),
                 reason: "only theta_cmd[1..3] accept derivatives".into(),
             });
         }

@@ -144,7 +144,7 @@ impl CoSimModel for DeltaPlanner {
         let (Some(k), Some((_, plan))) = (Self::theta_cmd_index(vr), &self.planned) else {
             return Err(ModelError::BadValue {
                 name: "output derivative",
-                value: format!("vr {vr}"),
+                value: variables::planner().real_name(vr),
                 reason: "only theta_cmd[1..3] of an initialised planner have derivatives".into(),
             });
         };

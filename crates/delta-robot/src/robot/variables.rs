@@ -657,7 +657,7 @@ fn plan_outputs() -> Vec<Output<PlanObserved>> {
             Indexed(3),
             Some("rad"),
             "Commanded joint angle of the plan (positive downward); its first and second time derivatives \
-             are given by fmi2GetRealOutputDerivatives",
+             are given as output derivatives (orders 1 and 2)",
             OutputAccess::Real(|o: &PlanObserved, i| o.state.q[i]),
         ),
         fixed(
@@ -934,6 +934,15 @@ impl<O> Table<O> {
     /// The value reference of the variable `name` (any type).
     pub fn value_reference(&self, name: &str) -> Option<u32> {
         self.variables.iter().find(|v| v.name == name).map(|v| v.vr)
+    }
+
+    /// The name of the Real variable with value reference `vr`, for messages (`vr 14` when
+    /// there is none): value references differ between FMI versions, names do not.
+    pub fn real_name(&self, vr: u32) -> String {
+        self.variables
+            .iter()
+            .find(|v| v.vr == vr && v.ty.base_type() == fmu_model::BaseType::Real)
+            .map_or_else(|| format!("vr {vr}"), |v| v.name.to_string())
     }
 
     /// The input values in the store.
