@@ -3,6 +3,7 @@
 mod archive;
 mod cli;
 mod deltarobot;
+mod deltarobot3;
 mod dev_model;
 mod fmi3;
 mod hostile;
