@@ -62,6 +62,7 @@ mod common;
 mod crate_importer;
 mod crate_importer3;
 mod layer;
+mod layer3;
 mod model_description;
 mod packaging;
 mod symbols;
