@@ -1,10 +1,13 @@
 //! Simulated seconds per wall second of the dynamics over the planner's
 //! gate program (sine profile, paper settings, 4.1 s) at default parameters,
 //! prescribed and servo drive, outer step 10 ms (the paper's sampling
-//! interval), payload switched at the magnet events.
+//! interval), payload switched at the magnet events; and the prescribed drive with the modal
+//! model (`DynamicsModel::Modal`, the fast path).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use deltafmu::dynamics::{DriveMode, JointCommand, Parameters, ServoParams, Simulator};
+use deltafmu::dynamics::{
+    DriveMode, DynamicsModel, JointCommand, Parameters, ServoParams, Simulator,
+};
 use deltafmu::follower::magnet_events;
 use deltafmu::geometry::Geometry;
 use deltafmu::planner::{Plan, PlannerSettings, Program};
@@ -40,7 +43,15 @@ fn bench(c: &mut Criterion) {
         drive: DriveMode::Servo(ServoParams::default()),
         ..Parameters::default()
     };
-    for (name, p) in [("prescribed", prescribed), ("servo", servo)] {
+    let modal = Parameters {
+        model: DynamicsModel::Modal,
+        ..Parameters::default()
+    };
+    for (name, p) in [
+        ("prescribed", prescribed),
+        ("servo", servo),
+        ("prescribed_modal", modal),
+    ] {
         let sim = Simulator::new(g, p, plan.target(0.0).q).unwrap();
         eprintln!(
             "{name}: internal step {:.3e} s, simulated {:.4} s",

@@ -19,6 +19,9 @@
 //! Also printed: simulated seconds per wall second of the whole run (median
 //! of a few untimed-by-criterion runs).
 //!
+//! `DELTAFMU_BENCH_MODEL=modal` (or `nonlinear`) sets the FMU's `dynamics_model` (and the
+//! in-process simulator's model) for every run; unset, the FMU's default.
+//!
 //! The FMU is packaged at start with `target/release/deltafmu build-fmu
 //! --no-build -o <tmp>` if that binary exists, else with `cargo run --release
 //! -- build-fmu -o <tmp>`.
@@ -88,10 +91,23 @@ fn tool_vrs(fmu: &Fmu) -> Vec<u32> {
         .collect()
 }
 
+/// The `dynamics_model` of the runs (`DELTAFMU_BENCH_MODEL`, default: the FMU's default).
+fn dynamics_model() -> Option<String> {
+    std::env::var("DELTAFMU_BENCH_MODEL").ok()
+}
+
 /// Instantiate and initialise an instance at the default experiment's start.
 fn initialised(fmu: &Fmu) -> Instance<'_> {
     let (start, stop, tolerance) = experiment(fmu);
     let mut inst = fmu.instantiate("bench", false, false).unwrap();
+    if let Some(model) = dynamics_model() {
+        let vr = fmu
+            .description()
+            .variable("dynamics_model")
+            .expect("DeltaRobot.fmu has dynamics_model")
+            .value_reference;
+        inst.set_string(&[vr], &[model.as_str()]).unwrap();
+    }
     inst.setup_experiment(tolerance, start, Some(stop)).unwrap();
     inst.enter_initialization().unwrap();
     inst.exit_initialization().unwrap();
@@ -206,6 +222,9 @@ fn bench(c: &mut Criterion) {
         .expect("the default program plans");
     let q0 = plan.state_at(0.0);
     let params = Parameters {
+        model: dynamics_model()
+            .and_then(|m| deltafmu::dynamics::DynamicsModel::from_name(&m))
+            .unwrap_or_default(),
         platform: deltafmu::dynamics::PlatformParams {
             payload_attached: q0.magnet,
             ..Parameters::default().platform

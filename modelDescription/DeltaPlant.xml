@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DeltaPlant" guid="{776eb8d1-fad3-b87f-799c-406f7c0e90ea}" description="Delta parallel robot plant (the part Adams plays in the paper): lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction) driven by joint commands and the electromagnet, SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DeltaPlant" guid="{43e8e7b1-7938-37c4-6575-8b5f9ef316a8}" description="Delta parallel robot plant (the part Adams plays in the paper): lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction) driven by joint commands and the electromagnet, SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DeltaPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" />
   <UnitDefinitions>
     <Unit name="m">
@@ -336,6 +336,9 @@
     </ScalarVariable>
     <ScalarVariable name="magnet_on" valueReference="87" description="Payload attached" causality="output" variability="discrete" initial="calculated">
       <Boolean />
+    </ScalarVariable>
+    <ScalarVariable name="dynamics_model" valueReference="88" description="Equations of motion: &apos;nonlinear&apos; (full nonlinear model, RK4 at the automatic step, the reference) or &apos;modal&apos; (rigid motion of the command plus the platform&apos;s deflection linearised at each step&apos;s start and propagated exactly in its modes over 10 ms steps; prescribed drive without assembly errors, else as &apos;nonlinear&apos;)" causality="parameter" variability="fixed">
+      <String start="nonlinear" />
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DeltaRobot" guid="{1cb54a7e-c436-a11c-9d02-706556c6bfbe}" description="Delta parallel robot: joint trajectory planner (sine-modified, trapezoid, quintic, Adams STEP profiles) and lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction), SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DeltaRobot" guid="{df109523-f2ab-c593-2553-a19db4f705a1}" description="Delta parallel robot: joint trajectory planner (sine-modified, trapezoid, quintic, Adams STEP profiles) and lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction), SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DeltaRobot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" />
   <UnitDefinitions>
     <Unit name="m">
@@ -378,6 +378,9 @@
     </ScalarVariable>
     <ScalarVariable name="program" valueReference="101" description="Program (mode = 1): &apos;gate&apos;, a TOML/JSON file path (relative paths: resources/ first), or inline TOML/JSON text" causality="parameter" variability="fixed">
       <String start="gate" />
+    </ScalarVariable>
+    <ScalarVariable name="dynamics_model" valueReference="102" description="Equations of motion: &apos;nonlinear&apos; (full nonlinear model, RK4 at the automatic step, the reference) or &apos;modal&apos; (rigid motion of the command plus the platform&apos;s deflection linearised at each step&apos;s start and propagated exactly in its modes over 10 ms steps; prescribed drive without assembly errors, else as &apos;nonlinear&apos;)" causality="parameter" variability="fixed">
+      <String start="nonlinear" />
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -14,6 +14,7 @@
 //! its public API (`Model::derivative`, `equilibrium`, `Simulator`).
 
 mod documented;
+mod fast_path;
 mod holding;
 mod linear;
 mod modes;

@@ -34,10 +34,13 @@ mod command;
 mod equilibrium;
 mod integrator;
 mod inverse_dynamics;
+mod jacobi;
+mod modal;
 mod model;
 mod outputs;
 mod parameters;
 mod platform;
+mod rigid_motion;
 mod rod_model;
 mod servo;
 mod simulator;
@@ -47,13 +50,16 @@ pub use command::{JointCommand, JointTarget};
 pub use equilibrium::equilibrium;
 pub use integrator::{rk4_step, Vector as StateVector};
 pub use inverse_dynamics::rigid_inverse_dynamics;
+pub use modal::tangent as platform_tangent;
 pub use model::Model;
 pub use outputs::Outputs;
 pub use parameters::{
-    ArmParams, AssemblyErrors, DriveMode, IntegrationParams, Parameters, PlatformParams, RodParams,
-    ServoParams, MAX_LENGTH_ERROR, MAX_PARAMETERS_FILE_BYTES, MAX_ZERO_OFFSET,
+    ArmParams, AssemblyErrors, DriveMode, DynamicsModel, IntegrationParams, Parameters,
+    PlatformParams, RodParams, ServoParams, MAX_LENGTH_ERROR, MAX_PARAMETERS_FILE_BYTES,
+    MAX_ZERO_OFFSET,
 };
 pub use platform::MassProperties;
+pub use rigid_motion::{rigid_motion, RigidMotion};
 pub use servo::servo_torque;
 pub use simulator::{Simulator, MAX_SIMULATED_TIME, MIN_INTERNAL_STEP};
 pub use state::State;

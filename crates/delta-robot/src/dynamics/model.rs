@@ -12,7 +12,7 @@ use nalgebra::{Matrix3, Quaternion, SVector, Vector3};
 
 use super::arm_model::ArmModel;
 use super::command::JointTarget;
-use super::parameters::{DriveMode, Parameters};
+use super::parameters::{DriveMode, DynamicsModel, Parameters};
 use super::platform::{platform_joint, MassProperties};
 use super::rod_model::RodModel;
 use super::servo::servo_torque;
@@ -135,6 +135,14 @@ impl Model {
             mass,
             payload,
         }
+    }
+
+    /// Whether the modal model runs: chosen, with prescribed drive and no assembly errors
+    /// ([`DynamicsModel::Modal`]).
+    pub fn modal(&self) -> bool {
+        self.params.model == DynamicsModel::Modal
+            && self.prescribed()
+            && self.params.errors.is_zero()
     }
 
     /// Whether the arms follow the command exactly.

@@ -179,6 +179,43 @@ pub enum DriveMode {
     Servo(ServoParams),
 }
 
+/// Which equations of motion the simulator solves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DynamicsModel {
+    /// The full nonlinear model integrated with RK4 on a fixed grid (step from the stiffest
+    /// mode, at most `integration.max_step`): the reference.
+    #[default]
+    Nonlinear,
+    /// The rigid motion of the command exactly plus the platform's small motion about it,
+    /// linearised at the state of each step's start (material and geometric stiffness, rod
+    /// damping) and propagated exactly in its modes over steps of [`MODAL_STEP`] (or
+    /// `integration.fixed_step`). It needs prescribed drive and no assembly errors; otherwise
+    /// the nonlinear model runs.
+    Modal,
+}
+
+impl DynamicsModel {
+    /// Every model.
+    pub const ALL: [DynamicsModel; 2] = [DynamicsModel::Nonlinear, DynamicsModel::Modal];
+
+    /// Its name (as in parameter files and the FMU's `dynamics_model`).
+    pub fn name(self) -> &'static str {
+        match self {
+            DynamicsModel::Nonlinear => "nonlinear",
+            DynamicsModel::Modal => "modal",
+        }
+    }
+
+    /// The model named `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
+/// The modal model's step (s) unless `integration.fixed_step` is set.
+pub const MODAL_STEP: f64 = 0.005;
+
 /// Numerical settings.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -237,7 +274,15 @@ pub const MAX_LENGTH_ERROR: f64 = 0.05;
 impl AssemblyErrors {
     /// Whether every error is zero.
     pub fn is_zero(&self) -> bool {
-        self.fields().iter().all(|(_, v, _)| *v == 0.0)
+        [
+            &self.zero_offset[..],
+            &self.base_radial,
+            &self.base_height,
+            &self.arm_length,
+            &self.rod_length,
+        ]
+        .iter()
+        .all(|group| group.iter().all(|v| *v == 0.0))
     }
 
     /// Every error with its field path (`errors.zero_offset[1]`, 1-based as the FMU names
@@ -275,6 +320,8 @@ pub struct Parameters {
     pub gravity: f64,
     /// Drive mode.
     pub drive: DriveMode,
+    /// The equations of motion solved.
+    pub model: DynamicsModel,
     /// Numerical settings.
     pub integration: IntegrationParams,
     /// Assembly and manufacturing errors (all zero by default).
@@ -290,6 +337,7 @@ impl Default for Parameters {
             platform: PlatformParams::default(),
             gravity: 9.81,
             drive: DriveMode::default(),
+            model: DynamicsModel::default(),
             integration: IntegrationParams::default(),
             errors: AssemblyErrors::default(),
         }

@@ -8,22 +8,26 @@
 //! further. The grid trajectory therefore does not depend on how a run is
 //! split into outer steps at all (bit-identical), and outputs between grid
 //! points are RK4-accurate. A payload switch at `t` makes `t` the new grid
-//! origin (it is an event of the run, not of the splitting).
+//! origin (it is an event of the run, not of the splitting). The modal model
+//! ([`super::DynamicsModel::Modal`]) steps the same way with its exact modal
+//! propagation, on a grid aligned with the multiples of its step after the origin.
 //!
 //! **Divergence guard.** After every grid step the state must be finite,
 //! every rod within 5% of L2 and the tilt below 0.35 rad (checked every
 //! 8 grid steps); otherwise
 //! [`DynamicsError::Diverged`] names what broke and when.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix6, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::command::{JointCommand, JointTarget};
 use super::equilibrium::equilibrium;
 use super::integrator::{choose_step, rk4_step, spectral_radius, Vector};
+use super::modal::{modal_step, Stage};
 use super::model::{ArmPose, Model};
 use super::outputs::Outputs;
-use super::parameters::Parameters;
+use super::parameters::{Parameters, MODAL_STEP};
+use super::rigid_motion::rigid_motion_at;
 use super::state::State;
 use super::DynamicsError;
 use crate::geometry::Geometry;
@@ -58,6 +62,9 @@ pub struct Simulator {
     grid_origin: f64,
     grid_index: u64,
     grid_state: State,
+    /// The modal model's eigenvectors at the last grid step (the start of the next step's
+    /// Jacobi iteration); the identity before the first step and in the nonlinear model.
+    modal_basis: Matrix6<f64>,
     time: f64,
     state: State,
     target: JointTarget,
@@ -72,6 +79,8 @@ struct Snapshot {
     grid_origin: f64,
     grid_index: u64,
     grid_state: State,
+    #[serde(default = "Matrix6::identity")]
+    modal_basis: Matrix6<f64>,
     time: f64,
     state: State,
     target: [[f64; 3]; 3],
@@ -87,6 +96,7 @@ impl From<Simulator> for Snapshot {
             grid_origin: s.grid_origin,
             grid_index: s.grid_index,
             grid_state: s.grid_state,
+            modal_basis: s.modal_basis,
             time: s.time,
             state: s.state,
             target: [s.target.q.into(), s.target.qd.into(), s.target.qdd.into()],
@@ -103,6 +113,7 @@ impl TryFrom<Snapshot> for Simulator {
             grid_origin: s.grid_origin,
             grid_index: s.grid_index,
             grid_state: s.grid_state,
+            modal_basis: s.modal_basis,
             time: s.time,
             state: s.state,
             target: JointTarget {
@@ -135,6 +146,7 @@ impl Simulator {
         let target = JointTarget::hold(q0);
         let step = match params.integration.fixed_step {
             Some(h) => h,
+            None if model.modal() => MODAL_STEP,
             None => {
                 // The lightest platform (no payload) has the fastest modes.
                 let light = Model::new(&geometry, &params, false);
@@ -163,6 +175,7 @@ impl Simulator {
             grid_origin: 0.0,
             grid_index: 0,
             grid_state: state,
+            modal_basis: Matrix6::identity(),
             time: 0.0,
             state,
             target,
@@ -190,7 +203,11 @@ impl Simulator {
         let largest = params
             .integration
             .fixed_step
-            .unwrap_or(params.integration.max_step.min(1e-3));
+            .unwrap_or(if self.model.modal() {
+                MODAL_STEP
+            } else {
+                params.integration.max_step.min(1e-3)
+            });
         // `choose_step` divides 1 ms evenly, which may round up by an ulp.
         if !(MIN_INTERNAL_STEP..=largest * (1.0 + 1e-12)).contains(&self.step) {
             return bad(
@@ -236,6 +253,10 @@ impl Simulator {
         let finite = |x: &[f64]| x.iter().all(|v| v.is_finite());
         for (what, ok) in [
             ("grid_state", self.grid_state.is_finite()),
+            (
+                "modal_basis",
+                self.modal_basis.iter().all(|v| v.is_finite()),
+            ),
             ("state", self.state.is_finite()),
             (
                 "target",
@@ -270,6 +291,7 @@ impl Simulator {
             grid_origin: 0.0,
             grid_index: 0,
             grid_state: state,
+            modal_basis: Matrix6::identity(),
             time: 0.0,
             state,
             target: JointTarget::hold(q0),
@@ -333,8 +355,15 @@ impl Simulator {
         self.grid_state = self.state;
     }
 
+    /// Grid point `k`. The nonlinear model's grid is `t_0 + k h`. The modal model's is aligned
+    /// with the multiples of `h` (so that communication points on them need no partial step):
+    /// `t_0`, then the multiples of `h` after it, the first at least `h / 10` after `t_0`.
     fn grid_time(&self, k: u64) -> f64 {
-        self.grid_origin + k as f64 * self.step
+        if !self.model.modal() || k == 0 {
+            return self.grid_origin + k as f64 * self.step;
+        }
+        let first = (self.grid_origin / self.step + 0.1).floor() + 1.0;
+        (first + (k - 1) as f64) * self.step
     }
 
     /// Integrate to `t_end` (s) under `command`. Errors if `t_end` is before
@@ -356,6 +385,9 @@ impl Simulator {
                 t_end,
                 time: self.time,
             });
+        }
+        if self.model.modal() {
+            return self.advance_modal(t_end, command);
         }
         let model = self.model;
         // RK4 stages share times (the two middle ones; a step's last and the
@@ -445,11 +477,90 @@ impl Simulator {
         Ok(())
     }
 
+    /// [`Simulator::advance`] with the modal model: grid steps of the exact modal
+    /// propagation, then a partial one to `t_end` (reported, never integrated further).
+    fn advance_modal(
+        &mut self,
+        t_end: f64,
+        command: &impl JointCommand,
+    ) -> Result<(), DynamicsError> {
+        let model = self.model;
+        let stage = |t: f64| -> Result<Stage, DynamicsError> {
+            let target = command.target(t);
+            // The modal model runs without assembly errors: the arms' elbows are the nominal ones.
+            let pose = model.arm_pose(target.q, target.qd);
+            Ok(Stage {
+                target,
+                pose,
+                rigid: rigid_motion_at(&model.geometry, &pose.elbow, &pose.d_elbow, &target)?,
+            })
+        };
+        let tol = 1e-9 * self.step;
+        let mut start = stage(self.grid_time(self.grid_index))?;
+        loop {
+            let t_next = self.grid_time(self.grid_index + 1);
+            if t_next > t_end + tol {
+                break;
+            }
+            let t_k = self.grid_time(self.grid_index);
+            let mid = stage(0.5 * (t_k + t_next))?;
+            let end = stage(t_next)?;
+            let (next, basis) = modal_step(
+                &model,
+                &self.grid_state,
+                t_k,
+                [&start, &mid, &end],
+                t_next - t_k,
+                &self.modal_basis,
+            )?;
+            if !next.is_finite() {
+                return Err(DynamicsError::NonFinite {
+                    what: "model state (modal model)".into(),
+                    time: t_next,
+                });
+            }
+            self.check_at(&next, t_next, &end.pose.elbow)?;
+            self.grid_state = next;
+            self.modal_basis = basis;
+            self.grid_index += 1;
+            start = end;
+        }
+        let t_grid = self.grid_time(self.grid_index);
+        let dt = t_end - t_grid;
+        let mut target = start.target;
+        self.state = if dt.abs() <= tol {
+            self.grid_state
+        } else {
+            let mid = stage(t_grid + 0.5 * dt)?;
+            let end = stage(t_end)?;
+            target = end.target;
+            modal_step(
+                &model,
+                &self.grid_state,
+                t_grid,
+                [&start, &mid, &end],
+                dt,
+                &self.modal_basis,
+            )?
+            .0
+        };
+        self.time = t_end.max(self.time);
+        self.target = target;
+        self.state.set_theta(&self.target.q);
+        self.state.set_theta_dot(&self.target.qd);
+        Ok(())
+    }
+
     fn check(&self, s: &State, t: f64, target: &JointTarget) -> Result<(), DynamicsError> {
         let (theta, _) = self.model.arm_motion(s, target);
+        let elbows = [0, 1, 2].map(|i| self.model.arms[i].elbow(theta[i]).0);
+        self.check_at(s, t, &elbows)
+    }
+
+    /// [`Simulator::check`] with the elbows `B_i` given.
+    fn check_at(&self, s: &State, t: f64, elbows: &[Vector3<f64>; 3]) -> Result<(), DynamicsError> {
         let rot = self.model.rotation(s);
-        for (i, arm) in self.model.arms.iter().enumerate() {
-            let (b, _) = arm.elbow(theta[i]);
+        for (i, b) in elbows.iter().enumerate() {
             for j in 0..2 {
                 let f = s.com() + rot * self.model.levers[i][j];
                 let l = (f - b - self.model.elbow_offsets[i][j]).norm();

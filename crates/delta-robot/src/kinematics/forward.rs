@@ -25,6 +25,16 @@ pub fn forward(g: &Geometry, q: &Joints) -> Result<Point, KinematicsError> {
     let c1 = shifted_elbow(g, 0, q[0]);
     let c2 = shifted_elbow(g, 1, q[1]);
     let c3 = shifted_elbow(g, 2, q[2]);
+    let o = closure_point(g, [c1, c2, c3])?;
+    Ok(Point::new(o.x, o.y, o.z - g.tool_offset()))
+}
+
+/// The platform centre O' (m) on the three spheres of radius L2 about the shifted elbows
+/// `[B'_1, B'_2, B'_3]`, the lower of the two intersections.
+pub(crate) fn closure_point(
+    g: &Geometry,
+    [c1, c2, c3]: [Point; 3],
+) -> Result<Point, KinematicsError> {
     let l2 = g.passive_arm();
     // Trilateration with equal radii in the frame (ex, ey, ez) spanned by the centres.
     let d12 = c2 - c1;
@@ -61,8 +71,7 @@ pub fn forward(g: &Geometry, q: &Joints) -> Result<Point, KinematicsError> {
     }
     // With ez.z == 0 (elbow plane vertical) both roots are equally low; the
     // choice is then arbitrary but still a valid closure.
-    let o = c1 + ex * x + ey * y + ez * h2.sqrt();
-    Ok(Point::new(o.x, o.y, o.z - g.tool_offset()))
+    Ok(c1 + ex * x + ey * y + ez * h2.sqrt())
 }
 
 #[cfg(test)]

@@ -10,6 +10,7 @@ mod forward;
 mod inverse;
 mod jacobian;
 
+pub(crate) use forward::closure_point;
 pub use forward::forward;
 pub(crate) use inverse::{arm_angle, arm_frame, ArmDims};
 pub use inverse::{inverse, inverse_arm};

@@ -9,8 +9,8 @@ use std::path::Path;
 use super::choices::{Drive, InputInterpolation, Mode};
 use super::variables;
 use crate::dynamics::{
-    ArmParams, AssemblyErrors, DriveMode, DynamicsError, IntegrationParams, Parameters,
-    PlatformParams, RodParams, ServoParams,
+    ArmParams, AssemblyErrors, DriveMode, DynamicsError, DynamicsModel, IntegrationParams,
+    Parameters, PlatformParams, RodParams, ServoParams,
 };
 use crate::geometry::{Geometry, GeometryError};
 use crate::planner::{Plan, PlannerSettings, Program};
@@ -70,6 +70,9 @@ pub struct Config {
     pub drive: ServoParams,
     /// The drive selected by `drive`.
     pub drive_kind: Drive,
+    /// [`Parameters::model`] by name ([`DynamicsModel::name`]), checked by
+    /// [`Config::parameters`].
+    pub model: String,
     /// The planner settings (profile, limits, sub-moves).
     pub planner: PlannerSettings,
     /// What the joints follow.
@@ -98,6 +101,7 @@ impl Default for Config {
             integration: p.integration,
             drive,
             drive_kind: Drive::of(&p.drive),
+            model: p.model.name().to_string(),
             planner: PlannerSettings::default(),
             mode: Mode::Program,
             input_interpolation: InputInterpolation::Cubic,
@@ -158,6 +162,16 @@ impl Config {
     pub fn parameters(&self) -> Result<Parameters, ModelError> {
         let mut platform = self.platform;
         platform.payload_attached = false;
+        let model = DynamicsModel::from_name(&self.model).ok_or_else(|| ModelError::BadValue {
+            name: variables::parameter_of_field("model").map_or("dynamics_model", |v| v.name),
+            value: fmu_model::elide(&self.model).into_owned(),
+            reason: format!(
+                "must be {}",
+                DynamicsModel::ALL
+                    .map(|m| format!("'{}'", m.name()))
+                    .join(" or ")
+            ),
+        })?;
         let p = Parameters {
             arm: self.arm,
             rod: self.rod,
@@ -165,6 +179,7 @@ impl Config {
             gravity: self.gravity,
             integration: self.integration,
             errors: self.errors,
+            model,
             drive: match self.drive_kind {
                 Drive::Servo => DriveMode::Servo(self.drive),
                 Drive::Prescribed => DriveMode::Prescribed,

@@ -540,6 +540,21 @@ fn declarations(kind: ModelKind) -> Vec<Parameter> {
                 set: |c, v| c.program = v.to_string(),
             },
         },
+        // Numbered after every other variable (the last String), so that no value reference moved.
+        Parameter {
+            name: "dynamics_model",
+            field: "model",
+            unit: None,
+            bounds: None,
+            description: "Equations of motion: 'nonlinear' (full nonlinear model, RK4 at the automatic step, the reference) \
+                          or 'modal' (rigid motion of the command plus the platform's deflection linearised at each step's \
+                          start and propagated exactly in its modes over 10 ms steps; prescribed drive without assembly \
+                          errors, else as 'nonlinear')",
+            access: Access::Text {
+                get: |c| c.model.clone(),
+                set: |c, v| c.model = v.to_string(),
+            },
+        },
     ]
 }
 

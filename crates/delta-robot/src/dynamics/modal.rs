@@ -1,0 +1,319 @@
+//! The modal model: the platform's small motion about the rigid motion of the command,
+//! linearised about the current state at the start of every step and propagated exactly in
+//! its modes over the step (prescribed drive).
+//!
+//! **Coordinates.** `y = (x_c - c_rigid(t), phi)`: the centre of mass relative to where the
+//! rigid robot would carry it ([`super::rigid_motion`]: O' of the forward kinematics of the
+//! command, the platform not rotated), and a small rotation vector (world frame). The rods'
+//! deflections are tiny (strain ~ 5e-4), the rigid motion is exact, so a linearisation in
+//! `y` is accurate; it is made at the actual state of the step's start, so the model never
+//! drifts from the nonlinear one by more than one step's linearisation error.
+//!
+//! **Equations over one step** `t = t_k + s`, `s in [0, h]`, for the increment
+//! `u(s) = y(t_k + s) - y(t_k)` (`u(0) = 0`, `u'(0) = y'(t_k)`):
+//!
+//! ```text
+//! M u'' + C u' + K u = M y''_k + C y'_k - M (a_rigid(t_k + s) - a_rigid(t_k))   (rows of x_c)
+//! M = diag(m I, I_w),  I_w = R I_b R^T
+//! y''_k  = (a_c - a_rigid(t_k), R w_b')  from the full nonlinear right-hand side at the state
+//! K      = sum_rods B^T S B + diag(0, T [n]x [rho]x),   B = [I, -[rho]x]
+//! S      = k n n^T + (T / l)(I - n n^T)                   (material and geometric stiffness)
+//! C      = c sum_rods B^T n n^T B                          (stiffness-proportional for the rods)
+//! ```
+//!
+//! with `n`, `l`, `T` each rod's direction, length and tension and `rho` its platform joint
+//! relative to the centre of mass (world) at the state; `K` is symmetrised (its skew part,
+//! from loads out of equilibrium, is of order `T / (k l)`). The rigid acceleration is taken
+//! quadratic over the step through its values at `t_k`, `t_k + h/2` and `t_k + h`.
+//!
+//! **Modes.** With `N = diag(I / sqrt(m), L^-1)`, `I_w = L L^T`, the symmetric eigenproblem
+//! `N K N^T = V Lambda V^T` gives `eta = V^T N^-T u`, and per mode
+//! `eta'' + 2 zeta omega eta' + omega^2 eta = p0 + p1 s + p2 s^2` with
+//! `2 zeta omega = (V^T N C N^T V)_ii` (the off-diagonal damping, of order `c T / (k^2 l)`,
+//! is dropped). Each mode is solved exactly: a quadratic particular solution plus the free
+//! response (under-, critically or over-damped), so the error does not depend on the step
+//! through the modes' frequencies, only through the quadratic forcing and the change of `K`
+//! over the step.
+
+use nalgebra::{Matrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
+
+use super::command::JointTarget;
+use super::jacobi::symmetric_eigen;
+use super::model::{ArmPose, Model};
+use super::rigid_motion::RigidMotion;
+use super::state::State;
+use super::DynamicsError;
+
+/// The command at one instant with what the modal step needs of it.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Stage {
+    /// The joint command.
+    pub target: JointTarget,
+    /// The elbows it puts the arms at.
+    pub pose: ArmPose,
+    /// The rigid motion of O'.
+    pub rigid: RigidMotion,
+}
+
+/// Tangent stiffness `K` (symmetrised) and damping `C` of the rod suspension on the platform
+/// at state `s` with the arms at `pose`, in the coordinates `(x_c, phi)` (see the module docs).
+pub fn tangent(model: &Model, s: &State, pose: &ArmPose) -> (Matrix6<f64>, Matrix6<f64>) {
+    let rot = model.rotation(s);
+    let xc = s.com();
+    let vc = s.com_velocity();
+    let ww = rot * s.omega_body();
+    let k = model.rod.stiffness;
+    // Per rod, with S = (k - tau) n n^T + tau I (tau = T / l), B = [I, -P], P = [rho]x,
+    // a = B^T n = (n, rho x n):  B^T S B = (k - tau) a a^T + tau [[I, -P], [P, -P P]], and
+    // the load term T [n]x P, symmetrised: T ((rho n^T + n rho^T) / 2 - (n . rho) I).
+    let mut weighted = Matrix6::zeros();
+    let mut axial = Matrix6::zeros();
+    let mut tau_sum = 0.0;
+    let mut tp = Matrix3::zeros();
+    let mut rr = Matrix3::zeros();
+    for i in 0..3 {
+        let e_dot = pose.d_elbow[i] * pose.theta_dot[i];
+        for j in 0..2 {
+            let rho = rot * model.levers[i][j];
+            let d = xc + rho - pose.elbow[i] - model.elbow_offsets[i][j];
+            let l = d.norm();
+            let n = d / l;
+            let l_dot = n.dot(&(vc + ww.cross(&rho) - e_dot));
+            let t = model.rod.tension(2 * i + j, l, l_dot);
+            let rn = rho.cross(&n);
+            let a = Vector6::new(n.x, n.y, n.z, rn.x, rn.y, rn.z);
+            let aat = a * a.transpose();
+            axial += aat;
+            let tau = t / l;
+            weighted += aat * (k - tau);
+            tau_sum += tau;
+            tp += rho.cross_matrix() * tau;
+            let rho_n = rho * n.transpose();
+            rr += Matrix3::identity() * (tau * rho.norm_squared() - t * n.dot(&rho))
+                - rho * rho.transpose() * tau
+                + (rho_n + rho_n.transpose()) * (0.5 * t);
+        }
+    }
+    let mut stiff = weighted;
+    for d in 0..3 {
+        stiff[(d, d)] += tau_sum;
+    }
+    let mut tr = stiff.fixed_view_mut::<3, 3>(0, 3);
+    tr -= tp;
+    let mut rt = stiff.fixed_view_mut::<3, 3>(3, 0);
+    rt += tp;
+    let mut r = stiff.fixed_view_mut::<3, 3>(3, 3);
+    r += rr;
+    (stiff, axial * model.rod.damping)
+}
+
+/// The state one step of the modal model later: from `s` at time `t` (the time of `start`)
+/// to the time of `end`, `h` after it (`mid` at `h / 2`), and the step's modal basis. The
+/// eigenvectors are found by Jacobi rotations from `basis` (the previous step's, which the
+/// slowly changing stiffness leaves nearly diagonalising: one or two sweeps).
+pub fn modal_step(
+    model: &Model,
+    s: &State,
+    t: f64,
+    [start, mid, end]: [&Stage; 3],
+    h: f64,
+    basis: &Matrix6<f64>,
+) -> Result<(State, Matrix6<f64>), DynamicsError> {
+    let rot = model.rotation(s);
+    let m = model.mass.mass;
+    let ww = rot * s.omega_body();
+    // The nonlinear accelerations of the deflection at fixed (y, y') carried along the rigid
+    // motion to the start, the middle and the end of the step.
+    let carried = |stage: &Stage| {
+        let mut c = *s;
+        c.set_com(&(s.com() + stage.rigid.position - start.rigid.position));
+        c.set_com_velocity(&(s.com_velocity() + stage.rigid.velocity - start.rigid.velocity));
+        c
+    };
+    let y_dd = |stage: &Stage| {
+        let d = model.derivative_prescribed(&carried(stage), &stage.target, &stage.pose);
+        let acc = Vector3::new(d[3], d[4], d[5]);
+        let w_dot = rot * Vector3::new(d[10], d[11], d[12]);
+        stack(&(acc - stage.rigid.acceleration), &w_dot)
+    };
+    let f0 = y_dd(start);
+    let y_d = stack(&(s.com_velocity() - start.rigid.velocity), &ww);
+    // Quadratic over the step: y''(s) - y''_k = f1 s + f2 s^2.
+    let dm = y_dd(mid) - f0;
+    let d1 = y_dd(end) - f0;
+    let f1 = (dm * 4.0 - d1) / h;
+    let f2 = (d1 * 2.0 - dm * 4.0) / (h * h);
+
+    // The tangent at the middle of the step (the carried state), so that the stiffness's
+    // change over the step enters at second order only.
+    let (k, c) = tangent(model, &carried(mid), &mid.pose);
+    let inertia = rot * model.mass.inertia * rot.transpose();
+    let chol = nalgebra::Cholesky::new(inertia).ok_or_else(|| DynamicsError::Diverged {
+        what: "platform inertia (not positive definite)".into(),
+        value: inertia.determinant(),
+        limit: 0.0,
+        time: t,
+    })?;
+    let l = chol.l();
+    let l_inv = l.try_inverse().unwrap_or_else(Matrix3::zeros);
+    let sm = m.sqrt();
+    // N = diag(I / sqrt(m), L^-1); N^-T = diag(sqrt(m) I, L^T).
+    let mut n = Matrix6::zeros();
+    n.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&(Matrix3::identity() / sm));
+    n.fixed_view_mut::<3, 3>(3, 3).copy_from(&l_inv);
+    let n_inv_t = |v: &Vector6<f64>| {
+        let t = Vector3::new(v[0], v[1], v[2]) * sm;
+        let r = l.transpose() * Vector3::new(v[3], v[4], v[5]);
+        stack(&t, &r)
+    };
+    // N K N^T by blocks (N is block-diagonal).
+    let mut kt = Matrix6::zeros();
+    let (ktt, ktr, krr) = (
+        k.fixed_view::<3, 3>(0, 0),
+        k.fixed_view::<3, 3>(0, 3),
+        k.fixed_view::<3, 3>(3, 3),
+    );
+    let tr = ktr * l_inv.transpose() / sm;
+    kt.fixed_view_mut::<3, 3>(0, 0).copy_from(&(ktt / m));
+    kt.fixed_view_mut::<3, 3>(0, 3).copy_from(&tr);
+    kt.fixed_view_mut::<3, 3>(3, 0).copy_from(&tr.transpose());
+    kt.fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&(l_inv * krr * l_inv.transpose()));
+    let (lambdas, v) = symmetric_eigen(&kt, basis);
+    let vt = v.transpose();
+    // u = N^T V eta.
+    let mut back = Matrix6::zeros();
+    back.fixed_view_mut::<3, 6>(0, 0)
+        .copy_from(&(v.fixed_view::<3, 6>(0, 0) / sm));
+    back.fixed_view_mut::<3, 6>(3, 0)
+        .copy_from(&(l_inv.transpose() * v.fixed_view::<3, 6>(3, 0)));
+    let p0 = vt * (n_inv_t(&f0) + n * (c * y_d));
+    let p1 = vt * n_inv_t(&f1);
+    let p2 = vt * n_inv_t(&f2);
+    let eta_d0 = vt * n_inv_t(&y_d);
+    let mut eta = Vector6::zeros();
+    let mut eta_d = Vector6::zeros();
+    for i in 0..6 {
+        let lambda = lambdas[i];
+        if !(lambda > 0.0 && lambda.is_finite()) {
+            return Err(DynamicsError::Diverged {
+                what: "platform stiffness eigenvalue (the suspension lost its stiffness: a singular pose?)".into(),
+                value: lambda,
+                limit: 0.0,
+                time: t,
+            });
+        }
+        let damp = back.column(i).dot(&(c * back.column(i)));
+        (eta[i], eta_d[i]) = mode_response(lambda, damp, eta_d0[i], [p0[i], p1[i], p2[i]], h);
+    }
+    let u = back * eta;
+    let u_d = back * eta_d;
+
+    let mut next = *s;
+    let shift = end.rigid.position - start.rigid.position;
+    next.set_com(&(s.com() + shift + Vector3::new(u[0], u[1], u[2])));
+    next.set_com_velocity(&(end.rigid.velocity + Vector3::new(u_d[0], u_d[1], u_d[2])));
+    let turn = UnitQuaternion::from_scaled_axis(Vector3::new(u[3], u[4], u[5]));
+    let q = turn * s.attitude();
+    next.set_quaternion(q.quaternion());
+    let w_world = Vector3::new(u_d[3], u_d[4], u_d[5]);
+    next.set_omega_body(&(q.inverse() * w_world));
+    Ok((next, v))
+}
+
+fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
+}
+
+/// Exact solution at `s = h` of `eta'' + a eta' + b eta = p0 + p1 s + p2 s^2` from
+/// `eta(0) = 0`, `eta'(0) = v0`, `b > 0`: the quadratic particular solution plus the free
+/// response. Returns `(eta(h), eta'(h))`.
+pub fn mode_response(b: f64, a: f64, v0: f64, p: [f64; 3], h: f64) -> (f64, f64) {
+    let c2 = p[2] / b;
+    let c1 = (p[1] - 2.0 * a * c2) / b;
+    let c0 = (p[0] - a * c1 - 2.0 * c2) / b;
+    // Free response of e = eta - particular: e(0) = -c0, e'(0) = v0 - c1.
+    let (e0, ed0) = (-c0, v0 - c1);
+    let [[f00, f01], [f10, f11]] = free_response(b, a, h);
+    let e = f00 * e0 + f01 * ed0;
+    let ed = f10 * e0 + f11 * ed0;
+    (e + c0 + (c1 + c2 * h) * h, ed + c1 + 2.0 * c2 * h)
+}
+
+/// The transition matrix over `h` of `e'' + a e' + b e = 0` acting on `(e, e')`.
+pub fn free_response(b: f64, a: f64, h: f64) -> [[f64; 2]; 2] {
+    let sigma = 0.5 * a;
+    let disc = sigma * sigma - b;
+    // cc = e^{-sigma h} C, ss = e^{-sigma h} S with C = cos / cosh, S = sin(w h)/w, sinh(mu h)/mu.
+    let (cc, ss) = if disc < 0.0 {
+        let wd = (-disc).sqrt();
+        let decay = (-sigma * h).exp();
+        let (sn, cs) = (wd * h).sin_cos();
+        (decay * cs, decay * sn / wd)
+    } else {
+        let mu = disc.sqrt();
+        if mu * h < 1e-4 {
+            let decay = (-sigma * h).exp();
+            let x2 = (mu * h) * (mu * h);
+            (decay * (1.0 + x2 / 2.0), decay * h * (1.0 + x2 / 6.0))
+        } else {
+            let up = ((mu - sigma) * h).exp();
+            let down = (-(mu + sigma) * h).exp();
+            (0.5 * (up + down), 0.5 * (up - down) / mu)
+        }
+    };
+    [[cc + sigma * ss, ss], [-b * ss, cc - sigma * ss]]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `mode_response` against a fine RK4 integration of the same forced oscillator, for
+    /// under-, near-critically and over-damped modes.
+    #[test]
+    fn mode_response_is_the_exact_solution() {
+        for (b, a) in [
+            (4.0e4, 0.0),
+            (4.0e4, 15.0),
+            (4.0e4, 400.0 * (1.0 + 1e-7)),
+            (4.0e4, 2000.0),
+        ] {
+            let (v0, p, h) = (0.3, [2.0, -50.0, 900.0], 0.01);
+            let (x, v) = mode_response(b, a, v0, p, h);
+            let f =
+                |s: f64, y: [f64; 2]| [y[1], p[0] + p[1] * s + p[2] * s * s - a * y[1] - b * y[0]];
+            let n = 20_000;
+            let dt = h / f64::from(n);
+            let mut y = [0.0, v0];
+            for k in 0..n {
+                let s = f64::from(k) * dt;
+                let k1 = f(s, y);
+                let k2 = f(
+                    s + dt / 2.0,
+                    [y[0] + dt / 2.0 * k1[0], y[1] + dt / 2.0 * k1[1]],
+                );
+                let k3 = f(
+                    s + dt / 2.0,
+                    [y[0] + dt / 2.0 * k2[0], y[1] + dt / 2.0 * k2[1]],
+                );
+                let k4 = f(s + dt, [y[0] + dt * k3[0], y[1] + dt * k3[1]]);
+                for i in 0..2 {
+                    y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+                }
+            }
+            let scale = y[0].abs().max(1e-6);
+            assert!(
+                (x - y[0]).abs() < 1e-9 * scale.max(1.0),
+                "b {b} a {a}: {x} vs {}",
+                y[0]
+            );
+            assert!(
+                (v - y[1]).abs() < 1e-7 * y[1].abs().max(1.0),
+                "b {b} a {a}: {v} vs {}",
+                y[1]
+            );
+        }
+    }
+}

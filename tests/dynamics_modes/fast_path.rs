@@ -1,0 +1,246 @@
+//! The modal model (`DynamicsModel::Modal`, the fast path) against the full nonlinear model
+//! at a 10 us RK4 step (the reference) over the planner's gate program, payload switched at
+//! the magnet events, outer steps of 10 ms: the default robot, a payload-heavy one and one
+//! with stiff rods. Compared every 10 ms: tool deviation, drive torques and rod forces.
+//!
+//! Tolerances, each relative to the reference's largest magnitude over the run:
+//! - deviation: 0.5 % (issue #15's accuracy goal), every component;
+//! - drive torques: 0.5 %;
+//! - rod forces: 1 % (a rod force is the difference of large near-equal terms: the rod's
+//!   share of weight and inertia; its error is that of the deviation times `k`);
+//! - twice these for the stiff rods (k = 1e6 N/m), whose deviations are 30 times smaller
+//!   (4 um).
+//!
+//! And the energy of a free oscillation at the modal model's default step with damping and
+//! friction zero: less than 1 % of the injected energy lost (or gained) after 10 s, and
+//! within 2 % of it at every 10 ms on the way (the energy of the nonlinear model evaluated on
+//! a state whose motion within a step was linearised: the load stiffness of the rod tensions
+//! on the short platform levers, `delta l / r ~ 3e-3`, varies over the oscillation).
+
+use deltafmu::dynamics::{DynamicsModel, JointTarget, Outputs, Parameters, Simulator};
+use deltafmu::follower::PlanFollower;
+use deltafmu::geometry::Geometry;
+use deltafmu::planner::{Plan, PlannerSettings, Program};
+use nalgebra::Vector3;
+
+/// The gate run of `params` with `model` (and `fixed_step`), outputs every 10 ms.
+fn gate_run(params: Parameters, model: DynamicsModel, fixed_step: Option<f64>) -> Vec<Outputs> {
+    let g = Geometry::default();
+    let plan = Plan::new(&g, &Program::gate(), &PlannerSettings::default()).unwrap();
+    let follower = PlanFollower::new(plan.clone());
+    let mut p = params;
+    p.model = model;
+    p.integration.fixed_step = fixed_step;
+    let s0 = plan.state_at(0.0);
+    p.platform.payload_attached = s0.magnet;
+    let mut sim = Simulator::new(g, p, s0.q).unwrap();
+    let n = (plan.duration() / 0.01).ceil() as usize + 20;
+    let mut out = Vec::with_capacity(n);
+    for k in 1..=n {
+        follower
+            .advance(&mut sim, k as f64 * 0.01, &mut |_, _| {})
+            .unwrap();
+        out.push(sim.outputs());
+    }
+    out
+}
+
+struct Errors {
+    deviation: f64,
+    torque: f64,
+    rod: f64,
+}
+
+fn compare(name: &str, fast: &[Outputs], reference: &[Outputs]) -> Errors {
+    let max = |f: &dyn Fn(&Outputs) -> f64| reference.iter().map(f).fold(0.0, f64::max);
+    let worst = |f: &dyn Fn(&Outputs, &Outputs) -> f64| {
+        fast.iter()
+            .zip(reference)
+            .map(|(a, b)| f(a, b))
+            .fold(0.0, f64::max)
+    };
+    let dev_scale = max(&|o| o.deviation.amax());
+    let tau_scale = max(&|o| o.tau.amax());
+    let rod_scale = max(&|o| o.rod_forces.iter().fold(0.0, |m, v| f64::max(m, v.abs())));
+    let e = Errors {
+        deviation: worst(&|a, b| (a.deviation - b.deviation).amax()) / dev_scale,
+        torque: worst(&|a, b| (a.tau - b.tau).amax()) / tau_scale,
+        rod: worst(&|a, b| {
+            a.rod_forces
+                .iter()
+                .zip(&b.rod_forces)
+                .fold(0.0, |m, (x, y)| f64::max(m, (x - y).abs()))
+        }) / rod_scale,
+    };
+    println!(
+        "{name}: deviation {:.3e} of {:.3e} m, torque {:.3e} of {:.3e} N m, rod force {:.3e} of {:.3e} N",
+        e.deviation, dev_scale, e.torque, tau_scale, e.rod, rod_scale
+    );
+    e
+}
+
+/// The gate run of `params` with the modal model at its default step against the 10 us
+/// reference; `tol` bounds the deviation, torque and rod-force errors, each relative to the
+/// largest value of the reference.
+fn check(name: &str, params: Parameters, tol: [f64; 3]) {
+    let reference = gate_run(params, DynamicsModel::Nonlinear, Some(1e-5));
+    let fast = gate_run(params, DynamicsModel::Modal, None);
+    let default_rk4 = gate_run(params, DynamicsModel::Nonlinear, None);
+    compare(
+        &format!("{name} (nonlinear, default step)"),
+        &default_rk4,
+        &reference,
+    );
+    let e = compare(&format!("{name} (modal)"), &fast, &reference);
+    assert!(
+        e.deviation < tol[0],
+        "{name}: deviation error {:.3e}",
+        e.deviation
+    );
+    assert!(e.torque < tol[1], "{name}: torque error {:.3e}", e.torque);
+    assert!(e.rod < tol[2], "{name}: rod force error {:.3e}", e.rod);
+}
+
+#[test]
+fn modal_model_follows_the_nonlinear_reference_on_the_gate() {
+    check("gate", Parameters::default(), [5e-3, 5e-3, 1e-2]);
+}
+
+#[test]
+fn modal_model_follows_the_nonlinear_reference_with_a_heavy_payload() {
+    let mut p = Parameters::default();
+    p.platform.payload_mass = 1.0;
+    check("heavy payload", p, [5e-3, 5e-3, 1e-2]);
+}
+
+#[test]
+fn modal_model_follows_the_nonlinear_reference_with_stiff_rods() {
+    let mut p = Parameters::default();
+    p.rod.stiffness = 1e6;
+    // Deviations of 4 um at most: 1 % of them is 42 nm (measured 0.56 %, torques 0.52 %, rod
+    // forces 0.87 %: the 700 Hz ringing after the payload switches, lightly damped at this
+    // stiffness, is a larger share of these small deflections).
+    check("stiff rods", p, [1e-2, 1e-2, 2e-2]);
+}
+
+/// A free oscillation at R1 with the arms held, rod damping and friction zero, at the modal
+/// model's default step (the kick of the nonlinear model's energy test): after 10 s the
+/// energy above the equilibrium's is within 1 % of the injected one.
+#[test]
+fn modal_model_keeps_a_free_oscillations_energy() {
+    let g = Geometry::default();
+    let mut p = Parameters {
+        model: DynamicsModel::Modal,
+        ..Parameters::default()
+    };
+    p.rod.damping = 0.0;
+    p.arm.viscous = 0.0;
+    p.arm.coulomb = 0.0;
+    let q = deltafmu::kinematics::inverse(&g, &deltafmu::kinematics::Point::new(0.0, 0.082, -0.32))
+        .unwrap();
+    let mut sim = Simulator::new(g, p, q).unwrap();
+    let energy = |s: &Simulator| {
+        let o = s.outputs();
+        o.kinetic_energy + o.potential_energy
+    };
+    let e_eq = energy(&sim);
+    sim.kick_platform(
+        Vector3::new(0.02, -0.01, 0.03),
+        Vector3::new(0.5, -0.3, 0.4),
+    );
+    let injected = energy(&sim) - e_eq;
+    let hold = JointTarget::hold(q);
+    let mut worst: f64 = 0.0;
+    for k in 1..=1000 {
+        sim.advance(0.01 * k as f64, &hold).unwrap();
+        worst = worst.max((energy(&sim) - e_eq - injected).abs());
+    }
+    let last = energy(&sim) - e_eq;
+    println!(
+        "modal free oscillation: step {} s, worst energy change {:.3e} of the injected {injected:.3e} J, at 10 s {:.3e}",
+        sim.step(),
+        worst / injected,
+        (last - injected) / injected
+    );
+    assert!(
+        ((last - injected) / injected).abs() < 0.01,
+        "energy change after 10 s {:.3e}",
+        (last - injected) / injected
+    );
+    assert!(
+        worst / injected < 0.02,
+        "energy change {:.3e}",
+        worst / injected
+    );
+}
+
+/// The modal model's tangent stiffness (material, geometric and load terms) against central
+/// differences of the nonlinear model's generalised forces, at the equilibrium at R2 with
+/// the payload and at a deflected, moving state there, against the symmetric part of the
+/// differences (out of equilibrium the loads add a skew part, reported): at rest to 1e-8 of
+/// the largest entry (the differences' rounding is ~1e-10); moving to 1e-5, since the tangent
+/// leaves out the rod damping's dependence on position through the rod direction,
+/// `c |v_rel| / l` ~ 0.3 N/m here against entries of 1.2e5 (measured 2.5e-6).
+#[test]
+fn tangent_stiffness_is_the_nonlinear_models_derivative() {
+    use deltafmu::dynamics::{equilibrium, platform_tangent, Model, State};
+    use nalgebra::{Matrix6, UnitQuaternion, Vector6};
+    let g = Geometry::default();
+    let p = Parameters::default();
+    let q =
+        deltafmu::kinematics::inverse(&g, &deltafmu::kinematics::Point::new(0.0, 0.082, -0.3735))
+            .unwrap();
+    let model = Model::new(&g, &p, true);
+    let rest = equilibrium(&model, &q).unwrap();
+    let mut moving = rest;
+    moving.set_com(&(rest.com() + Vector3::new(2e-5, -1e-5, 3e-5)));
+    moving.set_com_velocity(&Vector3::new(0.01, 0.02, -0.01));
+    moving.set_omega_body(&Vector3::new(0.1, -0.2, 0.3));
+    moving.set_quaternion(
+        (UnitQuaternion::from_scaled_axis(Vector3::new(1e-3, -2e-3, 5e-4)) * rest.attitude())
+            .quaternion(),
+    );
+    let target = JointTarget::hold(q);
+    let pose = model.arm_pose(q, Vector3::zeros());
+    let force = |s: &State| {
+        let d = model.derivative(s, &target);
+        let rot = model.rotation(s);
+        let iw = rot * model.mass.inertia * rot.transpose();
+        let moment = iw * (rot * Vector3::new(d[10], d[11], d[12]));
+        let m = model.mass.mass;
+        Vector6::new(d[3] * m, d[4] * m, d[5] * m, moment.x, moment.y, moment.z)
+    };
+    for (name, s, tol) in [("equilibrium", rest, 1e-8), ("moving", moving, 1e-5)] {
+        let perturbed = |c: usize, e: f64| {
+            let mut t = s;
+            if c < 3 {
+                let mut x = t.com();
+                x[c] += e;
+                t.set_com(&x);
+            } else {
+                let mut phi = Vector3::zeros();
+                phi[c - 3] = e;
+                let turned = UnitQuaternion::from_scaled_axis(phi) * s.attitude();
+                t.set_quaternion(turned.quaternion());
+            }
+            t
+        };
+        let mut fd = Matrix6::zeros();
+        let e = 1e-7;
+        for c in 0..6 {
+            fd.set_column(
+                c,
+                &(-(force(&perturbed(c, e)) - force(&perturbed(c, -e))) / (2.0 * e)),
+            );
+        }
+        let (k, _) = platform_tangent(&model, &s, &pose);
+        let sym = (fd + fd.transpose()) * 0.5;
+        let err = (k - sym).amax() / k.amax();
+        println!(
+            "{name}: tangent vs differences {err:.2e} of {:.3e}, skew part {:.2e}",
+            k.amax(),
+            (fd - fd.transpose()).amax() / k.amax()
+        );
+        assert!(err < tol, "{name}: {err:e}");
+    }
+}
