@@ -1,9 +1,10 @@
 //! Numerical properties of the simulator: outer-step independence,
-//! determinism, order of convergence, payload switching, rigid limit.
+//! determinism, order of convergence, payload switching, rigid limit (outer steps and
+//! snapshots also for the modal model).
 
 use deltafmu::dynamics::{
-    rigid_inverse_dynamics, DriveMode, JointCommand, JointTarget, Parameters, ServoParams,
-    Simulator,
+    rigid_inverse_dynamics, DriveMode, DynamicsModel, JointCommand, JointTarget, Parameters,
+    ServoParams, Simulator,
 };
 use deltafmu::follower::magnet_events;
 use deltafmu::geometry::Geometry;
@@ -82,12 +83,17 @@ fn splitting_into_outer_steps_does_not_change_the_trajectory() {
     let g = Geometry::default();
     let cmd = NodeCommand::gate(&g, 0.25);
     let t_end = 0.5;
-    for drive in [
-        DriveMode::Prescribed,
-        DriveMode::Servo(ServoParams::default()),
+    for (drive, model) in [
+        (DriveMode::Prescribed, DynamicsModel::Nonlinear),
+        (
+            DriveMode::Servo(ServoParams::default()),
+            DynamicsModel::Nonlinear,
+        ),
+        (DriveMode::Prescribed, DynamicsModel::Modal),
     ] {
         let p = Parameters {
             drive,
+            model,
             ..Parameters::default()
         };
         let a = run_split(p, &cmd, 1e-3, t_end);
@@ -106,44 +112,60 @@ fn splitting_into_outer_steps_does_not_change_the_trajectory() {
 #[test]
 fn outputs_between_grid_points_do_not_disturb_the_grid() {
     // Odd outer steps (0.37 ms) end between grid points.
+    // The same for the modal model (its partial steps are as exact as its grid steps).
     let g = Geometry::default();
     let cmd = NodeCommand::gate(&g, 0.25);
-    let p = Parameters::default();
-    let q0 = cmd.target(0.0).q;
-    let mut odd = Simulator::new(g, p, q0).unwrap();
-    let mut t: f64 = 0.0;
-    while t < 0.2 {
-        t = (t + 0.37e-3).min(0.2);
-        odd.advance(t, &cmd).unwrap();
+    for model in [DynamicsModel::Nonlinear, DynamicsModel::Modal] {
+        let p = Parameters {
+            model,
+            ..Parameters::default()
+        };
+        let q0 = cmd.target(0.0).q;
+        let mut odd = Simulator::new(g, p, q0).unwrap();
+        let mut t: f64 = 0.0;
+        while t < 0.2 {
+            t = (t + 0.37e-3).min(0.2);
+            odd.advance(t, &cmd).unwrap();
+        }
+        let mut once = Simulator::new(g, p, q0).unwrap();
+        once.advance(0.2, &cmd).unwrap();
+        let d = (odd.outputs().tool - once.outputs().tool).norm();
+        assert!(d < 1e-12, "{model:?}: {d:e}");
     }
-    let mut once = Simulator::new(g, p, q0).unwrap();
-    once.advance(0.2, &cmd).unwrap();
-    let d = (odd.outputs().tool - once.outputs().tool).norm();
-    assert!(d < 1e-12, "{d:e}");
 }
 
 #[test]
 fn runs_are_deterministic_and_snapshots_resume_identically() {
     let g = Geometry::default();
     let cmd = NodeCommand::gate(&g, 0.25);
-    let p = Parameters {
+    let servo = Parameters {
         drive: DriveMode::Servo(ServoParams::default()),
         ..Parameters::default()
     };
+    let modal = Parameters {
+        model: DynamicsModel::Modal,
+        ..Parameters::default()
+    };
+    for p in [servo, modal] {
+        deterministic_and_resumable(g, &cmd, p);
+    }
+}
+
+fn deterministic_and_resumable(g: Geometry, cmd: &NodeCommand, p: Parameters) {
     let q0 = cmd.target(0.0).q;
     let mut a = Simulator::new(g, p, q0).unwrap();
     let mut b = Simulator::new(g, p, q0).unwrap();
-    a.advance(0.3, &cmd).unwrap();
-    b.advance(0.3, &cmd).unwrap();
+    a.advance(0.3, cmd).unwrap();
+    b.advance(0.3, cmd).unwrap();
     assert_eq!(a.outputs(), b.outputs());
     // Serialise, restore, continue: same as continuing the original.
     let json = serde_json::to_string(&a).unwrap();
     let mut c: Simulator = serde_json::from_str(&json).unwrap();
     assert_eq!(a.state(), c.state(), "JSON round trip of the state");
     let mut d = a.clone();
-    a.advance(0.6, &cmd).unwrap();
-    c.advance(0.6, &cmd).unwrap();
-    d.advance(0.6, &cmd).unwrap();
+    a.advance(0.6, cmd).unwrap();
+    c.advance(0.6, cmd).unwrap();
+    d.advance(0.6, cmd).unwrap();
     assert_eq!(a.outputs(), c.outputs());
     assert_eq!(a.outputs(), d.outputs());
 }

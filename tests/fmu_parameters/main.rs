@@ -140,6 +140,10 @@ const CASES: &[(&str, fn())] = &[
         planner::sample_interval_only_spaces_the_planned_table,
     ),
     ("h_max", vibration::h_max_caps_the_internal_step),
+    (
+        "dynamics_model",
+        vibration::modal_model_rings_at_the_continuous_vertical_mode,
+    ),
     ("mode", planner::mode_selects_program_or_joint_inputs),
     (
         "input_interpolation",
@@ -368,7 +372,20 @@ pub fn record(m: &mut DeltaRobot, stop: f64, h: f64) -> Vec<Out> {
 /// `params` say otherwise), payload attached from the start if `payload`,
 /// initialised: it starts in static equilibrium.
 pub fn at_rest(q: &Joints, params: &[(&str, f64)], payload: bool) -> DeltaRobot {
+    at_rest_with(q, params, &[], payload)
+}
+
+/// [`at_rest`] with String parameters `texts` set as well.
+pub fn at_rest_with(
+    q: &Joints,
+    params: &[(&str, f64)],
+    texts: &[(&str, &str)],
+    payload: bool,
+) -> DeltaRobot {
     let mut m = model(params);
+    for &(name, text) in texts {
+        m.set_string(variable(name).vr, text).unwrap();
+    }
     set(&mut m, "mode", 2.0);
     for i in 0..3 {
         set(&mut m, &format!("theta_cmd[{}]", i + 1), q[i]);

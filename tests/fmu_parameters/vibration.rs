@@ -18,12 +18,13 @@
 //! crossings about the loaded equilibrium (spacing `pi / omega_d`), the decay
 //! from a log-linear fit of the peaks.
 
+use deltafmu::cosim::CoSimModel;
 use deltafmu::kinematics::{forward, Joints};
 use deltafmu::robot::DeltaRobot;
 use nalgebra::{Complex, Vector3};
 
 use super::statics::{joints_at, statics, statics_under, Phys, P_SYM};
-use super::{at_rest, init, internal_step, model, record, set, set_program, Out};
+use super::{at_rest_with, init, internal_step, model, record, set, set_program, Out};
 
 /// `h_max` for the cases that want the continuous-time mode: RK4's relative
 /// errors at |lambda| h = 0.13 are below 1e-6.
@@ -53,9 +54,14 @@ fn rk4_mode(lambda: Complex<f64>, h: f64) -> Complex<f64> {
 /// Pick up the payload at t = 0 on the axis and measure the ringing of the
 /// tool's height about the loaded equilibrium: (omega_d, sigma).
 fn measured_mode(params: &[(&str, f64)]) -> Complex<f64> {
+    measured_mode_with(params, &[])
+}
+
+/// [`measured_mode`] with String parameters set as well.
+fn measured_mode_with(params: &[(&str, f64)], texts: &[(&str, &str)]) -> Complex<f64> {
     let q = joints_at(P_SYM);
-    let z_eq = Out::of(&at_rest(&q, params, true)).tool.z;
-    let mut m = at_rest(&q, params, false);
+    let z_eq = Out::of(&at_rest_with(&q, params, texts, true)).tool.z;
+    let mut m = at_rest_with(&q, params, texts, false);
     set(&mut m, "magnet", 1.0);
     let samples: Vec<(f64, f64)> = record(&mut m, 0.2, FINE)
         .iter()
@@ -265,5 +271,30 @@ pub fn tool_mass_below_the_plate_tilts_it_when_accelerating() {
     assert!(
         (peaks[3].1 - peaks[0].1).abs() > 0.3 * peaks[0].1,
         "tool_com_depth does not change the tilt in motion: {peaks:?}"
+    );
+}
+
+/// `dynamics_model = 'modal'`: the platform's motion about the rigid pose propagated exactly in
+/// its modes (5 ms steps, reported here every 0.25 ms), so the ringing is the continuous
+/// mode itself, not RK4's discrete one (which at 1 ms is 5.1e-4 low): bounds as for the
+/// fine RK4 cases (2e-4, 1e-3). A name that is no model is refused at initialisation, naming
+/// the variable and the choices.
+#[test]
+pub fn modal_model_rings_at_the_continuous_vertical_mode() {
+    let lambda = vertical_mode(&model(&[]));
+    let modal = measured_mode_with(&[], &[("dynamics_model", "modal")]);
+    assert_mode("dynamics_model = modal", modal, lambda, 2e-4, 1e-3);
+    let mut m = model(&[]);
+    m.set_string(super::variable("dynamics_model").vr, "fast")
+        .unwrap();
+    let mut log = super::Capture::default();
+    let err = m
+        .enter_initialization(0.0, None, &mut log)
+        .and_then(|_| m.exit_initialization(&mut log))
+        .expect_err("dynamics_model = fast is refused");
+    let text = err.to_string();
+    assert!(
+        text.contains("dynamics_model") && text.contains("'nonlinear' or 'modal'"),
+        "{text}"
     );
 }
