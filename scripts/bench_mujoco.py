@@ -34,6 +34,7 @@ Timed (minimum of --repeat runs, one process, peers alternated):
 Correctness check: the tool's deviation from the ideal path (the plan's FK) of both, at every
 10 ms point; the largest difference must be within --tolerance (default 2 %) of the FMU's
 largest deviation. Exit status 1 if not. Prints both times, the ratio and the difference.
+`--dynamics-model modal` runs the FMU's modal model instead of its default.
 
 Needs `mujoco` and `fmpy` (pinned in scripts/requirements.txt) and the deltafmu binary (for
 the plan table and, without --fmu, to package the FMU).
@@ -289,11 +290,14 @@ def tool_of(model, states):
     return pos - d * col
 
 
-def fmu_run(fmu, vrs, n_steps):
+def fmu_run(fmu, vrs, n_steps, model_vr=None, model=None):
     """One whole gate run of the FMU through fmpy's ctypes functions (instantiate to
-    terminate, the arrays for fmi2GetReal allocated once); returns the deviations (n, 3)."""
+    terminate, the arrays for fmi2GetReal allocated once), with the String parameter
+    `dynamics_model` set to `model` if given; returns the deviations (n, 3)."""
     import ctypes
     fmu.instantiate(loggingOn=False)
+    if model is not None:
+        fmu.setString([model_vr], [model])
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
@@ -323,6 +327,8 @@ def main():
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--tolerance", type=float, default=0.02,
                     help="largest deviation difference, relative to the FMU's largest deviation")
+    ap.add_argument("--dynamics-model", choices=["nonlinear", "modal"],
+                    help="the FMU's dynamics_model [default: the FMU's default, nonlinear]")
     args = ap.parse_args()
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -358,7 +364,7 @@ def main():
             states = mujoco_run(model, data, start, controls, events)
             mj_times.append(time.perf_counter() - t0)
             t0 = time.perf_counter()
-            dev_fmu = fmu_run(fmu, vrs, n_comm)
+            dev_fmu = fmu_run(fmu, vrs, n_comm, names.get("dynamics_model"), args.dynamics_model)
             fmu_times.append(time.perf_counter() - t0)
 
         # Deviation of MuJoCo's tool from the plan's FK at the 10 ms points.
@@ -373,8 +379,9 @@ def main():
 
     simulated = n_comm * COMM
     mj, ours = min(mj_times), min(fmu_times)
-    print(f"gate program, {simulated:.2f} s simulated, RK4 at {H * 1e3:g} ms in both, "
-          f"minimum of {args.repeat} runs")
+    method = (f"RK4 at {H * 1e3:g} ms in both" if args.dynamics_model != "modal" else
+              f"MuJoCo RK4 at {H * 1e3:g} ms, the FMU's modal model")
+    print(f"gate program, {simulated:.2f} s simulated, {method}, minimum of {args.repeat} runs")
     print(f"  MuJoCo {mujoco.__version__} (rollout, {n_steps} steps): {mj * 1e3:8.3f} ms "
           f"({simulated / mj:8.0f}x real time)")
     print(f"  DeltaRobot.fmu (fmpy, {n_comm} steps of {COMM * 1e3:g} ms): {ours * 1e3:8.3f} ms "

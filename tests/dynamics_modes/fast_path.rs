@@ -244,3 +244,44 @@ fn tangent_stiffness_is_the_nonlinear_models_derivative() {
         assert!(err < tol, "{name}: {err:e}");
     }
 }
+
+/// A rod damping far from proportional to the tangent stiffness couples the modes, which the
+/// modal model leaves out: it is refused at the start, naming the field and the largest
+/// damping it accepts (about 28 N s/m for the default robot, 8 times the default 3.5); the
+/// nonlinear model takes it.
+#[test]
+fn modal_model_refuses_a_damping_that_couples_its_modes() {
+    let g = Geometry::default();
+    let q = deltafmu::kinematics::inverse(&g, &deltafmu::kinematics::Point::new(0.0, 0.0, -0.276))
+        .unwrap();
+    let mut p = Parameters {
+        model: DynamicsModel::Modal,
+        ..Parameters::default()
+    };
+    p.rod.damping = 1e3;
+    let err = Simulator::new(g, p, q).expect_err("c = 1e3 N s/m is refused");
+    match &err {
+        deltafmu::dynamics::DynamicsError::InvalidParameter {
+            field,
+            value,
+            limit,
+        } => {
+            assert_eq!(field, "rod.damping");
+            assert_eq!(*value, 1e3);
+            let largest: f64 = limit
+                .trim_start_matches("<= ")
+                .split_whitespace()
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap();
+            assert!((10.0..100.0).contains(&largest), "{limit}");
+        }
+        other => panic!("{other}"),
+    }
+    p.rod.damping = 10.5;
+    assert!(Simulator::new(g, p, q).is_ok());
+    p.rod.damping = 1e3;
+    p.model = DynamicsModel::Nonlinear;
+    assert!(Simulator::new(g, p, q).is_ok());
+}

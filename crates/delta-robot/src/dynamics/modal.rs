@@ -107,6 +107,35 @@ pub fn tangent(model: &Model, s: &State, pose: &ArmPose) -> (Matrix6<f64>, Matri
     (stiff, axial * model.rod.damping)
 }
 
+/// How far the rod damping is from decoupling in the modes at state `s` (arms at `pose`):
+/// the largest off-diagonal entry of the mass-normalised damping projected on the modes
+/// (1/s, the coupling the modal model leaves out; it is of order `c T / (k^2 l)` of the
+/// diagonal), and the lowest modal frequency (rad/s).
+pub fn damping_coupling(model: &Model, s: &State, pose: &ArmPose) -> (f64, f64) {
+    let (k, c) = tangent(model, s, pose);
+    let rot = model.rotation(s);
+    let inertia = rot * model.mass.inertia * rot.transpose();
+    let Some(chol) = nalgebra::Cholesky::new(inertia) else {
+        return (f64::INFINITY, 0.0);
+    };
+    let l_inv = chol.l().try_inverse().unwrap_or_else(Matrix3::zeros);
+    let mut n = Matrix6::zeros();
+    n.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&(Matrix3::identity() / model.mass.mass.sqrt()));
+    n.fixed_view_mut::<3, 3>(3, 3).copy_from(&l_inv);
+    let (lambdas, v) = symmetric_eigen(&(n * k * n.transpose()), &Matrix6::identity());
+    let d = v.transpose() * n * c * n.transpose() * v;
+    let mut off: f64 = 0.0;
+    for i in 0..6 {
+        for j in 0..6 {
+            if i != j {
+                off = off.max(d[(i, j)].abs());
+            }
+        }
+    }
+    (off, lambdas.min().max(0.0).sqrt())
+}
+
 /// The state one step of the modal model later: from `s` at time `t` (the time of `start`)
 /// to the time of `end`, `h` after it (`mid` at `h / 2`), and the step's modal basis. The
 /// eigenvectors are found by Jacobi rotations from `basis` (the previous step's, which the

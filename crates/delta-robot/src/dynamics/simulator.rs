@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 use super::command::{JointCommand, JointTarget};
 use super::equilibrium::equilibrium;
 use super::integrator::{choose_step, rk4_step, spectral_radius, Vector};
-use super::modal::{modal_step, Stage};
+use super::modal::{damping_coupling, modal_step, Stage};
 use super::model::{ArmPose, Model};
 use super::outputs::Outputs;
 use super::parameters::{Parameters, MODAL_STEP};
@@ -160,6 +160,9 @@ impl Simulator {
                 )
             }
         };
+        if model.modal() {
+            check_modal_damping(&model, &state)?;
+        }
         if step.is_nan() || step < MIN_INTERNAL_STEP {
             return Err(DynamicsError::InvalidParameter {
                 field: "internal integration step (from the stiffest mode of the rods, damping and servo gains)".into(),
@@ -664,6 +667,37 @@ impl StageCache {
         let s = &self.slots[slot];
         (&s.1, &s.2)
     }
+}
+
+/// The largest coupling of the modes by the rod damping the modal model accepts, relative
+/// to the lowest modal frequency (the coupling it leaves out then changes the motion by
+/// about this fraction).
+pub const MAX_MODAL_DAMPING_COUPLING: f64 = 1e-3;
+
+/// The modal model leaves out the damping's coupling of the modes: refuse a rod damping that
+/// makes it matter (at the start pose), naming the largest damping that would not.
+fn check_modal_damping(model: &Model, state: &State) -> Result<(), DynamicsError> {
+    let pose = model.arm_pose(state.theta(), state.theta_dot());
+    let (off, omega_min) = damping_coupling(model, state, &pose);
+    let c = model.params.rod.damping;
+    if off <= MAX_MODAL_DAMPING_COUPLING * omega_min {
+        return Ok(());
+    }
+    let largest = if off.is_finite() && off > 0.0 {
+        c * MAX_MODAL_DAMPING_COUPLING * omega_min / off
+    } else {
+        0.0
+    };
+    Err(DynamicsError::InvalidParameter {
+        field: "rod.damping".into(),
+        value: c,
+        limit: format!(
+            "<= {largest:.3e} N s/m for the modal model (its modes decouple only for damping nearly \
+             proportional to the stiffness: the coupling {off:.3e} 1/s exceeds \
+             MAX_MODAL_DAMPING_COUPLING = {MAX_MODAL_DAMPING_COUPLING:e} of the lowest mode, \
+             {omega_min:.3e} rad/s); use the nonlinear model"
+        ),
+    })
 }
 
 /// The actual arm and rod lengths (nominal plus assembly error) must stay positive.
