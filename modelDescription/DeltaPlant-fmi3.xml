@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="DeltaPlant" instantiationToken="{dfcb9988-446c-56b7-aba0-8f3296a19aca}" description="Delta parallel robot plant (the part Adams plays in the paper): lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction) driven by joint commands and the electromagnet, SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu fmi3-export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="DeltaPlant" instantiationToken="{cf984045-85c7-cb38-022b-71b85787985e}" description="Delta parallel robot plant (the part Adams plays in the paper): lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction) driven by joint commands and the electromagnet, SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu fmi3-export 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="DeltaPlant" canHandleVariableCommunicationStepSize="true" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false" />
   <UnitDefinitions>
     <Unit name="m">
@@ -175,6 +175,9 @@
     <Boolean name="feedforward" valueReference="86" description="Servo inertia/friction feed-forward (drive = 2)" causality="parameter" variability="fixed" start="true" />
     <Boolean name="magnet" valueReference="87" description="Electromagnet command" causality="input" variability="discrete" start="false" />
     <Boolean name="magnet_on" valueReference="88" description="Payload attached" causality="output" variability="discrete" initial="calculated" />
+    <String name="dynamics_model" valueReference="89" description="Equations of motion: 'nonlinear' (full nonlinear model, RK4 at the automatic step, the reference) or 'modal' (rigid motion of the command plus the platform's deflection linearised at each step's start and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly errors, else as 'nonlinear')" causality="parameter" variability="fixed">
+      <Start value="nonlinear" />
+    </String>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="35" dependencies="" />

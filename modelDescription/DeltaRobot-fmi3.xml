@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="DeltaRobot" instantiationToken="{48fe859c-9fc8-80aa-3e80-78ce907264ef}" description="Delta parallel robot: joint trajectory planner (sine-modified, trapezoid, quintic, Adams STEP profiles) and lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction), SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu fmi3-export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="DeltaRobot" instantiationToken="{0d9cf4bf-48be-5fe7-cf14-bea1c0a50350}" description="Delta parallel robot: joint trajectory planner (sine-modified, trapezoid, quintic, Adams STEP profiles) and lumped rigid-flexible dynamics (rigid active arms and motors, spring-damper parallelogram rods, 6-DOF platform with tool and payload, gravity, friction), SI units." author="deltafmu" version="0.1.0" generationTool="deltafmu fmi3-export 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="DeltaRobot" canHandleVariableCommunicationStepSize="true" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false" />
   <UnitDefinitions>
     <Unit name="m">
@@ -192,6 +192,9 @@
     <Boolean name="done" valueReference="101" description="The internal program has finished" causality="output" variability="discrete" initial="calculated" />
     <String name="program" valueReference="102" description="Program (mode = 1): 'gate', a TOML/JSON file path (relative paths: resources/ first), or inline TOML/JSON text" causality="parameter" variability="fixed">
       <Start value="gate" />
+    </String>
+    <String name="dynamics_model" valueReference="103" description="Equations of motion: 'nonlinear' (full nonlinear model, RK4 at the automatic step, the reference) or 'modal' (rigid motion of the command plus the platform's deflection linearised at each step's start and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly errors, else as 'nonlinear')" causality="parameter" variability="fixed">
+      <Start value="nonlinear" />
     </String>
   </ModelVariables>
   <ModelStructure>
