@@ -123,7 +123,7 @@
     <Float64 name="ki" valueReference="28" description="Servo integral gain (drive = 2)" causality="parameter" variability="fixed" declaredType="N.m/(rad.s)" min="0.0" max="1000000000.0" start="600.0" />
     <Float64 name="tau_max" valueReference="29" description="Servo peak torque (drive = 2)" causality="parameter" variability="fixed" declaredType="N.m" min="1e-9" max="1000000.0" start="6.0" />
     <Float64 name="omega_max" valueReference="30" description="Servo no-load speed (drive = 2)" causality="parameter" variability="fixed" declaredType="rad/s:deg/s" min="1e-9" max="1000000.0" start="30.0" />
-    <Float64 name="h_max" valueReference="31" description="Largest internal integration step" causality="parameter" variability="fixed" declaredType="s:ms" min="1e-7" max="0.001" start="0.001" />
+    <Float64 name="h_max" valueReference="31" description="Largest internal integration step of the nonlinear model (dynamics_model = 'nonlinear', or the modal model's fallback with servo drive or assembly errors)" causality="parameter" variability="fixed" declaredType="s:ms" min="1e-7" max="0.001" start="0.001" />
     <Float64 name="theta_cmd" valueReference="32" description="Commanded joint angle, positive downward" causality="input" variability="continuous" declaredType="rad:deg" min="-3.141592653589793" max="3.141592653589793" start="0.0 0.0 0.0">
       <Dimension start="3" />
     </Float64>
@@ -171,12 +171,12 @@
       <Dimension start="6" />
     </Float64>
     <Int32 name="drive" valueReference="84" description="1 = prescribed motion (Adams motion drive), 2 = servo motor" causality="parameter" variability="fixed" min="1" max="2" start="1" />
-    <Int32 name="input_interpolation" valueReference="85" description="1 = C1 cubic through the setpoints, two communication steps late, 2 = linear between the setpoints, one communication step late, 3 = each setpoint held over its step (the joints jump)" causality="parameter" variability="fixed" min="1" max="3" start="1" />
+    <Int32 name="input_interpolation" valueReference="85" description="1 = C1 cubic through the setpoints, two communication steps late, 2 = linear between the setpoints, one communication step late, 3 = each setpoint held over its step (the joints jump; the nonlinear model runs)" causality="parameter" variability="fixed" min="1" max="3" start="1" />
     <Boolean name="feedforward" valueReference="86" description="Servo inertia/friction feed-forward (drive = 2)" causality="parameter" variability="fixed" start="true" />
     <Boolean name="magnet" valueReference="87" description="Electromagnet command" causality="input" variability="discrete" start="false" />
     <Boolean name="magnet_on" valueReference="88" description="Payload attached" causality="output" variability="discrete" initial="calculated" />
-    <String name="dynamics_model" valueReference="89" description="Equations of motion: 'nonlinear' (full nonlinear model, RK4 at the automatic step, the reference) or 'modal' (rigid motion of the command plus the platform's deflection linearised at each step's start and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly errors, else as 'nonlinear')" causality="parameter" variability="fixed">
-      <Start value="nonlinear" />
+    <String name="dynamics_model" valueReference="89" description="Equations of motion: 'modal' (the default: rigid motion of the command plus the platform's deflection linearised over each step and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly errors or held setpoints, else as 'nonlinear') or 'nonlinear' (full nonlinear model, RK4 at the automatic step, the reference)" causality="parameter" variability="fixed">
+      <Start value="modal" />
     </String>
   </ModelVariables>
   <ModelStructure>

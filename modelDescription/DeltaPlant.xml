@@ -163,7 +163,7 @@
     <ScalarVariable name="omega_max" valueReference="29" description="Servo no-load speed (drive = 2)" causality="parameter" variability="fixed">
       <Real unit="rad/s" displayUnit="deg/s" min="0.000000001" max="1000000" start="30" />
     </ScalarVariable>
-    <ScalarVariable name="h_max" valueReference="30" description="Largest internal integration step" causality="parameter" variability="fixed">
+    <ScalarVariable name="h_max" valueReference="30" description="Largest internal integration step of the nonlinear model (dynamics_model = &apos;nonlinear&apos;, or the modal model&apos;s fallback with servo drive or assembly errors)" causality="parameter" variability="fixed">
       <Real unit="s" displayUnit="ms" min="0.0000001" max="0.001" start="0.001" />
     </ScalarVariable>
     <ScalarVariable name="theta_cmd[1]" valueReference="31" description="Commanded joint angle, positive downward" causality="input" variability="continuous">
@@ -325,7 +325,7 @@
     <ScalarVariable name="drive" valueReference="83" description="1 = prescribed motion (Adams motion drive), 2 = servo motor" causality="parameter" variability="fixed">
       <Integer min="1" max="2" start="1" />
     </ScalarVariable>
-    <ScalarVariable name="input_interpolation" valueReference="84" description="1 = C1 cubic through the setpoints, two communication steps late, 2 = linear between the setpoints, one communication step late, 3 = each setpoint held over its step (the joints jump)" causality="parameter" variability="fixed">
+    <ScalarVariable name="input_interpolation" valueReference="84" description="1 = C1 cubic through the setpoints, two communication steps late, 2 = linear between the setpoints, one communication step late, 3 = each setpoint held over its step (the joints jump; the nonlinear model runs)" causality="parameter" variability="fixed">
       <Integer min="1" max="3" start="1" />
     </ScalarVariable>
     <ScalarVariable name="feedforward" valueReference="85" description="Servo inertia/friction feed-forward (drive = 2)" causality="parameter" variability="fixed">
@@ -337,8 +337,8 @@
     <ScalarVariable name="magnet_on" valueReference="87" description="Payload attached" causality="output" variability="discrete" initial="calculated">
       <Boolean />
     </ScalarVariable>
-    <ScalarVariable name="dynamics_model" valueReference="88" description="Equations of motion: &apos;nonlinear&apos; (full nonlinear model, RK4 at the automatic step, the reference) or &apos;modal&apos; (rigid motion of the command plus the platform&apos;s deflection linearised at each step&apos;s start and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly errors, else as &apos;nonlinear&apos;)" causality="parameter" variability="fixed">
-      <String start="nonlinear" />
+    <ScalarVariable name="dynamics_model" valueReference="88" description="Equations of motion: &apos;modal&apos; (the default: rigid motion of the command plus the platform&apos;s deflection linearised over each step and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly errors or held setpoints, else as &apos;nonlinear&apos;) or &apos;nonlinear&apos; (full nonlinear model, RK4 at the automatic step, the reference)" causality="parameter" variability="fixed">
+      <String start="modal" />
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

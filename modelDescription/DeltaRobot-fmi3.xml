@@ -130,7 +130,7 @@
     <Float64 name="a_max" valueReference="33" description="Planner joint acceleration limit" causality="parameter" variability="fixed" declaredType="rad/s2:deg/s2" min="1e-6" max="10000000.0" start="15.707963267948966" />
     <Float64 name="j_max" valueReference="34" description="Planner joint jerk limit" causality="parameter" variability="fixed" declaredType="rad/s3:deg/s3" min="1e-6" max="1000000000.0" start="246.7401100272339" />
     <Float64 name="sample_interval" valueReference="35" description="Planner sampling interval (the paper's 0.01 s)" causality="parameter" variability="fixed" declaredType="s:ms" min="1e-6" max="10.0" start="0.01" />
-    <Float64 name="h_max" valueReference="36" description="Largest internal integration step" causality="parameter" variability="fixed" declaredType="s:ms" min="1e-7" max="0.001" start="0.001" />
+    <Float64 name="h_max" valueReference="36" description="Largest internal integration step of the nonlinear model (dynamics_model = 'nonlinear', or the modal model's fallback with servo drive or assembly errors)" causality="parameter" variability="fixed" declaredType="s:ms" min="1e-7" max="0.001" start="0.001" />
     <Float64 name="theta_cmd" valueReference="37" description="Commanded joint angle (mode = 2), positive downward" causality="input" variability="continuous" declaredType="rad:deg" min="-3.141592653589793" max="3.141592653589793" start="0.0 0.0 0.0">
       <Dimension start="3" />
     </Float64>
@@ -183,7 +183,7 @@
     <Int32 name="mode" valueReference="92" description="1 = run the internal program, 2 = follow the theta_cmd inputs" causality="parameter" variability="fixed" min="1" max="2" start="1" />
     <Int32 name="drive" valueReference="93" description="1 = prescribed motion (Adams motion drive), 2 = servo motor" causality="parameter" variability="fixed" min="1" max="2" start="1" />
     <Int32 name="profile" valueReference="94" description="1 = sine, 2 = trapezoid, 3 = quintic, 4 = adams-step" causality="parameter" variability="fixed" min="1" max="4" start="1" />
-    <Int32 name="input_interpolation" valueReference="95" description="1 = C1 cubic through the setpoints, two communication steps late, 2 = linear between the setpoints, one communication step late, 3 = each setpoint held over its step (the joints jump)" causality="parameter" variability="fixed" min="1" max="3" start="1" />
+    <Int32 name="input_interpolation" valueReference="95" description="1 = C1 cubic through the setpoints, two communication steps late, 2 = linear between the setpoints, one communication step late, 3 = each setpoint held over its step (the joints jump; the nonlinear model runs)" causality="parameter" variability="fixed" min="1" max="3" start="1" />
     <Int32 name="substeps" valueReference="96" description="Sub-moves per move (Cartesian interpolation points; the paper's co-sim 2)" causality="parameter" variability="fixed" min="1" max="1000" start="1" />
     <Int32 name="segment" valueReference="97" description="Current program segment (1-based; 0 before the first move)" causality="output" variability="discrete" initial="calculated" />
     <Boolean name="feedforward" valueReference="98" description="Servo inertia/friction feed-forward (drive = 2)" causality="parameter" variability="fixed" start="true" />
@@ -193,8 +193,8 @@
     <String name="program" valueReference="102" description="Program (mode = 1): 'gate', a TOML/JSON file path (relative paths: resources/ first), or inline TOML/JSON text" causality="parameter" variability="fixed">
       <Start value="gate" />
     </String>
-    <String name="dynamics_model" valueReference="103" description="Equations of motion: 'nonlinear' (full nonlinear model, RK4 at the automatic step, the reference) or 'modal' (rigid motion of the command plus the platform's deflection linearised at each step's start and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly errors, else as 'nonlinear')" causality="parameter" variability="fixed">
-      <Start value="nonlinear" />
+    <String name="dynamics_model" valueReference="103" description="Equations of motion: 'modal' (the default: rigid motion of the command plus the platform's deflection linearised over each step and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly errors or held setpoints, else as 'nonlinear') or 'nonlinear' (full nonlinear model, RK4 at the automatic step, the reference)" causality="parameter" variability="fixed">
+      <Start value="modal" />
     </String>
   </ModelVariables>
   <ModelStructure>

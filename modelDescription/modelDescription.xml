@@ -178,7 +178,7 @@
     <ScalarVariable name="sample_interval" valueReference="34" description="Planner sampling interval (the paper&apos;s 0.01 s)" causality="parameter" variability="fixed">
       <Real unit="s" displayUnit="ms" min="0.000001" max="10" start="0.01" />
     </ScalarVariable>
-    <ScalarVariable name="h_max" valueReference="35" description="Largest internal integration step" causality="parameter" variability="fixed">
+    <ScalarVariable name="h_max" valueReference="35" description="Largest internal integration step of the nonlinear model (dynamics_model = &apos;nonlinear&apos;, or the modal model&apos;s fallback with servo drive or assembly errors)" causality="parameter" variability="fixed">
       <Real unit="s" displayUnit="ms" min="0.0000001" max="0.001" start="0.001" />
     </ScalarVariable>
     <ScalarVariable name="theta_cmd[1]" valueReference="36" description="Commanded joint angle (mode = 2), positive downward" causality="input" variability="continuous">
@@ -355,7 +355,7 @@
     <ScalarVariable name="profile" valueReference="93" description="1 = sine, 2 = trapezoid, 3 = quintic, 4 = adams-step" causality="parameter" variability="fixed">
       <Integer min="1" max="4" start="1" />
     </ScalarVariable>
-    <ScalarVariable name="input_interpolation" valueReference="94" description="1 = C1 cubic through the setpoints, two communication steps late, 2 = linear between the setpoints, one communication step late, 3 = each setpoint held over its step (the joints jump)" causality="parameter" variability="fixed">
+    <ScalarVariable name="input_interpolation" valueReference="94" description="1 = C1 cubic through the setpoints, two communication steps late, 2 = linear between the setpoints, one communication step late, 3 = each setpoint held over its step (the joints jump; the nonlinear model runs)" causality="parameter" variability="fixed">
       <Integer min="1" max="3" start="1" />
     </ScalarVariable>
     <ScalarVariable name="substeps" valueReference="95" description="Sub-moves per move (Cartesian interpolation points; the paper&apos;s co-sim 2)" causality="parameter" variability="fixed">
@@ -379,8 +379,8 @@
     <ScalarVariable name="program" valueReference="101" description="Program (mode = 1): &apos;gate&apos;, a TOML/JSON file path (relative paths: resources/ first), or inline TOML/JSON text" causality="parameter" variability="fixed">
       <String start="gate" />
     </ScalarVariable>
-    <ScalarVariable name="dynamics_model" valueReference="102" description="Equations of motion: &apos;nonlinear&apos; (full nonlinear model, RK4 at the automatic step, the reference) or &apos;modal&apos; (rigid motion of the command plus the platform&apos;s deflection linearised at each step&apos;s start and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly errors, else as &apos;nonlinear&apos;)" causality="parameter" variability="fixed">
-      <String start="nonlinear" />
+    <ScalarVariable name="dynamics_model" valueReference="102" description="Equations of motion: &apos;modal&apos; (the default: rigid motion of the command plus the platform&apos;s deflection linearised over each step and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly errors or held setpoints, else as &apos;nonlinear&apos;) or &apos;nonlinear&apos; (full nonlinear model, RK4 at the automatic step, the reference)" causality="parameter" variability="fixed">
+      <String start="modal" />
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -17,8 +17,9 @@ The same robot in both (default parameters of DeltaRobot.fmu, prescribed drive):
   about its motor axis with an armature of 1e9 kg m^2 and a motor whose torque is that
   armature times the plan's acceleration at mid-step (gear = armature, control = acceleration), so the rods' reactions move it by far
   less than a nanometre; angle and rate start on the plan;
-* gravity 9.81 m/s^2; RK4 with a 1 ms step in both (MuJoCo `integrator="RK4"`, the FMU's
-  default internal step); the payload attached and released at the plan's magnet instants
+* gravity 9.81 m/s^2; RK4 with a 1 ms step in MuJoCo (`integrator="RK4"`) and, with
+  `--dynamics-model nonlinear`, in the FMU (that model's internal step; by default the FMU
+  runs its modal model); the payload attached and released at the plan's magnet instants
   (the times the FMU logs; MuJoCo splits the step that holds an event into two, so that
   its grid stays on whole milliseconds, the FMU restarts its grid there); both start at rest in static equilibrium
   (MuJoCo settles with extra damping first, untimed).
@@ -34,7 +35,8 @@ Timed (minimum of --repeat runs, one process, peers alternated):
 Correctness check: the tool's deviation from the ideal path (the plan's FK) of both, at every
 10 ms point; the largest difference must be within --tolerance (default 2 %) of the FMU's
 largest deviation. Exit status 1 if not. Prints both times, the ratio and the difference.
-`--dynamics-model modal` runs the FMU's modal model instead of its default.
+`--dynamics-model nonlinear` runs the FMU's nonlinear model (RK4 at 1 ms, MuJoCo's method) instead
+of its default, the modal model.
 
 Needs `mujoco` and `fmpy` (pinned in scripts/requirements.txt) and the deltafmu binary (for
 the plan table and, without --fmu, to package the FMU).
@@ -328,7 +330,7 @@ def main():
     ap.add_argument("--tolerance", type=float, default=0.02,
                     help="largest deviation difference, relative to the FMU's largest deviation")
     ap.add_argument("--dynamics-model", choices=["nonlinear", "modal"],
-                    help="the FMU's dynamics_model [default: the FMU's default, nonlinear]")
+                    help="the FMU's dynamics_model [default: the FMU's default, modal]")
     args = ap.parse_args()
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -379,7 +381,7 @@ def main():
 
     simulated = n_comm * COMM
     mj, ours = min(mj_times), min(fmu_times)
-    method = (f"RK4 at {H * 1e3:g} ms in both" if args.dynamics_model != "modal" else
+    method = (f"RK4 at {H * 1e3:g} ms in both" if args.dynamics_model == "nonlinear" else
               f"MuJoCo RK4 at {H * 1e3:g} ms, the FMU's modal model")
     print(f"gate program, {simulated:.2f} s simulated, {method}, minimum of {args.repeat} runs")
     print(f"  MuJoCo {mujoco.__version__} (rollout, {n_steps} steps): {mj * 1e3:8.3f} ms "

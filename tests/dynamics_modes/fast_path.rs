@@ -25,8 +25,18 @@ use nalgebra::Vector3;
 
 /// The gate run of `params` with `model` (and `fixed_step`), outputs every 10 ms.
 fn gate_run(params: Parameters, model: DynamicsModel, fixed_step: Option<f64>) -> Vec<Outputs> {
+    gate_run_with(&PlannerSettings::default(), params, model, fixed_step)
+}
+
+/// [`gate_run`] planned with `settings`.
+fn gate_run_with(
+    settings: &PlannerSettings,
+    params: Parameters,
+    model: DynamicsModel,
+    fixed_step: Option<f64>,
+) -> Vec<Outputs> {
     let g = Geometry::default();
-    let plan = Plan::new(&g, &Program::gate(), &PlannerSettings::default()).unwrap();
+    let plan = Plan::new(&g, &Program::gate(), settings).unwrap();
     let follower = PlanFollower::new(plan.clone());
     let mut p = params;
     p.model = model;
@@ -106,6 +116,35 @@ fn modal_model_follows_the_nonlinear_reference_on_the_gate() {
     check("gate", Parameters::default(), [5e-3, 5e-3, 1e-2]);
 }
 
+/// Every profile: the Adams STEP one (the paper's baselines) jumps in acceleration at every
+/// move's start and end, which a step's quadratic forcing cannot follow across; the follower
+/// starts a step there (`acceleration_jumps`). Same tolerances as the gate.
+#[test]
+fn modal_model_follows_the_nonlinear_reference_for_every_profile() {
+    use deltafmu::planner::ProfileKind;
+    for kind in [
+        ProfileKind::AdamsStep,
+        ProfileKind::Trapezoid,
+        ProfileKind::Quintic,
+    ] {
+        let settings = PlannerSettings {
+            kind,
+            ..PlannerSettings::default()
+        };
+        let p = Parameters::default();
+        let reference = gate_run_with(&settings, p, DynamicsModel::Nonlinear, Some(1e-5));
+        let fast = gate_run_with(&settings, p, DynamicsModel::Modal, None);
+        let e = compare(&format!("{kind:?} (modal)"), &fast, &reference);
+        assert!(
+            e.deviation < 5e-3,
+            "{kind:?}: deviation error {:.3e}",
+            e.deviation
+        );
+        assert!(e.torque < 5e-3, "{kind:?}: torque error {:.3e}", e.torque);
+        assert!(e.rod < 1e-2, "{kind:?}: rod force error {:.3e}", e.rod);
+    }
+}
+
 #[test]
 fn modal_model_follows_the_nonlinear_reference_with_a_heavy_payload() {
     let mut p = Parameters::default();
@@ -123,16 +162,61 @@ fn modal_model_follows_the_nonlinear_reference_with_stiff_rods() {
     check("stiff rods", p, [1e-2, 1e-2, 2e-2]);
 }
 
-/// A free oscillation at R1 with the arms held, rod damping and friction zero, at the modal
-/// model's default step (the kick of the nonlinear model's energy test): after 10 s the
-/// energy above the equilibrium's is within 1 % of the injected one.
+/// The gate through the DeltaRobot FMU model at its default settings (the modal model,
+/// mode 1, 10 ms communication steps, read through its variables as a master reads them)
+/// against the 10 us nonlinear reference: the tool deviation within 0.5 % of its largest
+/// value (issue #15, goal 1).
+#[test]
+fn the_fmus_default_gate_run_is_within_half_a_percent_of_the_reference() {
+    use deltafmu::cosim::{CoSimModel, InstanceContext, NullLogger};
+    use deltafmu::robot::DeltaRobot;
+    let vr = |name: &str| {
+        DeltaRobot::variables()
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap_or_else(|| panic!("no {name}"))
+            .vr
+    };
+    let mut m = DeltaRobot::new(&InstanceContext::default());
+    assert_eq!(m.get_string(vr("dynamics_model")).unwrap(), "modal");
+    let reference = gate_run(Parameters::default(), DynamicsModel::Nonlinear, Some(1e-5));
+    m.enter_initialization(0.0, None, &mut NullLogger).unwrap();
+    m.exit_initialization(&mut NullLogger).unwrap();
+    let dev = ["deviation.x", "deviation.y", "deviation.z"].map(vr);
+    let scale = reference
+        .iter()
+        .map(|o| o.deviation.amax())
+        .fold(0.0, f64::max);
+    let mut worst: f64 = 0.0;
+    for (k, r) in reference.iter().enumerate() {
+        m.do_step(k as f64 * 0.01, 0.01, &mut NullLogger).unwrap();
+        for (i, &v) in dev.iter().enumerate() {
+            worst = worst.max((m.get_real(v).unwrap() - r.deviation[i]).abs());
+        }
+    }
+    println!(
+        "FMU defaults: deviation error {:.3e} of {scale:.3e} m",
+        worst / scale
+    );
+    assert!(scale > 1e-5, "the reference deviates {scale:e} m");
+    assert!(
+        worst / scale < 5e-3,
+        "deviation error {:.3e}",
+        worst / scale
+    );
+}
+
+/// A free oscillation at R1 with the arms held, rod damping and friction zero, at the FMU's
+/// default settings (the modal model at its default step; the kick of the nonlinear model's
+/// energy test): after 10 s the energy above the equilibrium's is within 1 % of the injected
+/// one.
 #[test]
 fn modal_model_keeps_a_free_oscillations_energy() {
     let g = Geometry::default();
-    let mut p = Parameters {
-        model: DynamicsModel::Modal,
-        ..Parameters::default()
-    };
+    let mut p = deltafmu::robot::configuration::Config::default()
+        .parameters()
+        .unwrap();
+    assert_eq!(p.model, DynamicsModel::Modal, "the FMU's default model");
     p.rod.damping = 0.0;
     p.arm.viscous = 0.0;
     p.arm.coulomb = 0.0;
@@ -284,4 +368,83 @@ fn modal_model_refuses_a_damping_that_couples_its_modes() {
     p.rod.damping = 1e3;
     p.model = DynamicsModel::Nonlinear;
     assert!(Simulator::new(g, p, q).is_ok());
+}
+
+/// External mode (mode 2) with communication steps shorter than the modal step and no input
+/// derivatives: the master sets the plan's joint angles every `h` and the FMU plays them with
+/// its C1 cubic rule. Each step's command is defined from that step's start only, so the
+/// modal model must start its step there, not at its last 5 ms grid point (it would evaluate
+/// the new command before its start: a false deflection as large as the real ones). Against
+/// the nonlinear model at a 10 us step fed the same setpoints: the tool deviation within
+/// 0.1 % of its largest value, for 1 ms and 3 ms steps (3 ms: steps that straddle the grid),
+/// cubic and linear rules (measured 2e-6 to 1e-5; starting at the old grid point gave 0.2 %
+/// to 1 %).
+#[test]
+fn modal_model_follows_external_setpoints_on_steps_shorter_than_its_own() {
+    use deltafmu::cosim::{CoSimModel, InstanceContext, NullLogger};
+    use deltafmu::robot::DeltaRobot;
+    let vr = |name: &str| {
+        DeltaRobot::variables()
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap_or_else(|| panic!("no {name}"))
+            .vr
+    };
+    let g = Geometry::default();
+    let plan = Plan::new(&g, &Program::gate(), &PlannerSettings::default()).unwrap();
+    let cmd = ["theta_cmd[1]", "theta_cmd[2]", "theta_cmd[3]"].map(vr);
+    let dev = ["deviation.x", "deviation.y", "deviation.z"].map(vr);
+    let run = |model: &str, rule: i32, h: f64, stop: f64| {
+        let mut m = DeltaRobot::new(&InstanceContext::default());
+        m.set_integer(vr("mode"), 2).unwrap();
+        m.set_integer(vr("input_interpolation"), rule).unwrap();
+        m.set_string(vr("dynamics_model"), model).unwrap();
+        if model == "nonlinear" {
+            m.set_real(vr("h_max"), 1e-5).unwrap();
+        }
+        let q0 = plan.state_at(0.0).q;
+        for i in 0..3 {
+            m.set_real(cmd[i], q0[i]).unwrap();
+        }
+        m.enter_initialization(0.0, None, &mut NullLogger).unwrap();
+        m.exit_initialization(&mut NullLogger).unwrap();
+        let n = (stop / h).round() as usize;
+        let mut out = Vec::with_capacity(n);
+        for k in 0..n {
+            let t = k as f64 * h;
+            let q = plan.state_at(t).q;
+            for i in 0..3 {
+                m.set_real(cmd[i], q[i]).unwrap();
+            }
+            m.do_step(t, h, &mut NullLogger).unwrap();
+            out.push(dev.map(|v| m.get_real(v).unwrap()));
+        }
+        out
+    };
+    // The first move of the gate and the start of the second (no payload switch: the magnet
+    // input stays off).
+    let stop = 0.9;
+    for (rule, h) in [(1, 1e-3), (1, 3e-3), (2, 3e-3)] {
+        let reference = run("nonlinear", rule, h, stop);
+        let fast = run("modal", rule, h, stop);
+        let scale = reference
+            .iter()
+            .flatten()
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        let worst = fast
+            .iter()
+            .flatten()
+            .zip(reference.iter().flatten())
+            .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+        println!(
+            "external, rule {rule}, h = {h} s: deviation error {:.3e} of {scale:.3e} m",
+            worst / scale
+        );
+        assert!(scale > 1e-5, "the reference deviates {scale:e} m");
+        assert!(
+            worst / scale < 1e-3,
+            "rule {rule}, h = {h}: deviation error {:.3e}",
+            worst / scale
+        );
+    }
 }

@@ -1,11 +1,12 @@
-//! Load-run-unload cycles of the release `DeltaRobot` library under valgrind (issue 17, item
-//! 11): unloading loses nothing. `tests/fixtures/unload_cycle.c` dlopens the library,
+//! Load-run-unload cycles of the release `DeltaRobot` libraries, FMI 2.0 and FMI 3.0, under
+//! valgrind (issue 17, item 11; issue 13): unloading loses nothing. `tests/fixtures/unload_cycle.c` dlopens the library,
 //! instantiates, initialises, steps, gets, serialises, deserialises and frees FMU states,
 //! terminates, frees and dlcloses, three times over; on worker threads (the library is then
 //! really unmapped at each dlclose, which the harness checks) and on the main thread (where the
 //! Rust runtime's thread-local destructors keep it loaded until exit). Before the library
 //! freed its once-built values at unload (`fmi2_export::unload`), each worker-thread cycle
-//! lost 28 512 bytes ("definitely lost", 85 536 for three cycles).
+//! lost 28 512 bytes ("definitely lost", 85 536 for three cycles); before the FMI 3.0 layer
+//! gave back its layouts (`fmi3_export::unload`), each FMI 3.0 cycle lost about 10 kB.
 //!
 //! Needs `cc` and `valgrind` (scripts/setup.sh installs valgrind with DELTAFMU_SETUP_TESTS=1);
 //! without valgrind the test is skipped, or fails under DELTAFMU_REQUIRE_ALL=1.
@@ -13,7 +14,7 @@
 use std::path::Path;
 use std::process::Command;
 
-use deltafmu::fmus::FmuKind;
+use deltafmu::fmus::{FmiVersion, FmuKind};
 
 fn skip(test: &str, reason: &str) {
     if std::env::var_os("DELTAFMU_REQUIRE_ALL").is_some_and(|v| v == "1") {
@@ -45,12 +46,6 @@ fn leaked(report: &str, kind: &str) -> u64 {
 #[test]
 fn unloading_the_library_loses_no_memory() {
     const TEST: &str = "unloading_the_library_loses_no_memory";
-    let lib = FmuKind::DeltaRobot.release_library();
-    assert!(
-        lib.is_file(),
-        "{} missing: run `cargo build --release` first (scripts/test.sh does)",
-        lib.display()
-    );
     if !Command::new("valgrind")
         .arg("--version")
         .output()
@@ -69,23 +64,35 @@ fn unloading_the_library_loses_no_memory() {
         .status()
         .expect("cc is needed for this test");
     assert!(built.success(), "cannot compile {}", source.display());
-    let guid = FmuKind::DeltaRobot.guid();
-    for mode in ["thread", "main"] {
-        let out = Command::new("valgrind")
-            .args(["--leak-check=full", "--error-exitcode=99"])
-            .arg(&harness)
-            .arg(&lib)
-            .args([guid.as_str(), "3", mode])
-            .output()
-            .unwrap();
-        let report = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success(), "{mode}: {}\n{report}", out.status);
-        for kind in ["definitely lost", "indirectly lost", "possibly lost"] {
-            assert_eq!(leaked(&report, kind), 0, "{mode}: {kind}\n{report}");
-        }
-        if mode == "thread" {
-            // Unmapped at every dlclose: nothing of the library's is even reachable.
-            assert_eq!(leaked(&report, "still reachable"), 0, "{report}");
+    let kind = FmuKind::DeltaRobot;
+    for (version, token, fmi) in [
+        (FmiVersion::V2, kind.guid(), "2"),
+        (FmiVersion::V3, kind.instantiation_token(), "3"),
+    ] {
+        let lib = kind.release_library_for(version).unwrap();
+        assert!(
+            lib.is_file(),
+            "{} missing: run `cargo build --release` first (scripts/test.sh does)",
+            lib.display()
+        );
+        for mode in ["thread", "main"] {
+            let out = Command::new("valgrind")
+                .args(["--leak-check=full", "--error-exitcode=99"])
+                .arg(&harness)
+                .arg(&lib)
+                .args([token.as_str(), "3", mode, fmi])
+                .output()
+                .unwrap();
+            let report = String::from_utf8_lossy(&out.stderr);
+            let what = format!("FMI {fmi}, {mode}");
+            assert!(out.status.success(), "{what}: {}\n{report}", out.status);
+            for kind in ["definitely lost", "indirectly lost", "possibly lost"] {
+                assert_eq!(leaked(&report, kind), 0, "{what}: {kind}\n{report}");
+            }
+            if mode == "thread" {
+                // Unmapped at every dlclose: nothing of the library's is even reachable.
+                assert_eq!(leaked(&report, "still reachable"), 0, "{what}: {report}");
+            }
         }
     }
 }

@@ -360,7 +360,7 @@ pub fn drive_selects_prescribed_or_servo_motion() {
     // drive = 2: the servo lags during the moves (but within 0.01 rad, its
     // documented tracking) and settles on the command at rest. The servo
     // also needs the finer internal step (its velocity loop kv / I_total is
-    // the fastest pole, docs/dynamics.md: 0.5 ms against 1 ms).
+    // the fastest pole, docs/dynamics.md: 0.5 ms against the nonlinear model's 1 ms).
     let mut steps = Vec::new();
     let mut lags = Vec::new();
     for drive in [1.0, 2.0] {
@@ -380,5 +380,7 @@ pub fn drive_selects_prescribed_or_servo_motion() {
         last < 1e-5,
         "servo error {last} rad 0.5 s after the program"
     );
-    assert_eq!(steps, vec![1e-3, 5e-4]);
+    // Prescribed: the FMU's default modal model's step; servo: the nonlinear model (the modal
+    // model needs prescribed drive) at the servo's step.
+    assert_eq!(steps, vec![deltafmu::dynamics::MODAL_STEP, 5e-4]);
 }

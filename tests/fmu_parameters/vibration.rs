@@ -177,11 +177,17 @@ pub fn h_max_caps_the_internal_step() {
     // logs it when it plans its program; here the program starts on the axis.
     let program = "[[waypoint]]\nname = \"A\"\nposition_mm = [0, 0, -320]\n\
                    [[waypoint]]\nname = \"B\"\nposition_mm = [0, 10, -320]\n";
-    let logged = |h_max: f64| {
+    // h_max is the nonlinear model's (the modal model's step is MODAL_STEP, checked last).
+    let nonlinear = [("dynamics_model", "nonlinear")];
+    let logged_with = |h_max: f64, texts: &[(&str, &str)]| {
         let mut m = model(&[("h_max", h_max)]);
+        for &(name, text) in texts {
+            m.set_string(super::variable(name).vr, text).unwrap();
+        }
         set_program(&mut m, program);
         internal_step(&init(&mut m))
     };
+    let logged = |h_max: f64| logged_with(h_max, &nonlinear);
     assert_eq!(logged(1e-3), 1e-3, "default: 1 / rho > 1 ms here");
     for (h_max, h) in [(7e-4, 5e-4), (3e-4, 2.5e-4), (1e-4, 1e-4), (1e-7, 1e-7)] {
         let got = logged(h_max);
@@ -195,8 +201,8 @@ pub fn h_max_caps_the_internal_step() {
     // fast) and for h = 0.25 ms (1e-6 off the continuous mode); the bounds
     // (1e-4, 1e-3; measured 3e-5, 3e-6) are well inside that difference.
     let lambda = vertical_mode(&model(&[]));
-    let coarse = measured_mode(&[("h_max", 1e-3)]);
-    let fine = measured_mode(&[("h_max", FINE)]);
+    let coarse = measured_mode_with(&[("h_max", 1e-3)], &nonlinear);
+    let fine = measured_mode_with(&[("h_max", FINE)], &nonlinear);
     assert_mode("h_max = 1 ms", coarse, rk4_mode(lambda, 1e-3), 1e-4, 1e-3);
     assert_mode("h_max = 0.25 ms", fine, rk4_mode(lambda, FINE), 1e-4, 1e-3);
     assert!(
@@ -204,6 +210,10 @@ pub fn h_max_caps_the_internal_step() {
         "the step changes the frequency by {}",
         coarse.im / fine.im - 1.0
     );
+    // The FMU's default, the modal model, steps MODAL_STEP whatever h_max says.
+    for h_max in [1e-3, 1e-4] {
+        assert_eq!(logged_with(h_max, &[]), deltafmu::dynamics::MODAL_STEP);
+    }
 }
 
 /// The tool point's acceleration along the plan (central differences of FK

@@ -244,21 +244,31 @@ fn errors_are_explained_with_logging_off() {
     };
     let fmu = Fmu::open(&fmu).unwrap();
     assert!(fmu.reports_errors_without_logging());
-    // Rod damping this high needs an internal step below MIN_INTERNAL_STEP: initialisation
-    // fails, and the FMU says why.
-    let options = SimulationOptions {
-        stop: Some(0.05),
-        step: Some(0.01),
-        params: vec![("c_rod".into(), Value::Real(1e9))],
-        ..SimulationOptions::default()
-    };
-    assert!(!options.debug_logging);
-    let e = simulate(&fmu, &options, &mut |_, _| {}).unwrap_err();
-    let text = format!("{e:#}");
-    assert!(
-        text.contains("MIN_INTERNAL_STEP") && text.contains("fmi2ExitInitializationMode"),
-        "the FMU's explanation is missing: {text}"
-    );
+    // Rod damping this high couples the modes of the default modal model, and the nonlinear
+    // model would need an internal step below MIN_INTERNAL_STEP: initialisation fails either
+    // way, and the FMU says why.
+    for (model, why) in [
+        (None, "c_rod = 1000000000 rejected"),
+        (Some("nonlinear"), "MIN_INTERNAL_STEP"),
+    ] {
+        let mut params = vec![("c_rod".to_string(), Value::Real(1e9))];
+        if let Some(model) = model {
+            params.push(("dynamics_model".into(), Value::String(model.into())));
+        }
+        let options = SimulationOptions {
+            stop: Some(0.05),
+            step: Some(0.01),
+            params,
+            ..SimulationOptions::default()
+        };
+        assert!(!options.debug_logging);
+        let e = simulate(&fmu, &options, &mut |_, _| {}).unwrap_err();
+        let text = format!("{e:#}");
+        assert!(
+            text.contains(why) && text.contains("fmi2ExitInitializationMode"),
+            "{model:?}: the FMU's explanation is missing: {text}"
+        );
+    }
     // A run that works gives the same values with and without debug logging.
     let quiet = SimulationOptions {
         stop: Some(0.2),

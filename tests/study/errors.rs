@@ -312,8 +312,15 @@ fn fmu_parameters_reach_the_plant_and_the_planner_stays_nominal() {
         }
         rows
     };
-    let nominal = run(&[]);
-    let off = run(&[("zero_offset[1]", "0.01"), ("zero_offset[3]", "-0.01")]);
+    // One model for both runs: with assembly errors the plant runs the nonlinear model, and
+    // the nominal robot's default (the modal model) evaluates the command at instants that
+    // differ by rounding, so tool_ideal would agree only to 1e-18 m, not bit for bit.
+    let nominal = run(&[("dynamics_model", "nonlinear")]);
+    let off = run(&[
+        ("dynamics_model", "nonlinear"),
+        ("zero_offset[1]", "0.01"),
+        ("zero_offset[3]", "-0.01"),
+    ]);
     let mut max_dx = 0.0_f64;
     for (a, b) in nominal.iter().zip(&off) {
         assert_eq!(a[0], b[0], "the plan does not see the errors");

@@ -307,8 +307,9 @@ fn failing_cases_are_recorded_not_fatal() {
         "{}",
         out.rows[1][s + 1]
     );
+    // c_rod = 1e9 couples the modes of the default modal model: refused under its name.
     assert!(
-        out.rows[2][s + 1].contains("step"),
+        out.rows[2][s + 1].contains("c_rod = 1000000000 rejected"),
         "{}",
         out.rows[2][s + 1]
     );

@@ -28,18 +28,46 @@ pub fn magnet_events(plan: &Plan) -> Vec<(f64, bool)> {
         .collect()
 }
 
+/// Times (s) at which the joint acceleration of `plan` jumps, ascending, without repeats: the
+/// start and the end of every move whose profile starts or ends with a non-zero acceleration
+/// (the Adams STEP profile; the others start and end at rest in acceleration too).
+pub fn acceleration_jumps(plan: &Plan) -> Vec<f64> {
+    // Rounding leaves ~1e-16 of the peak where the shape is zero (sin 2 pi).
+    let floor = 1e-9 * plan.settings().a_max;
+    let mut times = Vec::new();
+    for m in plan.moves() {
+        let d = m.motion.duration();
+        if m.motion.state(0.0).qdd.amax() > floor {
+            times.push(m.start_s);
+        }
+        if m.motion.state(d).qdd.amax() > floor {
+            times.push(m.end_s());
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    times.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * a.abs().max(1.0));
+    times
+}
+
 /// A plan and its magnet events, followed by a [`Simulator`].
 #[derive(Clone, Debug)]
 pub struct PlanFollower {
     plan: Plan,
     events: Vec<(f64, bool)>,
+    /// [`acceleration_jumps`] of the plan.
+    jumps: Vec<f64>,
 }
 
 impl PlanFollower {
     /// Follow `plan`.
     pub fn new(plan: Plan) -> Self {
         let events = magnet_events(&plan);
-        Self { plan, events }
+        let jumps = acceleration_jumps(&plan);
+        Self {
+            plan,
+            events,
+            jumps,
+        }
     }
 
     /// The plan followed.
@@ -55,7 +83,10 @@ impl PlanFollower {
     /// Advance `sim` to `t_end` along the plan. Every magnet event in `(t0, t_end]` (with a
     /// relative tolerance of 1e-12, so an event on a step boundary is taken once) first
     /// advances to the event and switches the payload there; `on_switch(t, attached)` is told
-    /// of each switch.
+    /// of each switch. At every acceleration jump in `(t0, t_end)` the simulator advances to
+    /// the jump and starts its next step there ([`Simulator::begin_command`]), and each
+    /// stretch between jumps is commanded with the acceleration of its own side of them
+    /// ([`Piece`]), so that no integration step spans a jump or sees the far side of one.
     pub fn advance(
         &self,
         sim: &mut Simulator,
@@ -64,13 +95,75 @@ impl PlanFollower {
     ) -> Result<(), DynamicsError> {
         let t0 = sim.time();
         let tol = 1e-12 * t_end.abs().max(1.0);
-        for &(te, on) in &self.events {
-            if te > t0 + tol && te <= t_end + tol {
-                sim.advance(te.min(t_end), &self.plan)?;
+        let inside = |t: f64| t > t0 + tol && t <= t_end + tol;
+        let mut events = self.events.iter().filter(|e| inside(e.0)).peekable();
+        let mut jumps = self.jumps.iter().filter(|&&t| inside(t)).peekable();
+        loop {
+            let event = events.peek().map(|e| e.0);
+            let jump = jumps.peek().copied().copied();
+            let event_first = match (event, jump) {
+                (None, None) => break,
+                (Some(te), Some(tj)) => te <= tj + tol,
+                (Some(_), None) => true,
+                (None, Some(_)) => false,
+            };
+            if event_first {
+                let (te, on) = *events.next().expect("peeked");
+                // A switch restarts the grid: a jump at the same instant is taken with it.
+                if jump.is_some_and(|tj| (te - tj).abs() <= tol) {
+                    jumps.next();
+                }
+                sim.advance(te.min(t_end), &self.piece(sim.time(), tol))?;
                 sim.set_payload_attached(on);
                 on_switch(te, on);
+            } else {
+                let tj = *jumps.next().expect("peeked");
+                sim.advance(tj.min(t_end), &self.piece(sim.time(), tol))?;
+                sim.begin_command();
             }
         }
-        sim.advance(t_end, &self.plan)
+        sim.advance(t_end, &self.piece(sim.time(), tol))
+    }
+
+    /// The stretch of the plan between the acceleration jumps around `t` (the last at or
+    /// before `t`, within `tol`, and the next after it).
+    fn piece(&self, t: f64, tol: f64) -> Piece<'_> {
+        let next = self.jumps.partition_point(|&j| j <= t + tol);
+        Piece {
+            plan: &self.plan,
+            lo: next
+                .checked_sub(1)
+                .map_or(f64::NEG_INFINITY, |i| self.jumps[i]),
+            hi: self.jumps.get(next).copied().unwrap_or(f64::INFINITY),
+        }
+    }
+}
+
+/// How far inside a stretch between acceleration jumps its end accelerations are taken (s):
+/// the plan's state exactly at a jump is one side's, which may not be the stretch's.
+const JUMP_SIDE: f64 = 1e-9;
+
+/// The plan between two acceleration jumps `lo < hi` (or none): its exact angles and rates
+/// everywhere (they are continuous at a jump), and within [`JUMP_SIDE`] of either end the
+/// acceleration of this side of the jump (from `JUMP_SIDE` inside; the jerk times that,
+/// ~1e-5 rad/s^2 at the STEP profile's, is the error).
+struct Piece<'a> {
+    plan: &'a Plan,
+    lo: f64,
+    hi: f64,
+}
+
+impl JointCommand for Piece<'_> {
+    fn target(&self, t: f64) -> JointTarget {
+        let mut target = self.plan.target(t);
+        if t - self.lo < JUMP_SIDE || self.hi - t < JUMP_SIDE {
+            let inner = if self.hi - self.lo > 2.0 * JUMP_SIDE {
+                t.max(self.lo + JUMP_SIDE).min(self.hi - JUMP_SIDE)
+            } else {
+                0.5 * (self.lo + self.hi)
+            };
+            target.qdd = self.plan.state_at(inner).qdd;
+        }
+        target
     }
 }

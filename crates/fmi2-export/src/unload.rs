@@ -44,6 +44,13 @@ impl Drop for Entry {
 /// Free what the library built once, if no FMI call is in progress (module docs). Runs as
 /// the library's destructor; returns whether it freed.
 pub fn release() -> bool {
+    release_with(|| {})
+}
+
+/// [`release`], with `forget` run once the gate is closed and before the kept values are
+/// freed: a layer over this one (the FMI 3.0 export) empties its own caches of kept values
+/// there.
+pub fn release_with(forget: fn()) -> bool {
     if GATE
         .compare_exchange(0, CLOSED, Ordering::AcqRel, Ordering::Acquire)
         .is_err()
@@ -52,6 +59,7 @@ pub fn release() -> bool {
     }
     crate::model_description::forget_guids();
     crate::panic_guard::uninstall_hook();
+    forget();
     // SAFETY: the gate is closed with no call inside, so no FMI function runs now or later
     // (each holds an `Entry`, refused from now on); the only other holders of kept values,
     // the model's table caches and the GUID memo, are statics of this library read only by

@@ -103,9 +103,9 @@ impl Layout {
         self.vars.iter().find(|v| v.name == name)
     }
 
-    /// The layout of model `M`, computed once per process.
+    /// The layout of model `M`, computed once per process (or per load of the library: kept
+    /// with [`fmu_model::statics::keep`], given back at unload with [`Layout::forget_all`]).
     pub fn of<M: CoSimModel>() -> &'static Layout {
-        static CACHE: RwLock<BTreeMap<TypeId, &'static Layout>> = RwLock::new(BTreeMap::new());
         let key = TypeId::of::<M>();
         if let Some(l) = CACHE
             .read()
@@ -116,9 +116,19 @@ impl Layout {
         }
         let mut w = CACHE.write().unwrap_or_else(PoisonError::into_inner);
         w.entry(key)
-            .or_insert_with(|| Box::leak(Box::new(Layout::new(M::variables()))))
+            .or_insert_with(|| fmu_model::statics::keep(Layout::new(M::variables())))
+    }
+
+    /// Empty the cache of [`Layout::of`] (its map's memory goes back to the allocator): part
+    /// of the library's unload ([`crate::unload::release_at_unload`]), when no FMI call can
+    /// read a layout any more.
+    pub fn forget_all() {
+        *CACHE.write().unwrap_or_else(PoisonError::into_inner) = BTreeMap::new();
     }
 }
+
+/// The layouts of [`Layout::of`], by model type.
+static CACHE: RwLock<BTreeMap<TypeId, &'static Layout>> = RwLock::new(BTreeMap::new());
 
 /// `base` when `name` is `base[k]`.
 fn element(name: &str, k: usize) -> Option<&str> {

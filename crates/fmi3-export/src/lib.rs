@@ -38,7 +38,7 @@ pub use layout::{Layout, Var3};
 pub use fmi_sys::fmi3 as ffi;
 
 #[doc(hidden)]
-pub use fmi2_export::unload;
+pub mod unload;
 
 use fmu_model::BaseType;
 

@@ -56,7 +56,7 @@ pub use outputs::Outputs;
 pub use parameters::{
     ArmParams, AssemblyErrors, DriveMode, DynamicsModel, IntegrationParams, Parameters,
     PlatformParams, RodParams, ServoParams, MAX_LENGTH_ERROR, MAX_PARAMETERS_FILE_BYTES,
-    MAX_ZERO_OFFSET,
+    MAX_ZERO_OFFSET, MODAL_STEP,
 };
 pub use platform::MassProperties;
 pub use rigid_motion::{rigid_motion, RigidMotion};

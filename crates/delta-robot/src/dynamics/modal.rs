@@ -6,16 +6,19 @@
 //! rigid robot would carry it ([`super::rigid_motion`]: O' of the forward kinematics of the
 //! command, the platform not rotated), and a small rotation vector (world frame). The rods'
 //! deflections are tiny (strain ~ 5e-4), the rigid motion is exact, so a linearisation in
-//! `y` is accurate; it is made at the actual state of the step's start, so the model never
-//! drifts from the nonlinear one by more than one step's linearisation error.
+//! `y` is accurate; it is made anew every step about the actual state of the step's start
+//! (the forcing) carried along the rigid motion to the middle of the step (the tangent), so
+//! the model never drifts from the nonlinear one by more than one step's linearisation error.
 //!
 //! **Equations over one step** `t = t_k + s`, `s in [0, h]`, for the increment
 //! `u(s) = y(t_k + s) - y(t_k)` (`u(0) = 0`, `u'(0) = y'(t_k)`):
 //!
 //! ```text
-//! M u'' + C u' + K u = M y''_k + C y'_k - M (a_rigid(t_k + s) - a_rigid(t_k))   (rows of x_c)
+//! M u'' + C u' + K u = M y''(s) + C y'_k                                         (forcing)
+//! y''(s) = the nonlinear acceleration of y at (y_k, y'_k) carried along the rigid motion to
+//!          t_k + s (rigid acceleration subtracted), quadratic through s = 0, h/2, h
 //! M = diag(m I, I_w),  I_w = R I_b R^T
-//! y''_k  = (a_c - a_rigid(t_k), R w_b')  from the full nonlinear right-hand side at the state
+//! y''(0) = (a_c - a_rigid(t_k), R w_b')  from the full nonlinear right-hand side at the state
 //! K      = sum_rods B^T S B + diag(0, T [n]x [rho]x),   B = [I, -[rho]x]
 //! S      = k n n^T + (T / l)(I - n n^T)                   (material and geometric stiffness)
 //! C      = c sum_rods B^T n n^T B                          (stiffness-proportional for the rods)
@@ -23,8 +26,8 @@
 //!
 //! with `n`, `l`, `T` each rod's direction, length and tension and `rho` its platform joint
 //! relative to the centre of mass (world) at the state; `K` is symmetrised (its skew part,
-//! from loads out of equilibrium, is of order `T / (k l)`). The rigid acceleration is taken
-//! quadratic over the step through its values at `t_k`, `t_k + h/2` and `t_k + h`.
+//! from loads out of equilibrium, is of order `T / (k l)`); `K` and `C` are taken at the state
+//! carried to the middle of the step.
 //!
 //! **Modes.** With `N = diag(I / sqrt(m), L^-1)`, `I_w = L L^T`, the symmetric eigenproblem
 //! `N K N^T = V Lambda V^T` gives `eta = V^T N^-T u`, and per mode
@@ -227,7 +230,7 @@ pub fn modal_step(
         let lambda = lambdas[i];
         if !(lambda > 0.0 && lambda.is_finite()) {
             return Err(DynamicsError::Diverged {
-                what: "platform stiffness eigenvalue (the suspension lost its stiffness: a singular pose?)".into(),
+                what: "platform stiffness eigenvalue of the modal model's linearisation (the deflection left its linear range: a command that jumps, or a singular pose; the nonlinear model, dynamics_model = 'nonlinear' in the FMUs, integrates the full motion)".into(),
                 value: lambda,
                 limit: 0.0,
                 time: t,

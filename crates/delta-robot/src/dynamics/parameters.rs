@@ -188,10 +188,11 @@ pub enum DynamicsModel {
     #[default]
     Nonlinear,
     /// The rigid motion of the command exactly plus the platform's small motion about it,
-    /// linearised at the state of each step's start (material and geometric stiffness, rod
-    /// damping) and propagated exactly in its modes over steps of [`MODAL_STEP`] (or
-    /// `integration.fixed_step`). It needs prescribed drive and no assembly errors; otherwise
-    /// the nonlinear model runs.
+    /// linearised anew each step (forcing from the state of the step's start, material,
+    /// geometric and load stiffness and rod damping at its middle) and propagated exactly in
+    /// its modes over steps of [`MODAL_STEP`] (or `integration.fixed_step`). It needs
+    /// prescribed drive and no assembly errors; otherwise the nonlinear model runs. The FMUs'
+    /// default (`FMU_DEFAULT_MODEL`).
     Modal,
 }
 

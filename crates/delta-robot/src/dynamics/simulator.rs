@@ -14,8 +14,10 @@
 //!
 //! **Divergence guard.** After every grid step the state must be finite,
 //! every rod within 5% of L2 and the tilt below 0.35 rad (checked every
-//! 8 grid steps); otherwise
-//! [`DynamicsError::Diverged`] names what broke and when.
+//! 8 grid steps of the nonlinear model, every step of the modal one); otherwise
+//! [`DynamicsError::Diverged`] names what broke and when. A command that starts
+//! mid-step ([`Simulator::begin_command`]) or an acceleration jump of the plan
+//! (the follower's) also starts a new grid.
 
 use nalgebra::{Matrix6, Vector3};
 use serde::{Deserialize, Serialize};
@@ -275,6 +277,19 @@ impl Simulator {
                 });
             }
         }
+        // The modal step takes the basis's inverse to be its transpose.
+        let orthonormality =
+            (self.modal_basis.transpose() * self.modal_basis - Matrix6::identity()).amax();
+        if orthonormality > 1e-9 {
+            return bad(
+                "modal_basis",
+                orthonormality,
+                "orthonormal: |V^T V - I| <= 1e-9".into(),
+            );
+        }
+        if self.model.modal() {
+            check_modal_damping(&self.model, &self.grid_state)?;
+        }
         Ok(())
     }
 
@@ -350,6 +365,18 @@ impl Simulator {
         let w = self.state.omega_body() + self.state.attitude().inverse() * angular;
         self.state.set_omega_body(&w);
         self.restart_grid();
+    }
+
+    /// A command that is defined from the current time on only (an external setpoint's
+    /// interpolation over the coming communication step) follows: if the time is off the
+    /// integration grid (after a partial step), the current state becomes the grid's origin,
+    /// so that the next step does not start at the earlier grid point and evaluate the new
+    /// command before its start. On the grid, nothing changes.
+    pub fn begin_command(&mut self) {
+        let tol = 1e-9 * self.step;
+        if (self.time - self.grid_time(self.grid_index)).abs() > tol {
+            self.restart_grid();
+        }
     }
 
     fn restart_grid(&mut self) {
@@ -515,7 +542,8 @@ impl Simulator {
                 [&start, &mid, &end],
                 t_next - t_k,
                 &self.modal_basis,
-            )?;
+            )
+            .map_err(|e| self.explain_modal_failure(e, t_k, &start))?;
             if !next.is_finite() {
                 return Err(DynamicsError::NonFinite {
                     what: "model state (modal model)".into(),
@@ -544,7 +572,8 @@ impl Simulator {
                 [&start, &mid, &end],
                 dt,
                 &self.modal_basis,
-            )?
+            )
+            .map_err(|e| self.explain_modal_failure(e, t_grid, &start))?
             .0
         };
         self.time = t_end.max(self.time);
@@ -552,6 +581,15 @@ impl Simulator {
         self.state.set_theta(&self.target.q);
         self.state.set_theta_dot(&self.target.qd);
         Ok(())
+    }
+
+    /// Why a modal step from the grid state at `t` (the command's `start`) failed: the rod
+    /// strain or tilt beyond its limit if the command moved the arms that far from the
+    /// platform (a jump), which says more than the linearisation's lost stiffness; else `e`.
+    fn explain_modal_failure(&self, e: DynamicsError, t: f64, start: &Stage) -> DynamicsError {
+        self.check_at(&self.grid_state, t, &start.pose.elbow)
+            .err()
+            .unwrap_or(e)
     }
 
     fn check(&self, s: &State, t: f64, target: &JointTarget) -> Result<(), DynamicsError> {
@@ -679,6 +717,17 @@ pub const MAX_MODAL_DAMPING_COUPLING: f64 = 1e-3;
 fn check_modal_damping(model: &Model, state: &State) -> Result<(), DynamicsError> {
     let pose = model.arm_pose(state.theta(), state.theta_dot());
     let (off, omega_min) = damping_coupling(model, state, &pose);
+    if omega_min <= 0.0 || omega_min.is_nan() {
+        return Err(DynamicsError::InvalidParameter {
+            field: "lowest modal frequency of the platform (rad/s; from its masses and the rods)"
+                .into(),
+            value: omega_min,
+            limit: "> 0 for the modal model: the platform needs a positive definite inertia \
+                    (platform and rod masses not both zero); use the nonlinear model (in the \
+                    FMUs: dynamics_model = 'nonlinear')"
+                .into(),
+        });
+    }
     let c = model.params.rod.damping;
     if off <= MAX_MODAL_DAMPING_COUPLING * omega_min {
         return Ok(());
@@ -695,7 +744,7 @@ fn check_modal_damping(model: &Model, state: &State) -> Result<(), DynamicsError
             "<= {largest:.3e} N s/m for the modal model (its modes decouple only for damping nearly \
              proportional to the stiffness: the coupling {off:.3e} 1/s exceeds \
              MAX_MODAL_DAMPING_COUPLING = {MAX_MODAL_DAMPING_COUPLING:e} of the lowest mode, \
-             {omega_min:.3e} rad/s); use the nonlinear model"
+             {omega_min:.3e} rad/s); use the nonlinear model (in the FMUs: dynamics_model = 'nonlinear')"
         ),
     })
 }

@@ -165,7 +165,7 @@ choice! {
         /// Linear between the setpoints, one communication step late.
         Linear = 2, "linear", "linear between the setpoints, one communication step late";
         /// Each setpoint held over its step (the joints jump).
-        Hold = 3, "hold", "each setpoint held over its step (the joints jump)";
+        Hold = 3, "hold", "each setpoint held over its step (the joints jump; the nonlinear model runs)";
     }
 }
 

@@ -85,6 +85,32 @@ pub struct Config {
     pub errors: AssemblyErrors,
 }
 
+/// The FMU's equations of motion unless `dynamics_model` is set: the modal model (issue #15's
+/// fast path: the command's rigid motion exactly, the deflections in exact modes). The
+/// library's [`Parameters::default`] keeps the nonlinear model, the reference of the tests; the
+/// modal model runs the nonlinear one itself where it does not apply (servo drive, assembly
+/// errors), and [`Config::parameters`] picks the nonlinear one for held setpoints
+/// (`input_interpolation = hold` in external mode).
+pub const FMU_DEFAULT_MODEL: DynamicsModel = DynamicsModel::Modal;
+
+/// A dynamics error as the FMU reports it: an invalid parameter that an FMU variable sets
+/// under that variable's name (`c_rod = 1e9 is invalid: must be ... (rod.damping)`), anything
+/// else (a derived quantity such as the internal step) as an initialisation failure.
+pub fn model_error(e: DynamicsError) -> ModelError {
+    match e {
+        DynamicsError::InvalidParameter {
+            field,
+            value,
+            limit,
+        } if variables::parameter_of_field(&field).is_some() => ModelError::BadValue {
+            name: variables::parameter_of_field(&field).map_or("", |v| v.name),
+            value: fmu_model::Num(value).to_string(),
+            reason: format!("must be {limit} ({field})"),
+        },
+        other => ModelError::Init(other.to_string()),
+    }
+}
+
 impl Default for Config {
     fn default() -> Self {
         let p = Parameters::default();
@@ -101,7 +127,7 @@ impl Default for Config {
             integration: p.integration,
             drive,
             drive_kind: Drive::of(&p.drive),
-            model: p.model.name().to_string(),
+            model: FMU_DEFAULT_MODEL.name().to_string(),
             planner: PlannerSettings::default(),
             mode: Mode::Program,
             input_interpolation: InputInterpolation::Cubic,
@@ -172,7 +198,7 @@ impl Config {
                     .join(" or ")
             ),
         })?;
-        let p = Parameters {
+        let mut p = Parameters {
             arm: self.arm,
             rod: self.rod,
             platform,
@@ -185,19 +211,12 @@ impl Config {
                 Drive::Prescribed => DriveMode::Prescribed,
             },
         };
-        p.validate().map_err(|e| match e {
-            DynamicsError::InvalidParameter {
-                field,
-                value,
-                limit,
-            } => ModelError::BadValue {
-                name: variables::parameter_of_field(&field)
-                    .map_or("dynamics parameter", |v| v.name),
-                value: fmu_model::Num(value).to_string(),
-                reason: format!("must be {limit} ({field})"),
-            },
-            other => ModelError::Init(other.to_string()),
-        })?;
+        p.validate().map_err(model_error)?;
+        if self.mode == Mode::External && self.input_interpolation == InputInterpolation::Hold {
+            // Held setpoints make the arms jump at every communication point: the platform's
+            // deflection leaves the modal model's linear range, so the full model runs.
+            p.model = DynamicsModel::Nonlinear;
+        }
         Ok(p)
     }
 
@@ -292,6 +311,46 @@ mod tests {
 
     const PROGRAM: &str = "[[waypoint]]\nname = \"A\"\nposition_mm = [0, 0, -276]\n\
                            [[waypoint]]\nname = \"B\"\nposition_mm = [0, 20, -300]\n";
+
+    /// The FMU runs the modal model by default, and the nonlinear one when asked or when held
+    /// setpoints make the arms jump (external mode only: the program is smooth); a bad name
+    /// is refused naming the choices.
+    #[test]
+    fn the_model_is_modal_unless_asked_or_the_setpoints_are_held() {
+        let model = |edit: fn(&mut Config)| {
+            let mut c = Config::default();
+            edit(&mut c);
+            c.parameters().map(|p| p.model)
+        };
+        assert_eq!(model(|_| {}), Ok(DynamicsModel::Modal));
+        assert_eq!(
+            model(|c| c.model = "nonlinear".into()),
+            Ok(DynamicsModel::Nonlinear)
+        );
+        assert_eq!(
+            model(|c| {
+                c.mode = Mode::External;
+                c.input_interpolation = InputInterpolation::Hold;
+            }),
+            Ok(DynamicsModel::Nonlinear)
+        );
+        for rule in [InputInterpolation::Cubic, InputInterpolation::Linear] {
+            let mut c = Config {
+                mode: Mode::External,
+                input_interpolation: rule,
+                ..Config::default()
+            };
+            assert_eq!(c.parameters().map(|p| p.model), Ok(DynamicsModel::Modal));
+            c.mode = Mode::Program;
+            c.input_interpolation = InputInterpolation::Hold;
+            assert_eq!(c.parameters().map(|p| p.model), Ok(DynamicsModel::Modal));
+        }
+        let e = model(|c| c.model = "fast".into()).unwrap_err().to_string();
+        assert!(
+            e.contains("dynamics_model") && e.contains("'nonlinear' or 'modal'"),
+            "{e}"
+        );
+    }
 
     fn mkfifo(path: &Path) -> bool {
         let made = std::process::Command::new("mkfifo").arg(path).status();

@@ -241,8 +241,7 @@ impl<V: Variant> RobotModel<V> {
             }
         };
         params.platform.payload_attached = payload;
-        let sim =
-            Simulator::new(geometry, params, q0).map_err(|e| ModelError::Init(e.to_string()))?;
+        let sim = Simulator::new(geometry, params, q0).map_err(configuration::model_error)?;
         Ok(Run {
             schedule,
             sim,
@@ -388,6 +387,8 @@ impl<V: Variant> RobotModel<V> {
         }
         let magnet = inputs.magnet;
         let run = self.run.as_mut().expect("checked by the caller");
+        // The command below covers this step only.
+        run.sim.begin_command();
         if magnet != run.sim.payload_attached() {
             run.sim.set_payload_attached(magnet);
             log.log(

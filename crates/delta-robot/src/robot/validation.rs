@@ -194,8 +194,15 @@ mod tests {
 
     /// The JSON of a model after initialisation and `steps` steps of 1 ms, in `mode`.
     fn state(mode: i32, steps: usize) -> Value {
+        state_of(mode, steps, crate::robot::configuration::FMU_DEFAULT_MODEL)
+    }
+
+    /// [`state`] with the equations of motion `model`.
+    fn state_of(mode: i32, steps: usize, model: crate::dynamics::DynamicsModel) -> Value {
         let mut m = DeltaRobot::new(&InstanceContext::default());
         m.set_integer(vr("mode") as u32, mode).unwrap();
+        m.set_string(vr("dynamics_model") as u32, model.name())
+            .unwrap();
         m.enter_initialization(0.0, None, &mut NullLogger).unwrap();
         m.exit_initialization(&mut NullLogger).unwrap();
         for k in 0..steps {
@@ -231,19 +238,31 @@ mod tests {
 
     #[test]
     fn hostile_internal_steps_are_refused() {
-        let v = state(1, 3);
-        for step in [
-            json!(1e-300),
-            json!(5e-8),
-            json!(0.0),
-            json!(-1e-3),
-            json!(2e-3),
+        use crate::dynamics::DynamicsModel;
+        // Each model's step lies in [MIN_INTERNAL_STEP, its largest]: 1 ms (at most h_max)
+        // for the nonlinear model, MODAL_STEP for the modal one.
+        for (model, above) in [
+            (DynamicsModel::Nonlinear, 2e-3),
+            (DynamicsModel::Modal, 2.0 * crate::dynamics::MODAL_STEP),
         ] {
-            let e = refused(&v, "step", |v| v["sim"]["step"] = step.clone());
-            assert!(e.contains("step (internal integration step)"), "{e}");
-            assert!(e.contains("MIN_INTERNAL_STEP"), "{e}");
+            let v = state_of(1, 3, model);
+            for step in [
+                json!(1e-300),
+                json!(5e-8),
+                json!(0.0),
+                json!(-1e-3),
+                json!(above),
+            ] {
+                let e = refused(&v, "step", |v| v["sim"]["step"] = step.clone());
+                assert!(
+                    e.contains("step (internal integration step)"),
+                    "{model:?}: {e}"
+                );
+                assert!(e.contains("MIN_INTERNAL_STEP"), "{model:?}: {e}");
+            }
         }
         // Above this model's largest step (h_max) but below the 1 ms ceiling.
+        let v = state_of(1, 3, DynamicsModel::Nonlinear);
         let h_max = v["store"]["reals"][vr("h_max")].as_f64().unwrap();
         let e = refused(&v, "h_max", |v| {
             v["sim"]["params"]["integration"]["max_step"] = json!(h_max / 4.0);
@@ -252,6 +271,22 @@ mod tests {
         // NaN and infinity cannot even be spelled in the format.
         refused(&v, "null step", |v| v["sim"]["step"] = Value::Null);
         refused(&v, "1e999 step", |v| v["sim"]["step"] = json!("1e999"));
+    }
+
+    /// The modal step inverts its basis by transposing it: a basis that is finite but not
+    /// orthonormal is refused, as is one that is not finite.
+    #[test]
+    fn a_modal_basis_that_is_not_orthonormal_is_refused() {
+        let v = state_of(1, 3, crate::dynamics::DynamicsModel::Modal);
+        assert_eq!(restored(&v, |_| {}), None);
+        let e = refused(&v, "scaled basis", |v| {
+            let b = &mut v["sim"]["modal_basis"];
+            let first = b[0].as_f64().unwrap();
+            b[0] = json!(first * 1.5 + 0.1);
+        });
+        assert!(e.contains("modal_basis") && e.contains("orthonormal"), "{e}");
+        let e = refused(&v, "NaN basis", |v| v["sim"]["modal_basis"][3] = json!("NaN"));
+        assert!(!e.is_empty());
     }
 
     #[test]

@@ -474,7 +474,7 @@ fn declarations(kind: ModelKind) -> Vec<Parameter> {
         real! {"a_max", planner.a_max, "rad/s2", [1e-6, 1e7], "Planner joint acceleration limit"},
         real! {"j_max", planner.j_max, "rad/s3", [1e-6, 1e9], "Planner joint jerk limit"},
         real! {"sample_interval", planner.sample_interval, "s", [1e-6, 10.0], "Planner sampling interval (the paper's 0.01 s)"},
-        real! {"h_max", integration.max_step, "s", [1e-7, 1e-3], "Largest internal integration step"},
+        real! {"h_max", integration.max_step, "s", [1e-7, 1e-3], "Largest internal integration step of the nonlinear model (dynamics_model = 'nonlinear', or the modal model's fallback with servo drive or assembly errors)"},
         // Assembly and manufacturing errors (plant only, all zero by default; numbered last: NUMBERED_LAST).
         real_element! {"zero_offset[1]", errors.zero_offset[0], "rad", [-MAX_ZERO_OFFSET, MAX_ZERO_OFFSET], "Encoder zero offset of arm 1: physical angle = reported angle + offset (assembly error; the planner and tool_ideal stay nominal)"},
         real_element! {"zero_offset[2]", errors.zero_offset[1], "rad", [-MAX_ZERO_OFFSET, MAX_ZERO_OFFSET], "Encoder zero offset of arm 2: physical angle = reported angle + offset (assembly error; the planner and tool_ideal stay nominal)"},
@@ -546,10 +546,9 @@ fn declarations(kind: ModelKind) -> Vec<Parameter> {
             field: "model",
             unit: None,
             bounds: None,
-            description: "Equations of motion: 'nonlinear' (full nonlinear model, RK4 at the automatic step, the reference) \
-                          or 'modal' (rigid motion of the command plus the platform's deflection linearised at each step's \
-                          start and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly \
-                          errors, else as 'nonlinear')",
+            description: "Equations of motion: 'modal' (the default: rigid motion of the command plus the platform's deflection linearised over each step \
+                          and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly \
+                          errors or held setpoints, else as 'nonlinear') or 'nonlinear' (full nonlinear model, RK4 at the automatic step, the reference)",
             access: Access::Text {
                 get: |c| c.model.clone(),
                 set: |c, v| c.model = v.to_string(),
