@@ -284,8 +284,13 @@ mod tests {
             let first = b[0].as_f64().unwrap();
             b[0] = json!(first * 1.5 + 0.1);
         });
-        assert!(e.contains("modal_basis") && e.contains("orthonormal"), "{e}");
-        let e = refused(&v, "NaN basis", |v| v["sim"]["modal_basis"][3] = json!("NaN"));
+        assert!(
+            e.contains("modal_basis") && e.contains("orthonormal"),
+            "{e}"
+        );
+        let e = refused(&v, "NaN basis", |v| {
+            v["sim"]["modal_basis"][3] = json!("NaN")
+        });
         assert!(!e.is_empty());
     }
 
