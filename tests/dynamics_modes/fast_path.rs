@@ -55,6 +55,16 @@ fn gate_run_with(
     out
 }
 
+/// The value reference of the DeltaRobot variable `name`.
+fn robot_vr(name: &str) -> u32 {
+    use deltafmu::cosim::CoSimModel;
+    deltafmu::robot::DeltaRobot::variables()
+        .iter()
+        .find(|v| v.name == name)
+        .unwrap_or_else(|| panic!("no {name}"))
+        .vr
+}
+
 struct Errors {
     deviation: f64,
     torque: f64,
@@ -170,13 +180,7 @@ fn modal_model_follows_the_nonlinear_reference_with_stiff_rods() {
 fn the_fmus_default_gate_run_is_within_half_a_percent_of_the_reference() {
     use deltafmu::cosim::{CoSimModel, InstanceContext, NullLogger};
     use deltafmu::robot::DeltaRobot;
-    let vr = |name: &str| {
-        DeltaRobot::variables()
-            .iter()
-            .find(|v| v.name == name)
-            .unwrap_or_else(|| panic!("no {name}"))
-            .vr
-    };
+    let vr = robot_vr;
     let mut m = DeltaRobot::new(&InstanceContext::default());
     assert_eq!(m.get_string(vr("dynamics_model")).unwrap(), "modal");
     let reference = gate_run(Parameters::default(), DynamicsModel::Nonlinear, Some(1e-5));
@@ -383,13 +387,7 @@ fn modal_model_refuses_a_damping_that_couples_its_modes() {
 fn modal_model_follows_external_setpoints_on_steps_shorter_than_its_own() {
     use deltafmu::cosim::{CoSimModel, InstanceContext, NullLogger};
     use deltafmu::robot::DeltaRobot;
-    let vr = |name: &str| {
-        DeltaRobot::variables()
-            .iter()
-            .find(|v| v.name == name)
-            .unwrap_or_else(|| panic!("no {name}"))
-            .vr
-    };
+    let vr = robot_vr;
     let g = Geometry::default();
     let plan = Plan::new(&g, &Program::gate(), &PlannerSettings::default()).unwrap();
     let cmd = ["theta_cmd[1]", "theta_cmd[2]", "theta_cmd[3]"].map(vr);

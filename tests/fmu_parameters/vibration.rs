@@ -59,11 +59,18 @@ fn measured_mode(params: &[(&str, f64)]) -> Complex<f64> {
 
 /// [`measured_mode`] with String parameters set as well.
 fn measured_mode_with(params: &[(&str, f64)], texts: &[(&str, &str)]) -> Complex<f64> {
+    measured_mode_sampled(params, texts, FINE)
+}
+
+/// [`measured_mode_with`] on communication steps of `h` (s). In external mode every step
+/// starts the integration grid anew, so steps shorter than the internal step integrate at
+/// the communication step.
+fn measured_mode_sampled(params: &[(&str, f64)], texts: &[(&str, &str)], h: f64) -> Complex<f64> {
     let q = joints_at(P_SYM);
     let z_eq = Out::of(&at_rest_with(&q, params, texts, true)).tool.z;
     let mut m = at_rest_with(&q, params, texts, false);
     set(&mut m, "magnet", 1.0);
-    let samples: Vec<(f64, f64)> = record(&mut m, 0.2, FINE)
+    let samples: Vec<(f64, f64)> = record(&mut m, 0.2, h)
         .iter()
         .map(|o| (o.t, o.tool.z - z_eq))
         .collect();
@@ -201,7 +208,8 @@ pub fn h_max_caps_the_internal_step() {
     // fast) and for h = 0.25 ms (1e-6 off the continuous mode); the bounds
     // (1e-4, 1e-3; measured 3e-5, 3e-6) are well inside that difference.
     let lambda = vertical_mode(&model(&[]));
-    let coarse = measured_mode_with(&[("h_max", 1e-3)], &nonlinear);
+    // Sampled on 1 ms communication steps, so that the 1 ms internal step is the one used.
+    let coarse = measured_mode_sampled(&[("h_max", 1e-3)], &nonlinear, 1e-3);
     let fine = measured_mode_with(&[("h_max", FINE)], &nonlinear);
     assert_mode("h_max = 1 ms", coarse, rk4_mode(lambda, 1e-3), 1e-4, 1e-3);
     assert_mode("h_max = 0.25 ms", fine, rk4_mode(lambda, FINE), 1e-4, 1e-3);

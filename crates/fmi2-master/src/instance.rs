@@ -1037,48 +1037,56 @@ impl<'a> Instance<'a> {
             function,
             what: "state serialization",
         };
-        if self.v3() {
-            let size_fn = self
+        let v3 = self.v3();
+        let (size_name, serialize_name) = if v3 {
+            ("fmi3SerializedFMUStateSize", "fmi3SerializeFMUState")
+        } else {
+            ("fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate")
+        };
+        let mut size = 0usize;
+        if v3 {
+            let f = self
                 .functions3()
                 .serialized_fmu_state_size
-                .ok_or(unsupported("fmi3SerializedFMUStateSize"))?;
-            let ser_fn = self
+                .ok_or(unsupported(size_name))?;
+            // SAFETY: live state, valid out pointer.
+            let s = unsafe { f(self.component, state, &mut size) };
+            self.check3(size_name, s)?;
+        } else {
+            let f = self
+                .functions()
+                .serialized_fmu_state_size
+                .ok_or(unsupported(size_name))?;
+            // SAFETY: live state, valid out pointer.
+            let s = unsafe { f(self.component, state, &mut size) };
+            self.check(size_name, s)?;
+        }
+        // An FMU that asks for more is broken or hostile: no allocation of its size.
+        if size > MAX_SERIALIZED_STATE_BYTES {
+            return Err(MasterError::InvalidValue {
+                name: size_name.into(),
+                value: size.to_string(),
+                reason: format!("more than {MAX_SERIALIZED_STATE_BYTES} bytes"),
+            });
+        }
+        let mut buf = vec![0u8; size];
+        if v3 {
+            let f = self
                 .functions3()
                 .serialize_fmu_state
-                .ok_or(unsupported("fmi3SerializeFMUState"))?;
-            let mut size = 0usize;
-            // SAFETY: live state, valid out pointer.
-            let s = unsafe { size_fn(self.component, state, &mut size) };
-            self.check3("fmi3SerializedFMUStateSize", s)?;
-            if size > MAX_SERIALIZED_STATE_BYTES {
-                return Err(MasterError::InvalidValue {
-                    name: "fmi3SerializedFMUStateSize".into(),
-                    value: size.to_string(),
-                    reason: format!("more than {MAX_SERIALIZED_STATE_BYTES} bytes"),
-                });
-            }
-            let mut buf = vec![0u8; size];
+                .ok_or(unsupported(serialize_name))?;
             // SAFETY: buf holds `size` bytes as the FMU requested.
-            let s = unsafe { ser_fn(self.component, state, buf.as_mut_ptr(), size) };
-            self.check3("fmi3SerializeFMUState", s)?;
-            return Ok(buf);
+            let s = unsafe { f(self.component, state, buf.as_mut_ptr(), size) };
+            self.check3(serialize_name, s)?;
+        } else {
+            let f = self
+                .functions()
+                .serialize_fmu_state
+                .ok_or(unsupported(serialize_name))?;
+            // SAFETY: buf holds `size` bytes as the FMU requested.
+            let s = unsafe { f(self.component, state, buf.as_mut_ptr().cast(), size) };
+            self.check(serialize_name, s)?;
         }
-        let size_fn = self
-            .functions()
-            .serialized_fmu_state_size
-            .ok_or(unsupported("fmi2SerializedFMUstateSize"))?;
-        let ser_fn = self
-            .functions()
-            .serialize_fmu_state
-            .ok_or(unsupported("fmi2SerializeFMUstate"))?;
-        let mut size = 0usize;
-        // SAFETY: live state, valid out pointer.
-        let s = unsafe { size_fn(self.component, state, &mut size) };
-        self.check("fmi2SerializedFMUstateSize", s)?;
-        let mut buf = vec![0u8; size];
-        // SAFETY: buf holds `size` bytes as the FMU requested.
-        let s = unsafe { ser_fn(self.component, state, buf.as_mut_ptr().cast(), size) };
-        self.check("fmi2SerializeFMUstate", s)?;
         Ok(buf)
     }
 

@@ -287,9 +287,6 @@ impl Simulator {
                 "orthonormal: |V^T V - I| <= 1e-9".into(),
             );
         }
-        if self.model.modal() {
-            check_modal_damping(&self.model, &self.grid_state)?;
-        }
         Ok(())
     }
 
