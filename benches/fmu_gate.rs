@@ -20,7 +20,7 @@
 //! of a few untimed-by-criterion runs).
 //!
 //! `DELTAFMU_BENCH_MODEL=modal` (or `nonlinear`) sets the FMU's `dynamics_model` (and the
-//! in-process simulator's model) for every run; unset, the FMU's default.
+//! in-process simulator's model) for every run; unset, the FMU's default (the modal model).
 //!
 //! The FMU is packaged at start with `target/release/deltafmu build-fmu
 //! --no-build -o <tmp>` if that binary exists, else with `cargo run --release
@@ -224,7 +224,7 @@ fn bench(c: &mut Criterion) {
     let params = Parameters {
         model: dynamics_model()
             .and_then(|m| deltafmu::dynamics::DynamicsModel::from_name(&m))
-            .unwrap_or_default(),
+            .unwrap_or(deltafmu::robot::configuration::FMU_DEFAULT_MODEL),
         platform: deltafmu::dynamics::PlatformParams {
             payload_attached: q0.magnet,
             ..Parameters::default().platform
