@@ -103,22 +103,29 @@ fn compare(name: &str, fast: &[Outputs], reference: &[Outputs]) -> Errors {
 /// reference; `tol` bounds the deviation, torque and rod-force errors, each relative to the
 /// largest value of the reference.
 fn check(name: &str, params: Parameters, tol: [f64; 3]) {
-    let reference = gate_run(params, DynamicsModel::Nonlinear, Some(1e-5));
-    let fast = gate_run(params, DynamicsModel::Modal, None);
-    let default_rk4 = gate_run(params, DynamicsModel::Nonlinear, None);
+    check_with(&PlannerSettings::default(), name, params, tol);
+}
+
+/// [`check`] with the gate planned with `settings`.
+fn check_with(settings: &PlannerSettings, name: &str, params: Parameters, tol: [f64; 3]) {
+    let reference = gate_run_with(settings, params, DynamicsModel::Nonlinear, Some(1e-5));
+    let fast = gate_run_with(settings, params, DynamicsModel::Modal, None);
+    let default_rk4 = gate_run_with(settings, params, DynamicsModel::Nonlinear, None);
     compare(
         &format!("{name} (nonlinear, default step)"),
         &default_rk4,
         &reference,
     );
     let e = compare(&format!("{name} (modal)"), &fast, &reference);
-    assert!(
-        e.deviation < tol[0],
-        "{name}: deviation error {:.3e}",
-        e.deviation
-    );
-    assert!(e.torque < tol[1], "{name}: torque error {:.3e}", e.torque);
-    assert!(e.rod < tol[2], "{name}: rod force error {:.3e}", e.rod);
+    assert_relative(name, "deviation", e.deviation, tol[0]);
+    assert_relative(name, "torque", e.torque, tol[1]);
+    assert_relative(name, "rod force", e.rod, tol[2]);
+}
+
+/// `error` (relative to the reference's largest value) below `tol`, printed either way.
+fn assert_relative(case: &str, what: &str, error: f64, tol: f64) {
+    println!("{case}: {what} error {error:.3e} (tolerance {tol:e})");
+    assert!(error < tol, "{case}: {what} error {error:.3e}");
 }
 
 #[test]
@@ -141,17 +148,12 @@ fn modal_model_follows_the_nonlinear_reference_for_every_profile() {
             kind,
             ..PlannerSettings::default()
         };
-        let p = Parameters::default();
-        let reference = gate_run_with(&settings, p, DynamicsModel::Nonlinear, Some(1e-5));
-        let fast = gate_run_with(&settings, p, DynamicsModel::Modal, None);
-        let e = compare(&format!("{kind:?} (modal)"), &fast, &reference);
-        assert!(
-            e.deviation < 5e-3,
-            "{kind:?}: deviation error {:.3e}",
-            e.deviation
+        check_with(
+            &settings,
+            &format!("{kind:?}"),
+            Parameters::default(),
+            [5e-3, 5e-3, 1e-2],
         );
-        assert!(e.torque < 5e-3, "{kind:?}: torque error {:.3e}", e.torque);
-        assert!(e.rod < 1e-2, "{kind:?}: rod force error {:.3e}", e.rod);
     }
 }
 
@@ -198,16 +200,8 @@ fn the_fmus_default_gate_run_is_within_half_a_percent_of_the_reference() {
             worst = worst.max((m.get_real(v).unwrap() - r.deviation[i]).abs());
         }
     }
-    println!(
-        "FMU defaults: deviation error {:.3e} of {scale:.3e} m",
-        worst / scale
-    );
     assert!(scale > 1e-5, "the reference deviates {scale:e} m");
-    assert!(
-        worst / scale < 5e-3,
-        "deviation error {:.3e}",
-        worst / scale
-    );
+    assert_relative("FMU defaults", "deviation", worst / scale, 5e-3);
 }
 
 /// A free oscillation at R1 with the arms held, rod damping and friction zero, at the FMU's
@@ -434,15 +428,12 @@ fn modal_model_follows_external_setpoints_on_steps_shorter_than_its_own() {
             .flatten()
             .zip(reference.iter().flatten())
             .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
-        println!(
-            "external, rule {rule}, h = {h} s: deviation error {:.3e} of {scale:.3e} m",
-            worst / scale
-        );
         assert!(scale > 1e-5, "the reference deviates {scale:e} m");
-        assert!(
-            worst / scale < 1e-3,
-            "rule {rule}, h = {h}: deviation error {:.3e}",
-            worst / scale
+        assert_relative(
+            &format!("external, rule {rule}, h = {h} s"),
+            "deviation",
+            worst / scale,
+            1e-3,
         );
     }
 }

@@ -1186,7 +1186,8 @@ impl Drop for Instance<'_> {
     }
 }
 
-/// The largest FMU state an FMI 3.0 FMU may ask the master to allocate for serialization.
+/// The largest FMU state an FMU (FMI 2.0 or 3.0) may ask the master to allocate for
+/// serialization.
 pub const MAX_SERIALIZED_STATE_BYTES: usize = 1 << 30;
 
 /// Requested scalars of one FMI 3.0 variable (a whole array is read or written).

@@ -85,7 +85,7 @@ pub unsafe extern "C" fn instantiate_co_simulation<M: CoSimModel>(
     log_message: fmi3LogMessageCallback,
     _intermediate_update: fmi3IntermediateUpdateCallback,
 ) -> fmi3Instance {
-    let Some(_entry) = fmi2_export::unload::Entry::enter() else {
+    let Some(_entry) = crate::unload::Entry::enter() else {
         return std::ptr::null_mut();
     };
     let made = guarded(|| {
@@ -176,7 +176,7 @@ pub unsafe extern "C" fn free_instance<M: CoSimModel>(instance: fmi3Instance) {
     if instance.is_null() {
         return;
     }
-    let Some(_entry) = fmi2_export::unload::Entry::enter() else {
+    let Some(_entry) = crate::unload::Entry::enter() else {
         return;
     };
     let _ = guarded(|| {

@@ -94,21 +94,24 @@ pub struct Config {
 pub const FMU_DEFAULT_MODEL: DynamicsModel = DynamicsModel::Modal;
 
 /// A dynamics error as the FMU reports it: an invalid parameter that an FMU variable sets
-/// under that variable's name (`c_rod = 1e9 is invalid: must be ... (rod.damping)`), anything
+/// under that variable's name (`c_rod = 1e9 rejected: must be ... (rod.damping)`), anything
 /// else (a derived quantity such as the internal step) as an initialisation failure.
 pub fn model_error(e: DynamicsError) -> ModelError {
-    match e {
-        DynamicsError::InvalidParameter {
-            field,
-            value,
-            limit,
-        } if variables::parameter_of_field(&field).is_some() => ModelError::BadValue {
-            name: variables::parameter_of_field(&field).map_or("", |v| v.name),
-            value: fmu_model::Num(value).to_string(),
-            reason: format!("must be {limit} ({field})"),
-        },
-        other => ModelError::Init(other.to_string()),
+    if let DynamicsError::InvalidParameter {
+        field,
+        value,
+        limit,
+    } = &e
+    {
+        if let Some(v) = variables::parameter_of_field(field) {
+            return ModelError::BadValue {
+                name: v.name,
+                value: fmu_model::Num(*value).to_string(),
+                reason: format!("must be {limit} ({field})"),
+            };
+        }
     }
+    ModelError::Init(e.to_string())
 }
 
 impl Default for Config {
