@@ -118,6 +118,10 @@ fn pythonfmu_oscillator_matches_fmpy() {
     // 2. Library API in-process vs fmpy without inputs, selected outputs.
     preload_global(&libpy).unwrap();
     let fmu_handle = Fmu::open(&fmu).unwrap();
+    assert!(
+        fmu_handle.library().stays_loaded(),
+        "a pythonfmu binary must stay loaded, its teardown run at exit (exit_teardown.rs)"
+    );
     let reference = fmpy_simulate(
         &venv,
         &fmu,
@@ -242,4 +246,41 @@ fn pythonfmu_oscillator_matches_fmpy() {
     let o = cli(&fmu, &libpy, &["--outputs", "x,nope"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("nope"), "{err}");
+
+    // 6. The process exits without touching freed memory: pythonfmu 0.7's binary, left
+    //    loaded at exit, released its interpreter after the C++ static destructors had freed
+    //    it (valgrind: "Invalid read ... finalizePythonInterpreter"; at random
+    //    "free(): corrupted unsorted chunks" at exit). The master runs that teardown first.
+    exits_cleanly_under_valgrind(&fmu, &libpy, work.path());
+}
+
+/// `deltafmu simulate` of the pythonfmu FMU under valgrind: no memory error, exit status 0.
+fn exits_cleanly_under_valgrind(fmu: &Path, libpy: &Path, work: &Path) {
+    const TEST: &str = "pythonfmu_oscillator_matches_fmpy (exit under valgrind)";
+    if !Command::new("valgrind")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
+    {
+        return master_support::skip(TEST, "valgrind is not installed (apt-get install valgrind)");
+    }
+    let out = work.join("valgrind.csv");
+    let o = Command::new("valgrind")
+        .args(["--error-exitcode=97", "--leak-check=no"])
+        .arg(env!("CARGO_BIN_EXE_deltafmu"))
+        .arg("simulate")
+        .arg(fmu)
+        .arg("--preload")
+        .arg(libpy)
+        .args(["--stop", "0.5", "--step", "0.1", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let report = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.success() && report.contains("ERROR SUMMARY: 0 errors"),
+        "memory errors under valgrind (status {:?}):\n{report}",
+        o.status
+    );
+    assert_eq!(Table::read(&out).rows.len(), 6);
 }

@@ -18,6 +18,9 @@
 //! - `library.rs`: loading `binaries/linux64/<modelIdentifier>.so` (FMI 3.0:
 //!   `binaries/x86_64-linux/`) and resolving the FMI 2.0 (3.0) CS functions (typed with
 //!   `fmi-sys`).
+//! - `exit_teardown.rs`: binaries whose own teardown must run before the process's exit
+//!   handlers (pythonfmu's, which otherwise writes into freed memory at exit) stay loaded,
+//!   their teardown run by an `atexit` handler.
 //! - `logger.rs`: the `fmi2CallbackFunctions` handed to the FMU; the variadic
 //!   logger is a C shim (`logger.c`, compiled by `build.rs`) that formats with
 //!   `vsnprintf` (FMI 3.0's log callback is not variadic: plain Rust); messages are
@@ -40,6 +43,7 @@ mod archive;
 mod description;
 mod description3;
 mod error;
+mod exit_teardown;
 mod input_table;
 mod instance;
 mod library;

@@ -23,6 +23,7 @@ use fmi_sys::fmi2 as sys;
 use fmi_sys::fmi3 as sys3;
 
 use super::description::FmiVersion;
+use super::exit_teardown::Binary;
 
 /// Why a library could not be used.
 #[derive(Debug, thiserror::Error)]
@@ -217,7 +218,7 @@ pub struct Library {
     /// FMI 3.0 functions (all `None` for an FMI 2.0 library).
     functions3: Functions3,
     // Dropped last: the function pointers above point into it.
-    _lib: libloading::Library,
+    binary: Binary,
 }
 
 impl std::fmt::Debug for Library {
@@ -327,7 +328,7 @@ impl Library {
             version: FmiVersion::V3,
             functions: Functions::default(),
             functions3,
-            _lib: lib,
+            binary: Binary::new(lib),
         };
         let version = library.version();
         if !version.starts_with("3.") {
@@ -409,7 +410,7 @@ impl Library {
             version: FmiVersion::V2,
             functions,
             functions3: Functions3::default(),
-            _lib: lib,
+            binary: Binary::new(lib),
         };
         let version = library.version();
         if version != "2.0" {
@@ -451,6 +452,13 @@ impl Library {
     /// The FMI version of the binary's functions.
     pub fn fmi_version(&self) -> FmiVersion {
         self.version
+    }
+
+    /// Whether the binary stays loaded until the process exits instead of being unloaded
+    /// with this value: binaries with an exit-time teardown to run first (pythonfmu's,
+    /// see `exit_teardown.rs`).
+    pub fn stays_loaded(&self) -> bool {
+        self.binary.kept_loaded()
     }
 
     /// The loaded file.
