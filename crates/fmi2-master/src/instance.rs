@@ -40,6 +40,26 @@ use super::error::MasterError;
 use super::library::Library;
 use super::logger::{self, status_name, status_name3};
 
+/// The FMI 2.0 `fmi2Get<Type>` signature (Real, Integer, Boolean) for element type `T`.
+type Get2<T> = Option<
+    unsafe extern "C" fn(
+        sys::fmi2Component,
+        *const sys::fmi2ValueReference,
+        usize,
+        *mut T,
+    ) -> sys::fmi2Status,
+>;
+
+/// The FMI 2.0 `fmi2Set<Type>` signature (Real, Integer, Boolean) for element type `T`.
+type Set2<T> = Option<
+    unsafe extern "C" fn(
+        sys::fmi2Component,
+        *const sys::fmi2ValueReference,
+        usize,
+        *const T,
+    ) -> sys::fmi2Status,
+>;
+
 pub use fmu_model::Value;
 
 /// Parse `text` as a value of `variable`'s type ([`Value::parse`]), the error naming the
@@ -486,6 +506,53 @@ impl<'a> Instance<'a> {
         }
     }
 
+    /// A call that takes the instance only: FMI 2.0's `f2` or FMI 3.0's `f3`, by version.
+    fn call_bare(
+        &mut self,
+        (name2, f2): (&'static str, sys::fmi2TerminateTYPE),
+        (name3, f3): (&'static str, sys3::fmi3TerminateTYPE),
+    ) -> Result<(), MasterError> {
+        if self.v3() {
+            let f = f3.expect("required");
+            // SAFETY: valid instance.
+            let s = unsafe { f(self.component) };
+            return self.check3(name3, s);
+        }
+        let f = f2.expect("required");
+        // SAFETY: valid component.
+        let s = unsafe { f(self.component) };
+        self.check(name2, s)
+    }
+
+    /// An FMI 2.0 `fmi2Get<Type>` of `vrs`.
+    fn get2<T: Copy + Default>(
+        &mut self,
+        name: &'static str,
+        f: Get2<T>,
+        vrs: &[u32],
+    ) -> Result<Vec<T>, MasterError> {
+        let mut out = vec![T::default(); vrs.len()];
+        let f = f.expect("required");
+        // SAFETY: out holds vrs.len() elements.
+        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        self.check(name, s)?;
+        Ok(out)
+    }
+
+    /// An FMI 2.0 `fmi2Set<Type>` of `vrs` (`values` as long as `vrs`, checked by the caller).
+    fn set2<T>(
+        &mut self,
+        name: &'static str,
+        f: Set2<T>,
+        vrs: &[u32],
+        values: &[T],
+    ) -> Result<(), MasterError> {
+        let f = f.expect("required");
+        // SAFETY: both arrays hold vrs.len() elements.
+        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        self.check(name, s)
+    }
+
     /// `fmi2SetDebugLogging` for all categories.
     pub fn set_debug_logging(&mut self, on: bool) -> Result<(), MasterError> {
         if self.v3() {
@@ -561,49 +628,36 @@ impl<'a> Instance<'a> {
 
     /// `fmi2ExitInitializationMode`.
     pub fn exit_initialization(&mut self) -> Result<(), MasterError> {
-        if self.v3() {
-            let f = self
-                .functions3()
-                .exit_initialization_mode
-                .expect("required");
-            // SAFETY: valid instance.
-            let s = unsafe { f(self.component) };
-            return self.check3("fmi3ExitInitializationMode", s);
-        }
-        let f = self.functions().exit_initialization_mode.expect("required");
-        // SAFETY: valid component.
-        let s = unsafe { f(self.component) };
-        self.check("fmi2ExitInitializationMode", s)
+        self.call_bare(
+            (
+                "fmi2ExitInitializationMode",
+                self.functions().exit_initialization_mode,
+            ),
+            (
+                "fmi3ExitInitializationMode",
+                self.functions3().exit_initialization_mode,
+            ),
+        )
     }
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<(), MasterError> {
-        if self.v3() {
-            let f = self.functions3().terminate.expect("required");
-            // SAFETY: valid instance.
-            let s = unsafe { f(self.component) };
-            return self.check3("fmi3Terminate", s);
-        }
-        let f = self.functions().terminate.expect("required");
-        // SAFETY: valid component.
-        let s = unsafe { f(self.component) };
-        self.check("fmi2Terminate", s)
+        self.call_bare(
+            ("fmi2Terminate", self.functions().terminate),
+            ("fmi3Terminate", self.functions3().terminate),
+        )
     }
 
     /// `fmi2Reset`.
     pub fn reset(&mut self) -> Result<(), MasterError> {
+        self.call_bare(
+            ("fmi2Reset", self.functions().reset),
+            ("fmi3Reset", self.functions3().reset),
+        )?;
         if self.v3() {
-            let f = self.functions3().reset.expect("required");
-            // SAFETY: valid instance.
-            let s = unsafe { f(self.component) };
-            self.check3("fmi3Reset", s)?;
             self.written = Some(std::collections::HashMap::new());
-            return Ok(());
         }
-        let f = self.functions().reset.expect("required");
-        // SAFETY: valid component.
-        let s = unsafe { f(self.component) };
-        self.check("fmi2Reset", s)
+        Ok(())
     }
 
     /// `fmi2SetReal`. `vrs` and `values` must have the same length.
@@ -613,10 +667,7 @@ impl<'a> Instance<'a> {
             let values: Vec<Value> = values.iter().map(|&x| Value::Real(x)).collect();
             return self.write3(vrs, &values);
         }
-        let f = self.functions().set_real.expect("required");
-        // SAFETY: both arrays hold vrs.len() elements.
-        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
-        self.check("fmi2SetReal", s)
+        self.set2("fmi2SetReal", self.functions().set_real, vrs, values)
     }
 
     /// `fmi2GetReal`.
@@ -627,12 +678,7 @@ impl<'a> Instance<'a> {
                 _ => None,
             });
         }
-        let mut out = vec![0.0; vrs.len()];
-        let f = self.functions().get_real.expect("required");
-        // SAFETY: out holds vrs.len() elements.
-        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
-        self.check("fmi2GetReal", s)?;
-        Ok(out)
+        self.get2("fmi2GetReal", self.functions().get_real, vrs)
     }
 
     /// `fmi2SetInteger`.
@@ -642,10 +688,7 @@ impl<'a> Instance<'a> {
             let values: Vec<Value> = values.iter().map(|&x| Value::Integer(x)).collect();
             return self.write3(vrs, &values);
         }
-        let f = self.functions().set_integer.expect("required");
-        // SAFETY: both arrays hold vrs.len() elements.
-        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
-        self.check("fmi2SetInteger", s)
+        self.set2("fmi2SetInteger", self.functions().set_integer, vrs, values)
     }
 
     /// `fmi2GetInteger`.
@@ -656,12 +699,7 @@ impl<'a> Instance<'a> {
                 _ => None,
             });
         }
-        let mut out = vec![0; vrs.len()];
-        let f = self.functions().get_integer.expect("required");
-        // SAFETY: out holds vrs.len() elements.
-        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
-        self.check("fmi2GetInteger", s)?;
-        Ok(out)
+        self.get2("fmi2GetInteger", self.functions().get_integer, vrs)
     }
 
     /// `fmi2SetBoolean`.
@@ -672,10 +710,7 @@ impl<'a> Instance<'a> {
             return self.write3(vrs, &values);
         }
         let raw: Vec<i32> = values.iter().map(|&b| i32::from(b)).collect();
-        let f = self.functions().set_boolean.expect("required");
-        // SAFETY: both arrays hold vrs.len() elements.
-        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), raw.as_ptr()) };
-        self.check("fmi2SetBoolean", s)
+        self.set2("fmi2SetBoolean", self.functions().set_boolean, vrs, &raw)
     }
 
     /// `fmi2GetBoolean`.
@@ -686,12 +721,8 @@ impl<'a> Instance<'a> {
                 _ => None,
             });
         }
-        let mut out = vec![0; vrs.len()];
-        let f = self.functions().get_boolean.expect("required");
-        // SAFETY: out holds vrs.len() elements.
-        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
-        self.check("fmi2GetBoolean", s)?;
-        Ok(out.into_iter().map(|b| b != 0).collect())
+        let raw: Vec<i32> = self.get2("fmi2GetBoolean", self.functions().get_boolean, vrs)?;
+        Ok(raw.into_iter().map(|b| b != 0).collect())
     }
 
     /// `fmi2SetString`.
