@@ -6,45 +6,19 @@
 use crate::support as master_support;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-use crate::support::{fixtures, make_zip, Entry, Table};
+use crate::support::{deltafmu_output as deltafmu, fixture_fmu, fixtures, stderr, Table};
 
 pub(crate) fn build_integrator(dir: &Path) -> Option<PathBuf> {
-    let so = dir.join("integrator.so");
-    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
-    let ok = Command::new(cc)
-        .args(["-shared", "-fPIC", "-O1", "-o"])
-        .arg(&so)
-        .arg(fixtures().join("integrator.c"))
-        .status()
-        .ok()?
-        .success();
-    if !ok {
-        return None;
-    }
-    let fmu = dir.join("integrator.fmu");
     let xml = std::fs::read(fixtures().join("integrator.xml")).unwrap();
-    let bin = std::fs::read(&so).unwrap();
-    make_zip(
-        &fmu,
-        &[
-            Entry::File("modelDescription.xml", &xml),
-            Entry::File("binaries/linux64/integrator.so", &bin),
-        ],
-    );
-    Some(fmu)
-}
-
-fn deltafmu(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_deltafmu"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+    fixture_fmu(
+        dir,
+        "integrator",
+        "integrator.c",
+        &[],
+        &xml,
+        "binaries/linux64/integrator.so",
+    )
 }
 
 #[test]

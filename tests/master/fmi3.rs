@@ -7,9 +7,12 @@
 //! compiler.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
-use crate::support::{self as master_support, fixtures, make_zip, Entry, Table};
+use crate::support::{
+    self as master_support, deltafmu_output as deltafmu, fixture_fmu, fixtures, make_zip, stderr,
+    Entry, Table,
+};
 use deltafmu::master::{
     DescriptionError, FmiVersion, Fmu, LibraryError, MasterError, StepStatus, Value, PLATFORM3,
 };
@@ -17,31 +20,8 @@ use deltafmu::master::{
 /// Compile the fixture (with `-D` `defines`) and zip it with `xml` as `name.fmu`; None without
 /// a C compiler.
 fn build(dir: &Path, name: &str, xml: &str, defines: &[&str]) -> Option<PathBuf> {
-    let so = dir.join(format!("{name}.so"));
-    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
-    let ok = Command::new(cc)
-        .args(["-shared", "-fPIC", "-O1"])
-        .args(defines.iter().map(|d| format!("-D{d}")))
-        .arg("-o")
-        .arg(&so)
-        .arg(fixtures().join("integrator3.c"))
-        .status()
-        .ok()?
-        .success();
-    if !ok {
-        return None;
-    }
-    let fmu = dir.join(format!("{name}.fmu"));
-    let bin = std::fs::read(&so).unwrap();
-    let bin_path = format!("binaries/{PLATFORM3}/integrator3.so");
-    make_zip(
-        &fmu,
-        &[
-            Entry::File("modelDescription.xml", xml.as_bytes()),
-            Entry::File(&bin_path, &bin),
-        ],
-    );
-    Some(fmu)
+    let binary = format!("binaries/{PLATFORM3}/integrator3.so");
+    fixture_fmu(dir, name, "integrator3.c", defines, xml.as_bytes(), &binary)
 }
 
 fn fixture_xml() -> String {
@@ -50,17 +30,6 @@ fn fixture_xml() -> String {
 
 pub(crate) fn build_integrator3(dir: &Path) -> Option<PathBuf> {
     build(dir, "integrator3", &fixture_xml(), &[])
-}
-
-fn deltafmu(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_deltafmu"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// Held inputs (1, -2, 0.5) up to t = 0.5, then (3, 1, -1); gain = 2, x0 = (0, 0.5, 0).

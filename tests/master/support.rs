@@ -4,7 +4,7 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Output};
 
 use zip::write::SimpleFileOptions;
 
@@ -229,6 +229,56 @@ pub fn compile_c(dir: &Path, source: &str) -> Option<Vec<u8>> {
         .status()
         .ok()?;
     status.success().then(|| std::fs::read(&out).unwrap())
+}
+
+/// Compile the C fixture `source` (under `fixtures/`, with `-D` `defines`) and zip it with
+/// `xml` as `dir/name.fmu`, the library at `binary` inside the archive; None without a C
+/// compiler.
+pub fn fixture_fmu(
+    dir: &Path,
+    name: &str,
+    source: &str,
+    defines: &[&str],
+    xml: &[u8],
+    binary: &str,
+) -> Option<PathBuf> {
+    let so = dir.join(format!("{name}.so"));
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let ok = Command::new(cc)
+        .args(["-shared", "-fPIC", "-O1"])
+        .args(defines.iter().map(|d| format!("-D{d}")))
+        .arg("-o")
+        .arg(&so)
+        .arg(fixtures().join(source))
+        .status()
+        .ok()?
+        .success();
+    if !ok {
+        return None;
+    }
+    let fmu = dir.join(format!("{name}.fmu"));
+    let bin = std::fs::read(&so).unwrap();
+    make_zip(
+        &fmu,
+        &[
+            Entry::File("modelDescription.xml", xml),
+            Entry::File(binary, &bin),
+        ],
+    );
+    Some(fmu)
+}
+
+/// Run the `deltafmu` binary with `args`.
+pub fn deltafmu_output(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_deltafmu"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// The standard error of `o`, as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 pub enum Entry<'a> {
