@@ -167,3 +167,68 @@ fn a_killed_simulation_leaves_no_temporary_directory() {
         );
     }
 }
+
+/// An FMU whose `fmi2SerializedFMUstateSize` asks for 2^62 bytes: the master refused nothing
+/// and allocated what the FMU asked for (FMI 2.0; FMI 3.0 was capped). Now the request is an
+/// error naming the function, the size and the limit, with nothing allocated and no call of
+/// `fmi2SerializeFMUstate`.
+#[test]
+fn a_huge_serialized_state_size_is_refused_not_allocated() {
+    use deltafmu::master::{Fmu, MasterError, MAX_SERIALIZED_STATE_BYTES};
+    use support::{compile_c, make_zip, stub_c_source, Entry};
+
+    const XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="hungry" guid="{hungry}">
+  <CoSimulation modelIdentifier="hungry" canGetAndSetFMUstate="true" canSerializeFMUstate="true"/>
+  <ModelVariables>
+    <ScalarVariable name="y" valueReference="0" causality="output"><Real/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure><Outputs><Unknown index="1"/></Outputs></ModelStructure>
+</fmiModelDescription>"#;
+    const STATE_FUNCTIONS: &str = r#"
+static int component, state, serialize_calls;
+void* fmi2Instantiate(const char* a, int t, const char* g, const char* r, const void* f, int v, int l) { return &component; }
+int fmi2GetFMUstate(void* c, void** s) { *s = &state; return 0; }
+int fmi2SetFMUstate(void* c, void* s) { return 0; }
+int fmi2FreeFMUstate(void* c, void** s) { *s = 0; return 0; }
+int fmi2SerializedFMUstateSize(void* c, void* s, size_t* n) { *n = (size_t)1 << 62; return 0; }
+int fmi2SerializeFMUstate(void* c, void* s, char* b, size_t n) { serialize_calls++; return 3; }
+"#;
+    let build = tempfile::tempdir().unwrap();
+    let source = stub_c_source(&["fmi2Instantiate"]) + STATE_FUNCTIONS;
+    let Some(so) = compile_c(build.path(), &source) else {
+        return support::skip(
+            "a_huge_serialized_state_size_is_refused_not_allocated",
+            "no C compiler (cc) available",
+        );
+    };
+    let fmu_path = build.path().join("hungry.fmu");
+    make_zip(
+        &fmu_path,
+        &[
+            Entry::File("modelDescription.xml", XML.as_bytes()),
+            Entry::File("binaries/linux64/hungry.so", &so),
+        ],
+    );
+    let fmu = Fmu::open(&fmu_path).unwrap();
+    let mut inst = fmu.instantiate("hungry", false, false).unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.enter_initialization().unwrap();
+    inst.exit_initialization().unwrap();
+    let state = inst.get_state().unwrap();
+    let e = inst.serialize_state(&state).unwrap_err();
+    let text = e.to_string();
+    assert!(
+        matches!(&e, MasterError::InvalidValue { name, .. } if name == "fmi2SerializedFMUstateSize"),
+        "{e:?}"
+    );
+    assert!(
+        text.contains(&(1usize << 62).to_string())
+            && text.contains(&MAX_SERIALIZED_STATE_BYTES.to_string()),
+        "{text}"
+    );
+    // The instance stays usable: the refusal was the master's, not an FMU failure.
+    assert!(!inst.is_fatal());
+    inst.free_state(&state).unwrap();
+    inst.terminate().unwrap();
+}
