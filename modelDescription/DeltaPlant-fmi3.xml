@@ -175,7 +175,7 @@
     <Boolean name="feedforward" valueReference="86" description="Servo inertia/friction feed-forward (drive = 2)" causality="parameter" variability="fixed" start="true" />
     <Boolean name="magnet" valueReference="87" description="Electromagnet command" causality="input" variability="discrete" start="false" />
     <Boolean name="magnet_on" valueReference="88" description="Payload attached" causality="output" variability="discrete" initial="calculated" />
-    <String name="dynamics_model" valueReference="89" description="Equations of motion: 'modal' (the default: rigid motion of the command plus the platform's deflection linearised over each step and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly errors or held setpoints, else as 'nonlinear') or 'nonlinear' (full nonlinear model, RK4 at the automatic step, the reference)" causality="parameter" variability="fixed">
+    <String name="dynamics_model" valueReference="89" description="Equations of motion: 'modal' (the default: rigid motion of the command plus the platform's deflection linearised over each step and propagated exactly in its modes over 10 ms steps, defect-corrected; prescribed drive without assembly errors or held setpoints, else as 'nonlinear') or 'nonlinear' (full nonlinear model, RK4 at the automatic step, the reference)" causality="parameter" variability="fixed">
       <Start value="modal" />
     </String>
   </ModelVariables>

@@ -337,7 +337,7 @@
     <ScalarVariable name="magnet_on" valueReference="87" description="Payload attached" causality="output" variability="discrete" initial="calculated">
       <Boolean />
     </ScalarVariable>
-    <ScalarVariable name="dynamics_model" valueReference="88" description="Equations of motion: &apos;modal&apos; (the default: rigid motion of the command plus the platform&apos;s deflection linearised over each step and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly errors or held setpoints, else as &apos;nonlinear&apos;) or &apos;nonlinear&apos; (full nonlinear model, RK4 at the automatic step, the reference)" causality="parameter" variability="fixed">
+    <ScalarVariable name="dynamics_model" valueReference="88" description="Equations of motion: &apos;modal&apos; (the default: rigid motion of the command plus the platform&apos;s deflection linearised over each step and propagated exactly in its modes over 10 ms steps, defect-corrected; prescribed drive without assembly errors or held setpoints, else as &apos;nonlinear&apos;) or &apos;nonlinear&apos; (full nonlinear model, RK4 at the automatic step, the reference)" causality="parameter" variability="fixed">
       <String start="modal" />
     </ScalarVariable>
   </ModelVariables>

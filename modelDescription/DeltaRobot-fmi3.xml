@@ -193,7 +193,7 @@
     <String name="program" valueReference="102" description="Program (mode = 1): 'gate', a TOML/JSON file path (relative paths: resources/ first), or inline TOML/JSON text" causality="parameter" variability="fixed">
       <Start value="gate" />
     </String>
-    <String name="dynamics_model" valueReference="103" description="Equations of motion: 'modal' (the default: rigid motion of the command plus the platform's deflection linearised over each step and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly errors or held setpoints, else as 'nonlinear') or 'nonlinear' (full nonlinear model, RK4 at the automatic step, the reference)" causality="parameter" variability="fixed">
+    <String name="dynamics_model" valueReference="103" description="Equations of motion: 'modal' (the default: rigid motion of the command plus the platform's deflection linearised over each step and propagated exactly in its modes over 10 ms steps, defect-corrected; prescribed drive without assembly errors or held setpoints, else as 'nonlinear') or 'nonlinear' (full nonlinear model, RK4 at the automatic step, the reference)" causality="parameter" variability="fixed">
       <Start value="modal" />
     </String>
   </ModelVariables>

@@ -379,7 +379,7 @@
     <ScalarVariable name="program" valueReference="101" description="Program (mode = 1): &apos;gate&apos;, a TOML/JSON file path (relative paths: resources/ first), or inline TOML/JSON text" causality="parameter" variability="fixed">
       <String start="gate" />
     </ScalarVariable>
-    <ScalarVariable name="dynamics_model" valueReference="102" description="Equations of motion: &apos;modal&apos; (the default: rigid motion of the command plus the platform&apos;s deflection linearised over each step and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly errors or held setpoints, else as &apos;nonlinear&apos;) or &apos;nonlinear&apos; (full nonlinear model, RK4 at the automatic step, the reference)" causality="parameter" variability="fixed">
+    <ScalarVariable name="dynamics_model" valueReference="102" description="Equations of motion: &apos;modal&apos; (the default: rigid motion of the command plus the platform&apos;s deflection linearised over each step and propagated exactly in its modes over 10 ms steps, defect-corrected; prescribed drive without assembly errors or held setpoints, else as &apos;nonlinear&apos;) or &apos;nonlinear&apos; (full nonlinear model, RK4 at the automatic step, the reference)" causality="parameter" variability="fixed">
       <String start="modal" />
     </ScalarVariable>
   </ModelVariables>

@@ -371,7 +371,7 @@ fn modal_model_refuses_a_damping_that_couples_its_modes() {
 /// External mode (mode 2) with communication steps shorter than the modal step and no input
 /// derivatives: the master sets the plan's joint angles every `h` and the FMU plays them with
 /// its C1 cubic rule. Each step's command is defined from that step's start only, so the
-/// modal model must start its step there, not at its last 5 ms grid point (it would evaluate
+/// modal model must start its step there, not at its last grid point (it would evaluate
 /// the new command before its start: a false deflection as large as the real ones). Against
 /// the nonlinear model at a 10 us step fed the same setpoints: the tool deviation within
 /// 0.1 % of its largest value, for 1 ms and 3 ms steps (3 ms: steps that straddle the grid),

@@ -293,7 +293,7 @@ pub fn tool_mass_below_the_plate_tilts_it_when_accelerating() {
 }
 
 /// `dynamics_model = 'modal'`: the platform's motion about the rigid pose propagated exactly in
-/// its modes (5 ms steps, reported here every 0.25 ms), so the ringing is the continuous
+/// its modes (10 ms steps, reported here every 0.25 ms), so the ringing is the continuous
 /// mode itself, not RK4's discrete one (which at 1 ms is 5.1e-4 low): bounds as for the
 /// fine RK4 cases (2e-4, 1e-3). A name that is no model is refused at initialisation, naming
 /// the variable and the choices.

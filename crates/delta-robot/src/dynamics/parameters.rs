@@ -189,8 +189,9 @@ pub enum DynamicsModel {
     Nonlinear,
     /// The rigid motion of the command exactly plus the platform's small motion about it,
     /// linearised anew each step (forcing from the state of the step's start, material,
-    /// geometric and load stiffness and rod damping at its middle) and propagated exactly in
-    /// its modes over steps of [`MODAL_STEP`] (or `integration.fixed_step`). It needs
+    /// geometric and load stiffness and rod damping at its middle), propagated exactly in its
+    /// modes over steps of [`MODAL_STEP`] (or `integration.fixed_step`) and corrected once by
+    /// the nonlinear right-hand side at the predicted states (the defect). It needs
     /// prescribed drive and no assembly errors; otherwise the nonlinear model runs. The FMUs'
     /// default (`FMU_DEFAULT_MODEL`).
     Modal,
@@ -215,7 +216,7 @@ impl DynamicsModel {
 }
 
 /// The modal model's step (s) unless `integration.fixed_step` is set.
-pub const MODAL_STEP: f64 = 0.005;
+pub const MODAL_STEP: f64 = 0.01;
 
 /// Numerical settings.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -60,6 +60,8 @@ const CHECK_EVERY: u64 = 8;
 #[serde(try_from = "Snapshot", into = "Snapshot")]
 pub struct Simulator {
     model: Model,
+    /// Whether the modal model runs ([`Model::modal`], fixed for a run; looked up every step).
+    modal: bool,
     step: f64,
     grid_origin: f64,
     grid_index: u64,
@@ -109,8 +111,10 @@ impl From<Simulator> for Snapshot {
 impl TryFrom<Snapshot> for Simulator {
     type Error = DynamicsError;
     fn try_from(s: Snapshot) -> Result<Self, DynamicsError> {
+        let model = Model::new(&s.geometry, &s.params, s.payload);
         let sim = Simulator {
-            model: Model::new(&s.geometry, &s.params, s.payload),
+            model,
+            modal: model.modal(),
             step: s.step,
             grid_origin: s.grid_origin,
             grid_index: s.grid_index,
@@ -176,6 +180,7 @@ impl Simulator {
         }
         Ok(Simulator {
             model,
+            modal: model.modal(),
             step,
             grid_origin: 0.0,
             grid_index: 0,
@@ -302,6 +307,7 @@ impl Simulator {
         let state = equilibrium(&model, &q0)?;
         *self = Simulator {
             model,
+            modal: model.modal(),
             step: self.step,
             grid_origin: 0.0,
             grid_index: 0,
@@ -386,7 +392,7 @@ impl Simulator {
     /// with the multiples of `h` (so that communication points on them need no partial step):
     /// `t_0`, then the multiples of `h` after it, the first at least `h / 10` after `t_0`.
     fn grid_time(&self, k: u64) -> f64 {
-        if !self.model.modal() || k == 0 {
+        if !self.modal || k == 0 {
             return self.grid_origin + k as f64 * self.step;
         }
         let first = (self.grid_origin / self.step + 0.1).floor() + 1.0;
@@ -413,7 +419,7 @@ impl Simulator {
                 time: self.time,
             });
         }
-        if self.model.modal() {
+        if self.modal {
             return self.advance_modal(t_end, command);
         }
         let model = self.model;

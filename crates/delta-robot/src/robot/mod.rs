@@ -101,7 +101,7 @@ pub type DeltaPlant = RobotModel<PlantOnly>;
 pub const MAX_INTERNAL_STEPS_PER_CALL: f64 = 1e7;
 
 /// Version of the serialised state layout ([`CoSimModel::serialize`]).
-pub const STATE_FORMAT: u32 = 4;
+pub const STATE_FORMAT: u32 = 5;
 
 /// What program mode follows; empty in external mode.
 #[derive(Clone, Debug, Default)]

@@ -547,7 +547,7 @@ fn declarations(kind: ModelKind) -> Vec<Parameter> {
             unit: None,
             bounds: None,
             description: "Equations of motion: 'modal' (the default: rigid motion of the command plus the platform's deflection linearised over each step \
-                          and propagated exactly in its modes over 5 ms steps; prescribed drive without assembly \
+                          and propagated exactly in its modes over 10 ms steps, defect-corrected; prescribed drive without assembly \
                           errors or held setpoints, else as 'nonlinear') or 'nonlinear' (full nonlinear model, RK4 at the automatic step, the reference)",
             access: Access::Text {
                 get: |c| c.model.clone(),
