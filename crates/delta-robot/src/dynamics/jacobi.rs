@@ -23,6 +23,16 @@ pub fn symmetric_eigen<const N: usize>(
     a: &SMatrix<f64, N, N>,
     start: &SMatrix<f64, N, N>,
 ) -> (SVector<f64, N>, SMatrix<f64, N, N>) {
+    symmetric_eigen_to(a, start, 1e-12)
+}
+
+/// [`symmetric_eigen`] stopping when the off-diagonal part is below `tol` of the norm (the
+/// rotations left out then change the matrix by at most that much).
+pub fn symmetric_eigen_to<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    start: &SMatrix<f64, N, N>,
+    tol: f64,
+) -> (SVector<f64, N>, SMatrix<f64, N, N>) {
     let mut a = start.transpose() * a * start;
     for p in 0..N {
         for q in p + 1..N {
@@ -33,7 +43,7 @@ pub fn symmetric_eigen<const N: usize>(
     }
     let mut v = *start;
     let norm2: f64 = a.iter().map(|x| x * x).sum();
-    let tol2 = norm2 * 1e-24;
+    let tol2 = norm2 * tol * tol;
     for _ in 0..MAX_SWEEPS {
         let mut off2 = 0.0;
         for p in 0..N {

@@ -56,11 +56,17 @@
 use nalgebra::{Matrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
 
 use super::command::JointTarget;
-use super::jacobi::symmetric_eigen;
+use super::jacobi::{symmetric_eigen, symmetric_eigen_to};
 use super::model::{ArmPose, Model};
 use super::rigid_motion::RigidMotion;
 use super::state::State;
 use super::DynamicsError;
+
+/// How far from diagonal (relative to its norm) the step's mass-normalised stiffness is left
+/// by the Jacobi rotations: the modes then see a stiffness off by this fraction of the
+/// largest eigenvalue (1e-5 of the lowest for the default robot, whose modes span a factor of
+/// 12.5), which the defect correction takes up with the rest of the linearisation's error.
+pub const EIGEN_TOLERANCE: f64 = 1e-6;
 
 /// The command at one instant with what the modal step needs of it.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -99,17 +105,28 @@ pub fn tangent(model: &Model, s: &State, pose: &ArmPose) -> (Matrix6<f64>, Matri
             let l_dot = n.dot(&(vc + ww.cross(&rho) - e_dot));
             let t = model.rod.tension(2 * i + j, l, l_dot);
             let rn = rho.cross(&n);
-            let a = Vector6::new(n.x, n.y, n.z, rn.x, rn.y, rn.z);
-            let aat = a * a.transpose();
-            axial += aat;
+            let a = [n.x, n.y, n.z, rn.x, rn.y, rn.z];
             let tau = t / l;
-            weighted += aat * (k - tau);
+            // a a^T, upper triangle only (mirrored below).
+            for (r, ar) in a.iter().enumerate() {
+                for (c, ac) in a.iter().enumerate().skip(r) {
+                    let aa = ar * ac;
+                    axial[(r, c)] += aa;
+                    weighted[(r, c)] += aa * (k - tau);
+                }
+            }
             tau_sum += tau;
             tp += rho.cross_matrix() * tau;
             let rho_n = rho * n.transpose();
             rr += Matrix3::identity() * (tau * rho.norm_squared() - t * n.dot(&rho))
                 - rho * rho.transpose() * tau
                 + (rho_n + rho_n.transpose()) * (0.5 * t);
+        }
+    }
+    for r in 0..6 {
+        for c in 0..r {
+            axial[(r, c)] = axial[(c, r)];
+            weighted[(r, c)] = weighted[(c, r)];
         }
     }
     let mut stiff = weighted;
@@ -223,7 +240,7 @@ pub fn modal_step(
     kt.fixed_view_mut::<3, 3>(3, 0).copy_from(&tr.transpose());
     kt.fixed_view_mut::<3, 3>(3, 3)
         .copy_from(&(l_inv * krr * l_inv.transpose()));
-    let (lambdas, v) = symmetric_eigen(&kt, basis);
+    let (lambdas, v) = symmetric_eigen_to(&kt, basis, EIGEN_TOLERANCE);
     let vt = v.transpose();
     // u = N^T V eta.
     let mut back = Matrix6::zeros();

@@ -517,7 +517,8 @@ impl Simulator {
         t_end: f64,
         command: &impl JointCommand,
     ) -> Result<(), DynamicsError> {
-        let model = self.model;
+        // Borrowed, not copied (the model is large; one advance is one or two steps).
+        let model = &self.model;
         let stage = |t: f64| -> Result<Stage, DynamicsError> {
             let target = command.target(t);
             // The modal model runs without assembly errors: the arms' elbows are the nominal ones.
@@ -539,7 +540,7 @@ impl Simulator {
             let mid = stage(0.5 * (t_k + t_next))?;
             let end = stage(t_next)?;
             let (next, basis) = modal_step(
-                &model,
+                model,
                 &self.grid_state,
                 t_k,
                 [&start, &mid, &end],
@@ -569,7 +570,7 @@ impl Simulator {
             let end = stage(t_end)?;
             target = end.target;
             modal_step(
-                &model,
+                model,
                 &self.grid_state,
                 t_grid,
                 [&start, &mid, &end],
