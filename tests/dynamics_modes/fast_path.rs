@@ -168,8 +168,8 @@ fn modal_model_follows_the_nonlinear_reference_with_a_heavy_payload() {
 fn modal_model_follows_the_nonlinear_reference_with_stiff_rods() {
     let mut p = Parameters::default();
     p.rod.stiffness = 1e6;
-    // Deviations of 4 um at most: 1 % of them is 42 nm (measured 0.56 %, torques 0.52 %, rod
-    // forces 0.87 %: the 700 Hz ringing after the payload switches, lightly damped at this
+    // Deviations of 4 um at most: 1 % of them is 42 nm (measured 0.49 %, torques 0.48 %, rod
+    // forces 0.73 %: the 700 Hz ringing after the payload switches, lightly damped at this
     // stiffness, is a larger share of these small deflections).
     check("stiff rods", p, [1e-2, 1e-2, 2e-2]);
 }
@@ -371,7 +371,7 @@ fn modal_model_refuses_a_damping_that_couples_its_modes() {
 /// External mode (mode 2) with communication steps shorter than the modal step and no input
 /// derivatives: the master sets the plan's joint angles every `h` and the FMU plays them with
 /// its C1 cubic rule. Each step's command is defined from that step's start only, so the
-/// modal model must start its step there, not at its last 5 ms grid point (it would evaluate
+/// modal model must start its step there, not at its last grid point (it would evaluate
 /// the new command before its start: a false deflection as large as the real ones). Against
 /// the nonlinear model at a 10 us step fed the same setpoints: the tool deviation within
 /// 0.1 % of its largest value, for 1 ms and 3 ms steps (3 ms: steps that straddle the grid),
