@@ -60,7 +60,7 @@ const CHECK_EVERY: u64 = 8;
 #[serde(try_from = "Snapshot", into = "Snapshot")]
 pub struct Simulator {
     model: Model,
-    /// Whether the modal model runs ([`Model::modal`], fixed for a run; looked up every step).
+    /// Whether the modal model runs ([`Model::modal`]; fixed for a run, so looked up once).
     modal: bool,
     step: f64,
     grid_origin: f64,
