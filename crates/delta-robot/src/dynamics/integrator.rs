@@ -32,16 +32,16 @@ use super::state::STATE_LEN;
 /// A state vector.
 pub type Vector = SVector<f64, STATE_LEN>;
 
-/// One RK4 step from `(t0, x)` to `t1` for `dx/dt = f(t, x)`. The last
-/// stage is evaluated at exactly `t1` (not `t0 + h` rounded), so it shares
-/// its time with the next step's first stage.
+/// One RK4 step from `(t0, x)` to `t1` for `dx/dt = f(t, x)` (`x` a state [`Vector`], or
+/// any part of one that evolves on its own). The last stage is evaluated at exactly `t1`
+/// (not `t0 + h` rounded), so it shares its time with the next step's first stage.
 #[inline]
-pub fn rk4_step(
-    f: &mut impl FnMut(f64, &Vector) -> Vector,
+pub fn rk4_step<const N: usize>(
+    f: &mut impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
     t0: f64,
     t1: f64,
-    x: &Vector,
-) -> Vector {
+    x: &SVector<f64, N>,
+) -> SVector<f64, N> {
     let h = t1 - t0;
     let mid = t0 + 0.5 * h;
     let k1 = f(t0, x);

@@ -16,7 +16,7 @@ use super::parameters::{DriveMode, DynamicsModel, Parameters};
 use super::platform::{platform_joint, MassProperties};
 use super::rod_model::RodModel;
 use super::servo::servo_torque;
-use super::state::{State, STATE_LEN};
+use super::state::{State, PLATFORM_LEN, STATE_LEN};
 use crate::geometry::Geometry;
 use crate::kinematics::Joints;
 
@@ -37,6 +37,10 @@ pub struct Model {
     /// The joints relative to the current centre of mass, `rho_ij - c` (body frame), hoisted
     /// out of the right-hand side; follows the payload state.
     pub levers: [[Vector3<f64>; 2]; 3],
+    /// [`Model::levers`] rod by rod (`k = 2 i + j`), one array per coordinate.
+    pub rod_levers: [[f64; 6]; 3],
+    /// Rest length of each rod, [`RodModel::rest_length_of`] (m).
+    pub rest_lengths: [f64; 6],
     /// Elbow ball joint offsets from `B_i` along the motor axis, `s_j (w/2) u_i` (m).
     pub elbow_offsets: [[Vector3<f64>; 2]; 3],
     /// Tool point relative to O', body frame: `(0, 0, -d)`.
@@ -60,11 +64,10 @@ pub struct ArmPose {
     pub d_elbow: [Vector3<f64>; 3],
 }
 
-/// Rotation matrix of the (not necessarily unit) attitude quaternion,
+/// Rotation matrix of the (not necessarily unit) attitude quaternion `(w, x, y, z)`,
 /// `R = 1 + 2/|q|^2 (w [v]x + [v]x^2)`, without a square root.
 #[inline(always)]
-fn rotation_matrix(s: &State) -> Matrix3<f64> {
-    let (w, x, y, z) = (s.x[6], s.x[7], s.x[8], s.x[9]);
+fn rotation_matrix(w: f64, x: f64, y: f64, z: f64) -> Matrix3<f64> {
     let k = 2.0 / (w * w + x * x + y * y + z * z);
     let (xx, yy, zz) = (x * x * k, y * y * k, z * z * k);
     let (xy, xz, yz) = (x * y * k, x * z * k, y * z * k);
@@ -80,6 +83,32 @@ fn rotation_matrix(s: &State) -> Matrix3<f64> {
         yz + wx,
         1.0 - xx - yy,
     )
+}
+
+/// The elbow-side ball joints at one instant of the arm motion: all the platform's
+/// equations need of the arms. Constant over a state, so computed once per command time
+/// and shared by the RK4 stages at that time ([`Model::elbow_joints`]). Rod by rod
+/// (`k = 2 i + j`, the order of [`Evaluation::tensions`]), one array per coordinate, so
+/// that the six rods are computed side by side.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct ElbowJoints {
+    /// `E_ij = B_i + s_j (w/2) u_i`, x, y and z of each rod (m).
+    pub points: [[f64; 6]; 3],
+    /// `dE_ij/dt = dB_i/dtheta theta_i'` (the same for both rods of an arm), x, y and z of
+    /// each rod (m/s).
+    pub velocities: [[f64; 6]; 3],
+}
+
+/// The platform joints relative to the centre of mass, `rho_ij - c`, rod by rod
+/// (`k = 2 i + j`), one array per coordinate (body frame, m).
+fn rod_levers(levers: &[[Vector3<f64>; 2]; 3]) -> [[f64; 6]; 3] {
+    let mut out = [[0.0; 6]; 3];
+    for (c, coordinate) in out.iter_mut().enumerate() {
+        for (k, v) in coordinate.iter_mut().enumerate() {
+            *v = levers[k / 2][k % 2][c];
+        }
+    }
+    out
 }
 
 /// `rho_ij - c` for every joint.
@@ -118,18 +147,22 @@ impl Model {
         let mass = MassProperties::new(geometry, params, payload);
         let half_w = params.rod.width / 2.0;
         let elbow_offsets = [0, 1, 2].map(|i| [arms[i].axis * half_w, arms[i].axis * -half_w]);
+        let rod = RodModel {
+            stiffness: params.rod.stiffness,
+            damping: params.rod.damping,
+            rest_length: geometry.passive_arm(),
+            length_errors: params.errors.rod_length,
+        };
+        let levers = levers(&joints, &mass);
         Model {
             geometry: *geometry,
             params: *params,
             arms,
-            rod: RodModel {
-                stiffness: params.rod.stiffness,
-                damping: params.rod.damping,
-                rest_length: geometry.passive_arm(),
-                length_errors: params.errors.rod_length,
-            },
+            rod,
             joints,
-            levers: levers(&joints, &mass),
+            levers,
+            rod_levers: rod_levers(&levers),
+            rest_lengths: [0, 1, 2, 3, 4, 5].map(|k| rod.rest_length_of(k)),
             elbow_offsets,
             tool: Vector3::new(0.0, 0.0, -geometry.tool_offset()),
             mass,
@@ -202,6 +235,112 @@ impl Model {
         self.evaluate_with(s, target, pose, false).derivative
     }
 
+    /// The elbow-side ball joints of an arm pose.
+    #[inline]
+    pub fn elbow_joints(&self, pose: &ArmPose) -> ElbowJoints {
+        let mut joints = ElbowJoints::default();
+        for i in 0..3 {
+            let b = pose.elbow[i];
+            let e_dot = pose.d_elbow[i] * pose.theta_dot[i];
+            for j in 0..2 {
+                let e = b + self.elbow_offsets[i][j];
+                for c in 0..3 {
+                    joints.points[c][2 * i + j] = e[c];
+                    joints.velocities[c][2 * i + j] = e_dot[c];
+                }
+            }
+        }
+        joints
+    }
+
+    /// The time derivative of the platform's entries of the state (the first
+    /// [`PLATFORM_LEN`]: `x_c`, `v_c`, `q_p`, `w_b`) with the arms at `elbows`: in
+    /// prescribed mode, everything that moves ([`Model::derivative_prescribed`]'s first
+    /// entries, the same arithmetic).
+    #[inline]
+    pub fn platform_derivative(
+        &self,
+        x: &SVector<f64, PLATFORM_LEN>,
+        elbows: &ElbowJoints,
+    ) -> SVector<f64, PLATFORM_LEN> {
+        self.platform_rates(x, elbows, |_, _, _, _| {})
+    }
+
+    /// The platform's rates at the platform entries of `x` (its first [`PLATFORM_LEN`]) with
+    /// the arms at `elbows`; `each_rod(k, tension, length, n)` is told every rod's tension
+    /// (N), length (m) and unit vector from elbow to platform (rod `k = 2 i + j`).
+    ///
+    /// The rods are computed side by side, one array per quantity and coordinate
+    /// (vectorisable; each element's arithmetic is the rod's own, in the order of the
+    /// module docs' formulas), then summed rod by rod in order.
+    #[inline(always)]
+    fn platform_rates<const N: usize>(
+        &self,
+        x: &SVector<f64, N>,
+        elbows: &ElbowJoints,
+        mut each_rod: impl FnMut(usize, f64, f64, &Vector3<f64>),
+    ) -> SVector<f64, PLATFORM_LEN> {
+        let rot = rotation_matrix(x[6], x[7], x[8], x[9]);
+        let xc = Vector3::new(x[0], x[1], x[2]);
+        let vc = Vector3::new(x[3], x[4], x[5]);
+        let wb = Vector3::new(x[10], x[11], x[12]);
+        let ww = rot * wb;
+
+        let [lx, ly, lz] = &self.rod_levers;
+        let [ex, ey, ez] = &elbows.points;
+        let [vx, vy, vz] = &elbows.velocities;
+        // Per rod: the lever `R (rho - c)` (world), the rod's unit vector `n`, tension `t`.
+        let (mut ax, mut ay, mut az) = ([0.0; 6], [0.0; 6], [0.0; 6]);
+        let (mut nx, mut ny, mut nz) = ([0.0; 6], [0.0; 6], [0.0; 6]);
+        let (mut t, mut l) = ([0.0; 6], [0.0; 6]);
+        for k in 0..6 {
+            ax[k] = rot[(0, 0)] * lx[k] + rot[(0, 1)] * ly[k] + rot[(0, 2)] * lz[k];
+            ay[k] = rot[(1, 0)] * lx[k] + rot[(1, 1)] * ly[k] + rot[(1, 2)] * lz[k];
+            az[k] = rot[(2, 0)] * lx[k] + rot[(2, 1)] * ly[k] + rot[(2, 2)] * lz[k];
+            // F_dot = v_c + w x arm.
+            let fdx = vc.x + (ww.y * az[k] - ww.z * ay[k]);
+            let fdy = vc.y + (ww.z * ax[k] - ww.x * az[k]);
+            let fdz = vc.z + (ww.x * ay[k] - ww.y * ax[k]);
+            let dx = (xc.x + ax[k]) - ex[k];
+            let dy = (xc.y + ay[k]) - ey[k];
+            let dz = (xc.z + az[k]) - ez[k];
+            l[k] = (dx * dx + dy * dy + dz * dz).sqrt();
+            nx[k] = dx / l[k];
+            ny[k] = dy / l[k];
+            nz[k] = dz / l[k];
+            let l_dot = nx[k] * (fdx - vx[k]) + ny[k] * (fdy - vy[k]) + nz[k] * (fdz - vz[k]);
+            t[k] = self.rod.stiffness * (l[k] - self.rest_lengths[k]) + self.rod.damping * l_dot;
+        }
+        let mut force = Vector3::new(0.0, 0.0, -self.mass.mass * self.params.gravity);
+        let mut torque_w = Vector3::zeros();
+        for k in 0..6 {
+            let n = Vector3::new(nx[k], ny[k], nz[k]);
+            let on_platform = -n * t[k];
+            force += on_platform;
+            torque_w += Vector3::new(ax[k], ay[k], az[k]).cross(&on_platform);
+            each_rod(k, t[k], l[k], &n);
+        }
+
+        let mut dx = SVector::<f64, PLATFORM_LEN>::zeros();
+        // Platform translation.
+        let acc = force / self.mass.mass;
+        dx.fixed_rows_mut::<3>(0).copy_from(&vc);
+        dx.fixed_rows_mut::<3>(3).copy_from(&acc);
+        // Attitude.
+        let qd =
+            Quaternion::new(x[6], x[7], x[8], x[9]) * Quaternion::new(0.0, wb.x, wb.y, wb.z) * 0.5;
+        dx[6] = qd.w;
+        dx[7] = qd.i;
+        dx[8] = qd.j;
+        dx[9] = qd.k;
+        // Euler's equations in the body frame.
+        let tb = rot.transpose() * torque_w;
+        let iw: Vector3<f64> = self.mass.inertia * wb;
+        let w_dot = self.mass.inertia_inv * (tb - wb.cross(&iw));
+        dx.fixed_rows_mut::<3>(10).copy_from(&w_dot);
+        dx
+    }
+
     #[inline(always)]
     fn evaluate_with(
         &self,
@@ -212,55 +351,16 @@ impl Model {
     ) -> Evaluation {
         let theta = pose.theta;
         let theta_dot = pose.theta_dot;
-        let rot = rotation_matrix(s);
-        let xc = s.com();
-        let vc = s.com_velocity();
-        let wb = s.omega_body();
-        let ww = rot * wb;
-
-        let mut force = Vector3::new(0.0, 0.0, -self.mass.mass * self.params.gravity);
-        let mut torque_w = Vector3::zeros();
         let mut q_rod = Joints::zeros();
         let mut tensions = [0.0; 6];
         let mut lengths = [0.0; 6];
-        for i in 0..3 {
-            let (b, db) = (pose.elbow[i], pose.d_elbow[i]);
-            let e_dot = db * theta_dot[i];
-            for j in 0..2 {
-                let e = b + self.elbow_offsets[i][j];
-                let arm_b = rot * self.levers[i][j];
-                let f = xc + arm_b;
-                let f_dot = vc + ww.cross(&arm_b);
-                let d = f - e;
-                let l = d.norm();
-                let n = d / l;
-                let l_dot = n.dot(&(f_dot - e_dot));
-                let t = self.rod.tension(2 * i + j, l, l_dot);
-                let on_platform = -n * t;
-                force += on_platform;
-                torque_w += arm_b.cross(&on_platform);
-                q_rod[i] += t * n.dot(&db);
-                tensions[2 * i + j] = t;
-                lengths[2 * i + j] = l;
-            }
-        }
-
+        let platform = self.platform_rates(&s.x, &self.elbow_joints(pose), |k, t, l, n| {
+            q_rod[k / 2] += t * n.dot(&pose.d_elbow[k / 2]);
+            tensions[k] = t;
+            lengths[k] = l;
+        });
         let mut dx = SVector::<f64, STATE_LEN>::zeros();
-        // Platform translation.
-        let acc = force / self.mass.mass;
-        dx.fixed_rows_mut::<3>(0).copy_from(&vc);
-        dx.fixed_rows_mut::<3>(3).copy_from(&acc);
-        // Attitude.
-        let qd = s.quaternion() * Quaternion::new(0.0, wb.x, wb.y, wb.z) * 0.5;
-        dx[6] = qd.w;
-        dx[7] = qd.i;
-        dx[8] = qd.j;
-        dx[9] = qd.k;
-        // Euler's equations in the body frame.
-        let tb = rot.transpose() * torque_w;
-        let iw: Vector3<f64> = self.mass.inertia * wb;
-        let w_dot = self.mass.inertia_inv * (tb - wb.cross(&iw));
-        dx.fixed_rows_mut::<3>(10).copy_from(&w_dot);
+        dx.fixed_rows_mut::<PLATFORM_LEN>(0).copy_from(&platform);
 
         // Arms.
         let mut tau = Joints::zeros();
@@ -370,11 +470,12 @@ impl Model {
         s.set_com_velocity(&(v_o + w.cross(&c_new)));
         self.mass = new_mass;
         self.levers = levers(&self.joints, &self.mass);
+        self.rod_levers = rod_levers(&self.levers);
         self.payload = payload;
     }
 
     /// Rotation matrix of the platform (body -> world).
     pub fn rotation(&self, s: &State) -> Matrix3<f64> {
-        rotation_matrix(s)
+        rotation_matrix(s.x[6], s.x[7], s.x[8], s.x[9])
     }
 }

@@ -25,12 +25,16 @@ use serde::{Deserialize, Serialize};
 use super::command::{JointCommand, JointTarget};
 use super::equilibrium::equilibrium;
 use super::integrator::{choose_step, rk4_step, spectral_radius, Vector};
+use nalgebra::SVector;
+
+/// The platform's entries of a state vector.
+type PlatformVector = SVector<f64, PLATFORM_LEN>;
 use super::modal::{damping_coupling, modal_step, Stage};
-use super::model::{ArmPose, Model};
+use super::model::{ElbowJoints, Model};
 use super::outputs::Outputs;
 use super::parameters::{Parameters, MODAL_STEP};
 use super::rigid_motion::rigid_motion_at;
-use super::state::State;
+use super::state::{State, PLATFORM_LEN};
 use super::DynamicsError;
 use crate::geometry::Geometry;
 use crate::kinematics::{forward, Joints};
@@ -419,26 +423,36 @@ impl Simulator {
         let model = self.model;
         // RK4 stages share times (the two middle ones; a step's last and the
         // next step's first): keep the last two command evaluations, with
-        // the arm pose they imply in prescribed mode. A new time replaces the
+        // the elbow joints they imply in prescribed mode. A new time replaces the
         // older of the two in place (no copies).
         let prescribed = model.prescribed();
         let mut cache = StageCache::new();
-        let rhs = |cache: &mut StageCache, t: f64, x: &Vector| {
-            let (target, pose) = cache.get(t, |t| {
-                let target = command.target(t);
-                let pose = if prescribed {
-                    model.arm_pose(target.q, target.qd)
-                } else {
-                    ArmPose::default()
-                };
-                (target, pose)
-            });
-            let s = State { x: *x };
+        let step = |cache: &mut StageCache, t0: f64, t1: f64, x: &State| -> State {
+            let mut next = *x;
             if prescribed {
-                model.derivative_prescribed(&s, target, pose)
+                // Only the platform moves (the arms follow the command): RK4 on its entries.
+                let mut f = |t: f64, p: &PlatformVector| {
+                    let (_, elbows) = cache.get(t, |t| {
+                        let target = command.target(t);
+                        let pose = model.arm_pose(target.q, target.qd);
+                        (target, model.elbow_joints(&pose))
+                    });
+                    model.platform_derivative(p, elbows)
+                };
+                let platform = rk4_step(&mut f, t0, t1, &x.x.fixed_rows::<PLATFORM_LEN>(0).into());
+                next.x
+                    .fixed_rows_mut::<PLATFORM_LEN>(0)
+                    .copy_from(&platform);
             } else {
-                model.derivative(&s, target)
+                let mut f = |t: f64, x: &Vector| {
+                    let (target, _) = cache.get(t, |t| (command.target(t), ElbowJoints::default()));
+                    model.derivative(&State { x: *x }, target)
+                };
+                next.x = rk4_step(&mut f, t0, t1, &x.x);
             }
+            let q = next.quaternion().normalize();
+            next.set_quaternion(&q);
+            next
         };
         loop {
             let t_next = self.grid_time(self.grid_index + 1);
@@ -446,16 +460,7 @@ impl Simulator {
                 break;
             }
             let t_k = self.grid_time(self.grid_index);
-            let mut next = State {
-                x: rk4_step(
-                    &mut |t, x| rhs(&mut cache, t, x),
-                    t_k,
-                    t_next,
-                    &self.grid_state.x,
-                ),
-            };
-            let q = next.quaternion().normalize();
-            next.set_quaternion(&q);
+            let next = step(&mut cache, t_k, t_next, &self.grid_state);
             if !next.is_finite() {
                 return Err(DynamicsError::NonFinite {
                     what: "model state (try a smaller integration.step_factor or softer rods)"
@@ -479,17 +484,7 @@ impl Simulator {
         self.state = if dt.abs() <= tol {
             self.grid_state
         } else {
-            let mut s = State {
-                x: rk4_step(
-                    &mut |t, x| rhs(&mut cache, t, x),
-                    t_grid,
-                    t_end,
-                    &self.grid_state.x,
-                ),
-            };
-            let q = s.quaternion().normalize();
-            s.set_quaternion(&q);
-            s
+            step(&mut cache, t_grid, t_end, &self.grid_state)
         };
         self.time = t_end.max(self.time);
         // The last stage was at the end time (a grid point or the partial step's end).
@@ -660,17 +655,17 @@ impl Simulator {
     }
 }
 
-/// The last two command evaluations of [`Simulator::advance`] (time, target, arm pose); a new
-/// time overwrites the older slot.
+/// The last two command evaluations of [`Simulator::advance`] (time, target, elbow joints); a
+/// new time overwrites the older slot.
 struct StageCache {
-    slots: [(f64, JointTarget, ArmPose); 2],
+    slots: [(f64, JointTarget, ElbowJoints); 2],
     newest: usize,
 }
 
 impl StageCache {
     fn new() -> Self {
         StageCache {
-            slots: [(f64::NAN, JointTarget::default(), ArmPose::default()); 2],
+            slots: [(f64::NAN, JointTarget::default(), ElbowJoints::default()); 2],
             newest: 1,
         }
     }
@@ -686,8 +681,8 @@ impl StageCache {
     fn get(
         &mut self,
         t: f64,
-        eval: impl FnOnce(f64) -> (JointTarget, ArmPose),
-    ) -> (&JointTarget, &ArmPose) {
+        eval: impl FnOnce(f64) -> (JointTarget, ElbowJoints),
+    ) -> (&JointTarget, &ElbowJoints) {
         let slot = if self.slots[self.newest].0 == t {
             self.newest
         } else if self.slots[1 - self.newest].0 == t {

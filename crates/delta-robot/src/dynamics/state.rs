@@ -20,6 +20,10 @@ use nalgebra::{Quaternion, SVector, UnitQuaternion, Vector3};
 /// Number of entries in [`State::x`].
 pub const STATE_LEN: usize = 22;
 
+/// Number of the platform's entries, the first of [`State::x`] (`x_c`, `v_c`, `q_p`, `w_b`):
+/// all that moves in prescribed mode.
+pub const PLATFORM_LEN: usize = 13;
+
 /// The model state (see the module docs for the layout).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct State {
