@@ -404,6 +404,50 @@ pub fn free_response(b: f64, a: f64, h: f64) -> [[f64; 2]; 2] {
 mod tests {
     use super::*;
 
+    /// The near-critical branch of `free_response` (`mu h < 1e-4`, its series) against the
+    /// closed form of critical damping, `x(h) = e^(-sigma h) ((1 + sigma h) x0 + h v0)`, and
+    /// continuous across the branch's edge with the exponential form on its other side.
+    #[test]
+    fn free_response_near_critical_damping_is_the_critical_closed_form() {
+        let (b, h) = (4.0e4, 0.01);
+        let critical = |sigma: f64| {
+            let d = (-sigma * h).exp();
+            [
+                [d * (1.0 + sigma * h), d * h],
+                [-b * d * h, d * (1.0 - sigma * h)],
+            ]
+        };
+        // Entry by entry, relative (no entry is zero here: sigma h = 2).
+        let close = |x: &[[f64; 2]; 2], y: &[[f64; 2]; 2], tol: f64| {
+            x.iter()
+                .flatten()
+                .zip(y.iter().flatten())
+                .all(|(p, q)| (p - q).abs() <= tol * q.abs())
+        };
+        // Exactly critical (disc = 0) and over-damped by mu h = 5e-5: the series.
+        for mu_h in [0.0, 5e-5] {
+            let mu: f64 = mu_h / h;
+            let sigma = (b + mu * mu).sqrt();
+            let phi = free_response(b, 2.0 * sigma, h);
+            // The series' terms beyond the closed form are of order (mu h)^2.
+            assert!(
+                close(&phi, &critical(sigma), mu_h * mu_h + 1e-14),
+                "mu h = {mu_h}: {phi:?} vs {:?}",
+                critical(sigma)
+            );
+        }
+        // Either side of the edge at mu h = 1e-4: the series and the exponentials agree (the
+        // series' next terms are (mu h)^4 / 24; the exponentials' rounding ~1e-12 relative).
+        let side = |mu_h: f64| {
+            let mu: f64 = mu_h / h;
+            free_response(b, 2.0 * (b + mu * mu).sqrt(), h)
+        };
+        // (1e-6 apart: disc = sigma^2 - b loses ~1e-8 of mu h to rounding, so closer points could
+        // fall on the same side.)
+        let (below, above) = (side(1e-4 * (1.0 - 1e-6)), side(1e-4 * (1.0 + 1e-6)));
+        assert!(close(&below, &above, 1e-10), "{below:?} vs {above:?}");
+    }
+
     /// `mode_response` against a fine RK4 integration of the same forced oscillator, for
     /// under-, near-critically and over-damped modes.
     #[test]
