@@ -54,15 +54,19 @@ impl Binary {
                 keep_loaded: false,
             };
         };
-        {
+        let newly_loaded = {
             let mut pending = PENDING.lock().unwrap_or_else(PoisonError::into_inner);
-            if !pending.contains(&teardown) {
+            let new = !pending.contains(&teardown);
+            if new {
                 pending.push(teardown);
             }
-        }
+            new
+        };
+        // A binary opened again (the same handle) ran no initialisers, so registered no new
+        // static destructors: the handler registered at its first load still runs first.
         // SAFETY: `run_pending` is a plain `extern "C" fn()` that cannot unwind (poisoning
         // is recovered; the teardowns are foreign functions).
-        if unsafe { libc::atexit(run_pending) } != 0 {
+        if newly_loaded && unsafe { libc::atexit(run_pending) } != 0 {
             log::warn!(
                 "cannot register the exit-time teardown of an FMU binary (atexit failed): \
                  the process may report heap corruption at exit"
