@@ -19,16 +19,12 @@
 //! mid-step ([`Simulator::begin_command`]) or an acceleration jump of the plan
 //! (the follower's) also starts a new grid.
 
-use nalgebra::{Matrix6, Vector3};
+use nalgebra::{Matrix6, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::command::{JointCommand, JointTarget};
 use super::equilibrium::equilibrium;
 use super::integrator::{choose_step, rk4_step, spectral_radius, Vector};
-use nalgebra::SVector;
-
-/// The platform's entries of a state vector.
-type PlatformVector = SVector<f64, PLATFORM_LEN>;
 use super::modal::{damping_coupling, modal_step, Stage};
 use super::model::{ElbowJoints, Model};
 use super::outputs::Outputs;
@@ -38,6 +34,9 @@ use super::state::{State, PLATFORM_LEN};
 use super::DynamicsError;
 use crate::geometry::Geometry;
 use crate::kinematics::{forward, Joints};
+
+/// The platform's entries of a state vector.
+type PlatformVector = SVector<f64, PLATFORM_LEN>;
 
 /// Largest relative rod stretch before the run is declared diverged.
 pub const MAX_ROD_STRAIN: f64 = 0.05;
