@@ -5,7 +5,8 @@
 //!
 //! Each rotation in the plane `(p, q)` zeroes `a_pq`:
 //! `theta = (a_qq - a_pp) / (2 a_pq)`, `t = sign(theta) / (|theta| + sqrt(theta^2 + 1))`,
-//! `c = 1 / sqrt(t^2 + 1)`, `s = t c`, `A <- J^T A J`, `V <- V J`. Sweeps over all planes
+//! `c = 1 / sqrt(t^2 + 1)`, `s = t c`, `A <- J^T A J` (`a_pp -= t a_pq`, `a_qq += t a_pq`,
+//! rows and columns `p`, `q` rotated, kept symmetric), `V <- V J`. Sweeps over all planes
 //! repeat until the off-diagonal part is below `1e-12` of the matrix's norm (quadratic
 //! convergence; 4 to 6 sweeps for 6x6 from the identity, one or two from the eigenvectors of
 //! a nearby matrix), at most [`MAX_SWEEPS`].
@@ -65,16 +66,22 @@ pub fn symmetric_eigen_to<const N: usize>(
                 let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
                 let c = 1.0 / (t * t + 1.0).sqrt();
                 let s = t * c;
+                // J^T A J on the symmetric A: columns p and q rotated (A J), mirrored into
+                // rows p and q, and the (p, q) block in closed form (a_pq zeroed).
+                let (app, aqq) = (a[(p, p)], a[(q, q)]);
                 for k in 0..N {
                     let (akp, akq) = (a[(k, p)], a[(k, q)]);
                     a[(k, p)] = c * akp - s * akq;
                     a[(k, q)] = s * akp + c * akq;
                 }
                 for k in 0..N {
-                    let (apk, aqk) = (a[(p, k)], a[(q, k)]);
-                    a[(p, k)] = c * apk - s * aqk;
-                    a[(q, k)] = s * apk + c * aqk;
+                    a[(p, k)] = a[(k, p)];
+                    a[(q, k)] = a[(k, q)];
                 }
+                a[(p, p)] = app - t * apq;
+                a[(q, q)] = aqq + t * apq;
+                a[(p, q)] = 0.0;
+                a[(q, p)] = 0.0;
                 for k in 0..N {
                     let (vkp, vkq) = (v[(k, p)], v[(k, q)]);
                     v[(k, p)] = c * vkp - s * vkq;

@@ -15,8 +15,9 @@
 //!
 //! ```text
 //! M u'' + C u' + K u = M y''(s) + C y'_k                                         (forcing)
-//! y''(s) = the nonlinear acceleration of y at (y_k, y'_k) carried along the rigid motion to
-//!          t_k + s (rigid acceleration subtracted), quadratic through s = 0, h/2, h
+//! y''(s) = y''(0) - (a_rigid(t_k + s) - a_rigid(t_k)), quadratic through s = 0, h/2, h
+//!          (the forces at fixed deflection are the start's; the rigid motion's acceleration
+//!          changes under them)
 //! M = diag(m I, I_w),  I_w = R I_b R^T
 //! y''(0) = (a_c - a_rigid(t_k), R w_b')  from the full nonlinear right-hand side at the state
 //! K      = sum_rods B^T S B + diag(0, T [n]x [rho]x),   B = [I, -[rho]x]
@@ -50,10 +51,18 @@
 //! (at the start, `delta(0)` is the damping coupling alone), is made quadratic through
 //! `s = 0, h/2, h`, and the modes' exact response to it from rest is added. This takes the
 //! step's error from third to a higher order in `h` (gate: 0.29 % at 10 ms without it,
-//! 0.094 % with it); it costs two more right-hand sides, and the half step's transition
+//! 0.085 % with it); it costs two more right-hand sides, and the half step's transition
 //! matrix squared gives the whole step's (no more sines and cosines).
+//!
+//! The forcing's own change over the step is the rigid acceleration's alone, not the
+//! nonlinear acceleration re-evaluated along the rigid motion (as it was before December
+//! 2026): the forces' change at fixed deflection (rod directions, damping of the
+//! moved elbows) is small and the defect takes it up with the rest, at the same accuracy
+//! (deviation, `tests/dynamics_modes/fast_path.rs`: gate 0.094 % then, 0.085 % now; heavy
+//! payload 0.071 / 0.081 %; stiff rods 0.49 / 0.57 %; no case moved by 0.1 point) with
+//! three right-hand sides a step instead of five.
 
-use nalgebra::{Matrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, Quaternion, UnitQuaternion, Vector3, Vector6};
 
 use super::command::JointTarget;
 use super::jacobi::{symmetric_eigen, symmetric_eigen_to};
@@ -64,9 +73,13 @@ use super::DynamicsError;
 
 /// How far from diagonal (relative to its norm) the step's mass-normalised stiffness is left
 /// by the Jacobi rotations: the modes then see a stiffness off by this fraction of the
-/// largest eigenvalue (1e-5 of the lowest for the default robot, whose modes span a factor of
-/// 12.5), which the defect correction takes up with the rest of the linearisation's error.
-pub const EIGEN_TOLERANCE: f64 = 1e-6;
+/// largest eigenvalue (1.3e-3 of the lowest for the default robot, whose modes span a factor
+/// of 12.5), which the defect correction takes up with the rest of the linearisation's error.
+/// Measured against 1e-6: every deviation error of `tests/dynamics_modes/fast_path.rs` the
+/// same to 1e-6 of the reference's largest deviation, the free oscillation's energy change at
+/// 10 s 0.65 % instead of 0.48 % (worst on the way 1.01 % and 0.96 %); one rotation in four
+/// fewer. At 1e-2 the stiff rods' deviation error reaches 2.9 %.
+pub const EIGEN_TOLERANCE: f64 = 1e-4;
 
 /// The command at one instant with what the modal step needs of it.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -187,20 +200,25 @@ pub fn modal_step(
     let rot = model.rotation(s);
     let m = model.mass.mass;
     let ww = rot * s.omega_body();
-    // The nonlinear accelerations of the deflection at fixed (y, y') carried along the rigid
-    // motion to the start, the middle and the end of the step.
+    // The state carried along the rigid motion to `stage` at fixed (y, y').
     let carried = |stage: &Stage| {
         let mut c = *s;
         c.set_com(&(s.com() + stage.rigid.position - start.rigid.position));
         c.set_com_velocity(&(s.com_velocity() + stage.rigid.velocity - start.rigid.velocity));
         c
     };
-    let y_dd = |stage: &Stage| deflection_acceleration(model, &carried(stage), stage);
-    let f0 = y_dd(start);
+    let f0 = deflection_acceleration(model, s, start);
     let y_d = stack(&(s.com_velocity() - start.rigid.velocity), &ww);
-    // Quadratic over the step: y''(s) - y''_k = f1 s + f2 s^2.
-    let dm = y_dd(mid) - f0;
-    let d1 = y_dd(end) - f0;
+    // Quadratic over the step: y''(s) - y''_k = f1 s + f2 s^2, the rigid acceleration's
+    // change (the forces at fixed deflection taken as the start's; the defect corrects them).
+    let change = |stage: &Stage| {
+        stack(
+            &(start.rigid.acceleration - stage.rigid.acceleration),
+            &Vector3::zeros(),
+        )
+    };
+    let dm = change(mid);
+    let d1 = change(end);
     let f1 = (dm * 4.0 - d1) / h;
     let f2 = (d1 * 2.0 - dm * 4.0) / (h * h);
 
@@ -323,12 +341,25 @@ fn deflected(
     let shift = stage.rigid.position - start.rigid.position;
     next.set_com(&(s.com() + shift + Vector3::new(u[0], u[1], u[2])));
     next.set_com_velocity(&(stage.rigid.velocity + Vector3::new(u_d[0], u_d[1], u_d[2])));
-    let turn = UnitQuaternion::from_scaled_axis(Vector3::new(u[3], u[4], u[5]));
-    let q = turn * s.attitude();
+    let q = small_turn(&Vector3::new(u[3], u[4], u[5])) * s.attitude();
     next.set_quaternion(q.quaternion());
     let w_world = Vector3::new(u_d[3], u_d[4], u_d[5]);
     next.set_omega_body(&(q.inverse() * w_world));
     next
+}
+
+/// The rotation by the rotation vector `phi` as a unit quaternion: for the deflection's
+/// small angles (about 1e-4 rad) the series of `cos(|phi| / 2)` and `sin(|phi| / 2) / |phi|`
+/// to `|phi|^6` (the first term left out is below 1e-23 for `|phi| < 0.01`, so the same to
+/// rounding as the sines), beyond that `UnitQuaternion::from_scaled_axis`.
+fn small_turn(phi: &Vector3<f64>) -> UnitQuaternion<f64> {
+    let x2 = phi.norm_squared();
+    if x2 >= 1e-4 {
+        return UnitQuaternion::from_scaled_axis(*phi);
+    }
+    let w = 1.0 - x2 / 8.0 * (1.0 - x2 / 48.0 * (1.0 - x2 / 120.0));
+    let k = 0.5 * (1.0 - x2 / 24.0 * (1.0 - x2 / 80.0 * (1.0 - x2 / 168.0)));
+    UnitQuaternion::new_unchecked(Quaternion::from_parts(w, phi * k))
 }
 
 /// The nonlinear acceleration of the deflection at state `s` under `stage`: the centre of
@@ -446,6 +477,20 @@ mod tests {
         // fall on the same side.)
         let (below, above) = (side(1e-4 * (1.0 - 1e-6)), side(1e-4 * (1.0 + 1e-6)));
         assert!(close(&below, &above, 1e-10), "{below:?} vs {above:?}");
+    }
+
+    /// `small_turn` is `from_scaled_axis` to rounding, either side of its series' range.
+    #[test]
+    fn small_turn_is_the_rotation_by_its_vector() {
+        let dir = Vector3::new(0.36, -0.48, 0.8);
+        for angle in [0.0, 1e-8, 1e-4, 3e-3, 9.99e-3, 1.001e-2, 0.3] {
+            let phi = dir * angle;
+            let got = small_turn(&phi);
+            let want = UnitQuaternion::from_scaled_axis(phi);
+            let err = (got.coords - want.coords).amax();
+            assert!(err <= 4.0 * f64::EPSILON, "angle {angle}: {err:e}");
+            assert!((got.coords.norm() - 1.0).abs() <= 4.0 * f64::EPSILON);
+        }
     }
 
     /// `mode_response` against a fine RK4 integration of the same forced oscillator, for
