@@ -170,6 +170,50 @@ fn deterministic_and_resumable(g: Geometry, cmd: &NodeCommand, p: Parameters) {
     assert_eq!(a.outputs(), d.outputs());
 }
 
+/// `cmd` with its angles moved by `offset` (rad).
+struct Shifted<'a> {
+    cmd: &'a NodeCommand,
+    offset: f64,
+}
+
+impl JointCommand for Shifted<'_> {
+    fn target(&self, t: f64) -> JointTarget {
+        let mut target = self.cmd.target(t);
+        target.q.add_scalar_mut(self.offset);
+        target
+    }
+}
+
+/// A command that differs at the grid point where the last advance ended (as a master's new
+/// setpoints do) is followed from there: a simulator that kept what it computed of the old
+/// command there continues exactly as one restored from a snapshot, which keeps nothing of it.
+#[test]
+fn a_command_changed_at_the_last_grid_point_is_followed() {
+    let g = Geometry::default();
+    let cmd = NodeCommand::gate(&g, 0.25);
+    let changed = Shifted {
+        cmd: &cmd,
+        offset: 1e-6,
+    };
+    for model in [DynamicsModel::Modal, DynamicsModel::Nonlinear] {
+        let p = Parameters {
+            model,
+            ..Parameters::default()
+        };
+        let mut a = Simulator::new(g, p, cmd.target(0.0).q).unwrap();
+        a.advance(0.3, &cmd).unwrap();
+        let mut restored: Simulator =
+            serde_json::from_str(&serde_json::to_string(&a).unwrap()).unwrap();
+        a.advance(0.31, &changed).unwrap();
+        restored.advance(0.31, &changed).unwrap();
+        assert_eq!(a.outputs(), restored.outputs(), "{model:?}");
+        // And back to the first command, once more at a grid point.
+        a.advance(0.33, &cmd).unwrap();
+        restored.advance(0.33, &cmd).unwrap();
+        assert_eq!(a.outputs(), restored.outputs(), "{model:?}");
+    }
+}
+
 #[test]
 fn rk4_converges_with_fourth_order() {
     let g = Geometry::default();

@@ -23,6 +23,19 @@ impl JointTarget {
             qdd: Joints::zeros(),
         }
     }
+
+    /// Whether `other` is this target bit for bit (`==` would take `-0.0` for `0.0`, and
+    /// never a NaN for itself): what a result computed from the target may be reused for.
+    pub fn same_bits(&self, other: &JointTarget) -> bool {
+        let bits = |t: &JointTarget| {
+            let mut b = [0u64; 9];
+            for (slot, v) in b.iter_mut().zip(t.q.iter().chain(&t.qd).chain(&t.qdd)) {
+                *slot = v.to_bits();
+            }
+            b
+        };
+        bits(self) == bits(other)
+    }
 }
 
 /// A source of joint targets. Must be a pure function of time so that
@@ -43,5 +56,35 @@ impl JointCommand for JointTarget {
     /// A constant target (hold).
     fn target(&self, _t: f64) -> JointTarget {
         *self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `same_bits` is bit equality: a NaN is itself, `-0.0` is not `0.0`, and every entry
+    /// counts.
+    #[test]
+    fn same_bits_compares_every_entry_bit_for_bit() {
+        let a = JointTarget {
+            q: Joints::new(0.1, f64::NAN, 0.3),
+            qd: Joints::new(0.0, 1.0, 2.0),
+            qdd: Joints::new(-3.0, 4.0, 5.0),
+        };
+        assert!(a.same_bits(&a));
+        let mut b = a;
+        b.qd.x = -0.0;
+        assert!(!a.same_bits(&b), "-0.0 is not 0.0");
+        for i in 0..9 {
+            let mut c = a;
+            let entry = match i / 3 {
+                0 => &mut c.q[i % 3],
+                1 => &mut c.qd[i % 3],
+                _ => &mut c.qdd[i % 3],
+            };
+            *entry = 7.0;
+            assert!(!a.same_bits(&c), "entry {i}");
+        }
     }
 }

@@ -72,6 +72,10 @@ pub struct Simulator {
     /// The modal model's eigenvectors at the last grid step (the start of the next step's
     /// Jacobi iteration); the identity before the first step and in the nonlinear model.
     modal_basis: Matrix6<f64>,
+    /// The modal model's command stage at the last grid point, for the next step's start
+    /// when the command gives the same target there (a stage is a function of the target
+    /// alone; not part of a snapshot).
+    grid_stage: Option<Stage>,
     time: f64,
     state: State,
     target: JointTarget,
@@ -123,6 +127,7 @@ impl TryFrom<Snapshot> for Simulator {
             grid_index: s.grid_index,
             grid_state: s.grid_state,
             modal_basis: s.modal_basis,
+            grid_stage: None,
             time: s.time,
             state: s.state,
             target: JointTarget {
@@ -189,6 +194,7 @@ impl Simulator {
             grid_index: 0,
             grid_state: state,
             modal_basis: Matrix6::identity(),
+            grid_stage: None,
             time: 0.0,
             state,
             target,
@@ -316,6 +322,7 @@ impl Simulator {
             grid_index: 0,
             grid_state: state,
             modal_basis: Matrix6::identity(),
+            grid_stage: None,
             time: 0.0,
             state,
             target: JointTarget::hold(q0),
@@ -513,8 +520,7 @@ impl Simulator {
     ) -> Result<(), DynamicsError> {
         // Borrowed, not copied (the model is large; one advance is one or two steps).
         let model = &self.model;
-        let stage = |t: f64| -> Result<Stage, DynamicsError> {
-            let target = command.target(t);
+        let stage_of = |target: JointTarget| -> Result<Stage, DynamicsError> {
             // The modal model runs without assembly errors: the arms' elbows are the nominal ones.
             let pose = model.arm_pose(target.q, target.qd);
             Ok(Stage {
@@ -523,8 +529,14 @@ impl Simulator {
                 rigid: rigid_motion_at(&model.geometry, &pose.elbow, &pose.d_elbow, &target)?,
             })
         };
+        let stage = |t: f64| stage_of(command.target(t));
         let tol = 1e-9 * self.step;
-        let mut start = stage(self.grid_time(self.grid_index))?;
+        // The last grid point's stage again if the command is the same there.
+        let target = command.target(self.grid_time(self.grid_index));
+        let mut start = match self.grid_stage {
+            Some(kept) if kept.target.same_bits(&target) => kept,
+            _ => stage_of(target)?,
+        };
         loop {
             let t_next = self.grid_time(self.grid_index + 1);
             if t_next > t_end + tol {
@@ -554,6 +566,7 @@ impl Simulator {
             self.grid_index += 1;
             start = end;
         }
+        self.grid_stage = Some(start);
         let t_grid = self.grid_time(self.grid_index);
         let dt = t_end - t_grid;
         let mut target = start.target;
