@@ -17,7 +17,7 @@
 //!   outputs, planner look-ups, logging).
 //!
 //! Also printed: simulated seconds per wall second of the whole run (median
-//! of a few untimed-by-criterion runs).
+//! of a few untimed-by-criterion runs), and of a whole run at 1 ms communication steps.
 //!
 //! `DELTAFMU_BENCH_MODEL=modal` (or `nonlinear`) sets the FMU's `dynamics_model` (and the
 //! in-process simulator's model) for every run; unset, the FMU's default (the modal model).
@@ -126,10 +126,21 @@ fn steps(fmu: &Fmu) -> u32 {
 /// `start + k STEP`), reading the tool point after each step; returns the
 /// sum of the tool coordinates (so the work cannot be optimised away).
 fn run_steps(inst: &mut Instance<'_>, start: f64, from: u32, to: u32, vrs: &[u32]) -> f64 {
+    run_steps_of(inst, start, STEP, from..to, vrs)
+}
+
+/// [`run_steps`] with communication steps of `step` (s).
+fn run_steps_of(
+    inst: &mut Instance<'_>,
+    start: f64,
+    step: f64,
+    steps: std::ops::Range<u32>,
+    vrs: &[u32],
+) -> f64 {
     let mut acc = 0.0;
-    for k in from..to {
-        let t = start + f64::from(k) * STEP;
-        let next = start + f64::from(k + 1) * STEP;
+    for k in steps {
+        let t = start + f64::from(k) * step;
+        let next = start + f64::from(k + 1) * step;
         let s = inst.do_step(t, next - t, true).unwrap();
         assert_eq!(s, StepStatus::Ok, "fmi2DoStep at t = {t}");
         acc += inst.get_real(vrs).unwrap().iter().sum::<f64>();
@@ -181,6 +192,21 @@ fn bench(c: &mut Criterion) {
         "fmu_gate: whole gate run, minimum of 21: {:.3} ms wall, {:.1} simulated s per wall s",
         walls[0] * 1e3,
         (stop - start) / walls[0]
+    );
+    // The same at 1 ms communication steps (the modal model reads them from its 10 ms grid
+    // steps, solved once each).
+    let fine = minimum(7, || {
+        let t0 = Instant::now();
+        let mut inst = initialised(&fmu);
+        std::hint::black_box(run_steps_of(&mut inst, start, STEP / 10.0, 0..10 * n, &vrs));
+        inst.terminate().unwrap();
+        t0.elapsed()
+    });
+    println!(
+        "fmu_gate: whole gate run at 1 ms steps, minimum of 7: {:.3} ms wall, {:.1} simulated s \
+         per wall s",
+        fine.as_secs_f64() * 1e3,
+        (stop - start) / fine.as_secs_f64()
     );
 
     let mut group = c.benchmark_group("fmu_gate");

@@ -56,9 +56,23 @@ impl JointCommand for NodeCommand {
     }
 }
 
+/// `C` declared known for all time, as a plan is ([`JointCommand::known_until`]): the modal
+/// model may solve a grid step beyond the time asked for and read the outputs inside it.
+struct Known<'a, C>(&'a C);
+
+impl<C: JointCommand> JointCommand for Known<'_, C> {
+    fn target(&self, t: f64) -> JointTarget {
+        self.0.target(t)
+    }
+
+    fn known_until(&self) -> f64 {
+        f64::INFINITY
+    }
+}
+
 fn run_split(
     params: Parameters,
-    cmd: &NodeCommand,
+    cmd: &impl JointCommand,
     outer: f64,
     t_end: f64,
 ) -> Vec<(f64, [f64; 3])> {
@@ -106,6 +120,13 @@ fn splitting_into_outer_steps_does_not_change_the_trajectory() {
         }
         assert_eq!(last(&a), last(&one));
         assert_eq!(a.len(), 50);
+        // With the command known ahead the modal model reads the 1 ms points from whole grid
+        // steps: the 10 ms marks are still the same bits.
+        let known = run_split(p, &Known(&cmd), 1e-3, t_end);
+        assert_eq!(known.len(), 50);
+        for (x, y) in known.iter().zip(&b) {
+            assert_eq!(x.1, y.1, "known command, at t = {}", x.0);
+        }
     }
 }
 
@@ -211,6 +232,20 @@ fn a_command_changed_at_the_last_grid_point_is_followed() {
         a.advance(0.33, &cmd).unwrap();
         restored.advance(0.33, &cmd).unwrap();
         assert_eq!(a.outputs(), restored.outputs(), "{model:?}");
+        // Commands known ahead: the modal model solved the grid step to 0.34 for the first
+        // at 0.335, and must solve it again for the changed one.
+        a.advance(0.335, &Known(&cmd)).unwrap();
+        let mut restored: Simulator =
+            serde_json::from_str(&serde_json::to_string(&a).unwrap()).unwrap();
+        for t in [0.338, 0.34] {
+            a.advance(t, &Known(&changed)).unwrap();
+            restored.advance(t, &Known(&changed)).unwrap();
+            assert_eq!(
+                a.outputs(),
+                restored.outputs(),
+                "{model:?}, known, at {t} s"
+            );
+        }
     }
 }
 

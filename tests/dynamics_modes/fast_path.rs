@@ -35,6 +35,17 @@ fn gate_run_with(
     model: DynamicsModel,
     fixed_step: Option<f64>,
 ) -> Vec<Outputs> {
+    gate_run_every(settings, params, model, fixed_step, 0.01)
+}
+
+/// [`gate_run_with`] with outputs every `interval` (s).
+fn gate_run_every(
+    settings: &PlannerSettings,
+    params: Parameters,
+    model: DynamicsModel,
+    fixed_step: Option<f64>,
+    interval: f64,
+) -> Vec<Outputs> {
     let g = Geometry::default();
     let plan = Plan::new(&g, &Program::gate(), settings).unwrap();
     let follower = PlanFollower::new(plan.clone());
@@ -44,11 +55,11 @@ fn gate_run_with(
     let s0 = plan.state_at(0.0);
     p.platform.payload_attached = s0.magnet;
     let mut sim = Simulator::new(g, p, s0.q).unwrap();
-    let n = (plan.duration() / 0.01).ceil() as usize + 20;
+    let n = (plan.duration() / interval).ceil() as usize + (0.2 / interval) as usize;
     let mut out = Vec::with_capacity(n);
     for k in 1..=n {
         follower
-            .advance(&mut sim, k as f64 * 0.01, &mut |_, _| {})
+            .advance(&mut sim, k as f64 * interval, &mut |_, _| {})
             .unwrap();
         out.push(sim.outputs());
     }
@@ -172,6 +183,27 @@ fn modal_model_follows_the_nonlinear_reference_with_stiff_rods() {
     // forces 0.76 %: the 700 Hz ringing after the payload switches, lightly damped at this
     // stiffness, is a larger share of these small deflections).
     check("stiff rods", p, [1e-2, 1e-2, 2e-2]);
+}
+
+/// Communication points between the modal model's grid points (1 ms here, its step 10 ms)
+/// are read from the grid step solved whole (the plan is known to its end): within the
+/// gate's tolerances of the reference at every one of them, and the grid points themselves
+/// bit for bit those of the 10 ms run (the reads in between leave the grid alone).
+#[test]
+fn modal_model_between_its_grid_points_follows_the_reference() {
+    let settings = PlannerSettings::default();
+    let p = Parameters::default();
+    let fine = gate_run_every(&settings, p, DynamicsModel::Modal, None, 1e-3);
+    let reference = gate_run_every(&settings, p, DynamicsModel::Nonlinear, Some(1e-5), 1e-3);
+    let e = compare("gate at 1 ms (modal)", &fine, &reference);
+    assert_relative("gate at 1 ms", "deviation", e.deviation, 5e-3);
+    assert_relative("gate at 1 ms", "torque", e.torque, 5e-3);
+    assert_relative("gate at 1 ms", "rod force", e.rod, 1e-2);
+    let coarse = gate_run(p, DynamicsModel::Modal, None);
+    assert!(fine.len() / 10 >= coarse.len() - 2);
+    for (c, ten) in coarse.iter().zip(fine.chunks_exact(10)) {
+        assert_eq!(&ten[9], c, "at {} s", c.time);
+    }
 }
 
 /// The gate through the DeltaRobot FMU model at its default settings (the modal model,

@@ -166,4 +166,9 @@ impl JointCommand for Piece<'_> {
         }
         target
     }
+
+    /// The stretch's end: up to the next acceleration jump the targets are the plan's.
+    fn known_until(&self) -> f64 {
+        self.hi
+    }
 }

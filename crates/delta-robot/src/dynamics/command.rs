@@ -44,6 +44,15 @@ impl JointTarget {
 pub trait JointCommand {
     /// The target at time `t` (s).
     fn target(&self, t: f64) -> JointTarget;
+
+    /// Up to when (s) [`JointCommand::target`] is already this command's final word: a
+    /// simulator may solve a step beyond the time it is asked to reach, up to here, and read
+    /// later times inside that step from it (the modal model does). By default nothing
+    /// beyond the time asked for (`-inf`): a master's setpoints change at every
+    /// communication point.
+    fn known_until(&self) -> f64 {
+        f64::NEG_INFINITY
+    }
 }
 
 impl<F: Fn(f64) -> JointTarget> JointCommand for F {

@@ -184,9 +184,77 @@ pub fn damping_coupling(model: &Model, s: &State, pose: &ArmPose) -> (f64, f64) 
     (off, lambdas.min().max(0.0).sqrt())
 }
 
-/// The state one step of the modal model later (defect-corrected, see the module docs): from
-/// `s` at time `t` (the time of `start`) to the time of `end`, `h` after it (`mid` at
-/// `h / 2`), and the step's modal basis. The
+/// One step of the modal model solved (defect-corrected, see the module docs): the state at
+/// its end, its modal basis, and what gives the state anywhere inside it
+/// ([`ModalSolution::state_at`]: the same exact modal solution, so a communication point
+/// inside the step costs no step of its own).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct ModalSolution {
+    /// The state at the step's start.
+    start_state: State,
+    /// The command's rigid motion at the start.
+    start_rigid: RigidMotion,
+    /// Per mode: stiffness `omega^2` and damping `2 zeta omega`.
+    lambdas: Vector6<f64>,
+    damp: Vector6<f64>,
+    /// `u = back eta` (the module docs' `N^T V`).
+    back: Matrix6<f64>,
+    /// The modal velocities at the start.
+    eta_d0: Vector6<f64>,
+    /// The forcing's and the defect's quadratics per mode, `[c0, c1, c2]` (`c0 + c1 s + c2 s^2`).
+    forcing: [Vector6<f64>; 3],
+    defect: [Vector6<f64>; 3],
+    /// The state at the end and the eigenvectors (the next step's start).
+    end_state: State,
+    basis: Matrix6<f64>,
+}
+
+impl ModalSolution {
+    /// The state at the step's end.
+    pub fn end_state(&self) -> &State {
+        &self.end_state
+    }
+
+    /// Whether the step starts from `s` (bit for bit).
+    pub fn starts_at(&self, s: &State) -> bool {
+        self.start_state
+            .x
+            .iter()
+            .zip(s.x.iter())
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+    }
+
+    /// The step's eigenvectors (the next step's Jacobi start).
+    pub fn basis(&self) -> &Matrix6<f64> {
+        &self.basis
+    }
+
+    /// The state `ds` into the step (`0 < ds <= h`; `stage` the command's there): the modes'
+    /// exact response to the step's forcing and defect at `ds`, carried along the rigid motion.
+    pub fn state_at(&self, ds: f64, stage: &Stage) -> State {
+        let (mut eta, mut eta_d) = (Vector6::zeros(), Vector6::zeros());
+        for i in 0..6 {
+            let (b, a) = (self.lambdas[i], self.damp[i]);
+            let phi = free_response(b, a, ds);
+            let forcing = self.forcing.map(|c| c[i]);
+            let defect = self.defect.map(|c| c[i]);
+            let (x, v) = response_with(b, a, self.eta_d0[i], forcing, ds, &phi);
+            let (dx, dv) = response_with(b, a, 0.0, defect, ds, &phi);
+            (eta[i], eta_d[i]) = (x + dx, v + dv);
+        }
+        deflected(
+            &self.start_state,
+            &self.start_rigid,
+            &stage.rigid,
+            &(self.back * eta),
+            &(self.back * eta_d),
+        )
+    }
+}
+
+/// One step of the modal model (defect-corrected, see the module docs) from `s` at time `t`
+/// (the time of `start`) to the time of `end`, `h` after it (`mid` at `h / 2`), solved into
+/// `out` (in place: the solution is a kilobyte, and this is the hot path). The
 /// eigenvectors are found by Jacobi rotations from `basis` (the previous step's, which the
 /// slowly changing stiffness leaves nearly diagonalising: one or two sweeps).
 pub fn modal_step(
@@ -196,7 +264,8 @@ pub fn modal_step(
     [start, mid, end]: [&Stage; 3],
     h: f64,
     basis: &Matrix6<f64>,
-) -> Result<(State, Matrix6<f64>), DynamicsError> {
+    out: &mut ModalSolution,
+) -> Result<(), DynamicsError> {
     let rot = model.rotation(s);
     let m = model.mass.mass;
     let ww = rot * s.omega_body();
@@ -302,7 +371,13 @@ pub fn modal_step(
     // the damping coupling the modes leave out), quadratic over the step, and the modes'
     // response to it from rest added.
     let defect = |stage: &Stage, dt: f64, eta: &Vector6<f64>, eta_d: &Vector6<f64>| {
-        let predicted = deflected(s, start, stage, &(back * eta), &(back * eta_d));
+        let predicted = deflected(
+            s,
+            &start.rigid,
+            &stage.rigid,
+            &(back * eta),
+            &(back * eta_d),
+        );
         let frozen = f0 + (f1 + f2 * dt) * dt;
         vt * n_inv_t(&(deflection_acceleration(model, &predicted, stage) - frozen)) - cy
             + damp.component_mul(eta_d)
@@ -325,22 +400,35 @@ pub fn modal_step(
         eta[i] += dx;
         eta_d[i] += dv;
     }
-    Ok((deflected(s, start, end, &(back * eta), &(back * eta_d)), v))
+    *out = ModalSolution {
+        start_state: *s,
+        start_rigid: start.rigid,
+        lambdas,
+        damp,
+        back,
+        eta_d0,
+        forcing: [p0, p1, p2],
+        defect: [d0, g1, g2],
+        end_state: deflected(s, &start.rigid, &end.rigid, &(back * eta), &(back * eta_d)),
+        basis: v,
+    };
+    Ok(())
 }
 
-/// The state at `stage` from `s` at `start`: the rigid motion between them plus the
-/// deflection's increment `u` and velocity `u_d` (coordinates of the module docs).
+/// The state where the rigid motion is `rigid` from `s` where it was `start`: the rigid
+/// motion between them plus the deflection's increment `u` and velocity `u_d` (coordinates
+/// of the module docs).
 fn deflected(
     s: &State,
-    start: &Stage,
-    stage: &Stage,
+    start: &RigidMotion,
+    rigid: &RigidMotion,
     u: &Vector6<f64>,
     u_d: &Vector6<f64>,
 ) -> State {
     let mut next = *s;
-    let shift = stage.rigid.position - start.rigid.position;
+    let shift = rigid.position - start.position;
     next.set_com(&(s.com() + shift + Vector3::new(u[0], u[1], u[2])));
-    next.set_com_velocity(&(stage.rigid.velocity + Vector3::new(u_d[0], u_d[1], u_d[2])));
+    next.set_com_velocity(&(rigid.velocity + Vector3::new(u_d[0], u_d[1], u_d[2])));
     let q = small_turn(&Vector3::new(u[3], u[4], u[5])) * s.attitude();
     next.set_quaternion(q.quaternion());
     let w_world = Vector3::new(u_d[3], u_d[4], u_d[5]);

@@ -10,7 +10,12 @@
 //! points are RK4-accurate. A payload switch at `t` makes `t` the new grid
 //! origin (it is an event of the run, not of the splitting). The modal model
 //! ([`super::DynamicsModel::Modal`]) steps the same way with its exact modal
-//! propagation, on a grid aligned with the multiples of its step after the origin.
+//! propagation, on a grid aligned with the multiples of its step after the origin; when
+//! the command is known to the end of the grid step `t_end` falls in
+//! ([`JointCommand::known_until`]: a plan is, a master's setpoints are not), it solves that
+//! whole grid step instead of the partial one, keeps it, and reads `t_end` and any later
+//! time inside it from its exact modal solution (so a 1 ms master on the 10 ms grid costs
+//! one grid step per 10 ms plus cheap reads, not a partial step per communication point).
 //!
 //! **Divergence guard.** After every grid step the state must be finite,
 //! every rod within 5% of L2 and the tilt below 0.35 rad (checked every
@@ -25,7 +30,7 @@ use serde::{Deserialize, Serialize};
 use super::command::{JointCommand, JointTarget};
 use super::equilibrium::equilibrium;
 use super::integrator::{choose_step, rk4_step, spectral_radius, Vector};
-use super::modal::{damping_coupling, modal_step, Stage};
+use super::modal::{damping_coupling, modal_step, ModalSolution, Stage};
 use super::model::{ElbowJoints, Model};
 use super::outputs::Outputs;
 use super::parameters::{Parameters, MODAL_STEP};
@@ -76,6 +81,11 @@ pub struct Simulator {
     /// when the command gives the same target there (a stage is a function of the target
     /// alone; not part of a snapshot).
     grid_stage: Option<Stage>,
+    /// The modal model's last grid step solved, with what it was solved from: an advance
+    /// that ends inside a grid step whose command is known to its end solves the whole step,
+    /// and later advances inside or to the end of it read it instead of stepping again (not
+    /// part of a snapshot).
+    solved: GridStep,
     time: f64,
     state: State,
     target: JointTarget,
@@ -128,6 +138,7 @@ impl TryFrom<Snapshot> for Simulator {
             grid_state: s.grid_state,
             modal_basis: s.modal_basis,
             grid_stage: None,
+            solved: GridStep::default(),
             time: s.time,
             state: s.state,
             target: JointTarget {
@@ -195,6 +206,7 @@ impl Simulator {
             grid_state: state,
             modal_basis: Matrix6::identity(),
             grid_stage: None,
+            solved: GridStep::default(),
             time: 0.0,
             state,
             target,
@@ -323,6 +335,7 @@ impl Simulator {
             grid_state: state,
             modal_basis: Matrix6::identity(),
             grid_stage: None,
+            solved: GridStep::default(),
             time: 0.0,
             state,
             target: JointTarget::hold(q0),
@@ -393,6 +406,7 @@ impl Simulator {
     }
 
     fn restart_grid(&mut self) {
+        self.solved.key = None;
         self.grid_origin = self.time;
         self.grid_index = 0;
         self.grid_state = self.state;
@@ -512,59 +526,39 @@ impl Simulator {
     }
 
     /// [`Simulator::advance`] with the modal model: grid steps of the exact modal
-    /// propagation, then a partial one to `t_end` (reported, never integrated further).
+    /// propagation, then to `t_end` inside the next one (reported, never integrated further):
+    /// read from that whole grid step solved (or taken from the last advance) if the command
+    /// is known to its end ([`JointCommand::known_until`]), else a partial step.
     fn advance_modal(
         &mut self,
         t_end: f64,
         command: &impl JointCommand,
     ) -> Result<(), DynamicsError> {
-        // Borrowed, not copied (the model is large; one advance is one or two steps).
-        let model = &self.model;
-        let stage_of = |target: JointTarget| -> Result<Stage, DynamicsError> {
-            // The modal model runs without assembly errors: the arms' elbows are the nominal ones.
-            let pose = model.arm_pose(target.q, target.qd);
-            Ok(Stage {
-                target,
-                pose,
-                rigid: rigid_motion_at(&model.geometry, &pose.elbow, &pose.d_elbow, &target)?,
-            })
-        };
-        let stage = |t: f64| stage_of(command.target(t));
         let tol = 1e-9 * self.step;
         // The last grid point's stage again if the command is the same there.
         let target = command.target(self.grid_time(self.grid_index));
         let mut start = match self.grid_stage {
             Some(kept) if kept.target.same_bits(&target) => kept,
-            _ => stage_of(target)?,
+            _ => self.modal_stage(target)?,
         };
         loop {
             let t_next = self.grid_time(self.grid_index + 1);
             if t_next > t_end + tol {
                 break;
             }
-            let t_k = self.grid_time(self.grid_index);
-            let mid = stage(0.5 * (t_k + t_next))?;
-            let end = stage(t_next)?;
-            let (next, basis) = modal_step(
-                model,
-                &self.grid_state,
-                t_k,
-                [&start, &mid, &end],
-                t_next - t_k,
-                &self.modal_basis,
-            )
-            .map_err(|e| self.explain_modal_failure(e, t_k, &start))?;
+            self.solve_grid_step(command, &start)?;
+            let next = *self.solved.solution.end_state();
             if !next.is_finite() {
                 return Err(DynamicsError::NonFinite {
                     what: "model state (modal model)".into(),
                     time: t_next,
                 });
             }
-            self.check_at(&next, t_next, &end.pose.elbow)?;
+            self.check_at(&next, t_next, &self.solved.end.pose.elbow)?;
             self.grid_state = next;
-            self.modal_basis = basis;
+            self.modal_basis = *self.solved.solution.basis();
             self.grid_index += 1;
-            start = end;
+            start = self.solved.end;
         }
         self.grid_stage = Some(start);
         let t_grid = self.grid_time(self.grid_index);
@@ -573,24 +567,82 @@ impl Simulator {
         self.state = if dt.abs() <= tol {
             self.grid_state
         } else {
-            let mid = stage(t_grid + 0.5 * dt)?;
-            let end = stage(t_end)?;
-            target = end.target;
-            modal_step(
-                model,
-                &self.grid_state,
-                t_grid,
-                [&start, &mid, &end],
-                dt,
-                &self.modal_basis,
-            )
-            .map_err(|e| self.explain_modal_failure(e, t_grid, &start))?
-            .0
+            let here = self.modal_stage(command.target(t_end))?;
+            target = here.target;
+            if command.known_until() >= self.grid_time(self.grid_index + 1) - tol {
+                self.solve_grid_step(command, &start)?;
+                self.solved.solution.state_at(dt, &here)
+            } else {
+                let mid = self.modal_stage(command.target(t_grid + 0.5 * dt))?;
+                let mut partial = ModalSolution::default();
+                modal_step(
+                    &self.model,
+                    &self.grid_state,
+                    t_grid,
+                    [&start, &mid, &here],
+                    dt,
+                    &self.modal_basis,
+                    &mut partial,
+                )
+                .map_err(|e| self.explain_modal_failure(e, t_grid, &start))?;
+                *partial.end_state()
+            }
         };
         self.time = t_end.max(self.time);
         self.target = target;
         self.state.set_theta(&self.target.q);
         self.state.set_theta_dot(&self.target.qd);
+        Ok(())
+    }
+
+    /// The modal model's command stage at `target`: the elbows' pose and the rigid motion (the
+    /// modal model runs without assembly errors: the nominal elbows).
+    fn modal_stage(&self, target: JointTarget) -> Result<Stage, DynamicsError> {
+        let pose = self.model.arm_pose(target.q, target.qd);
+        Ok(Stage {
+            target,
+            pose,
+            rigid: rigid_motion_at(&self.model.geometry, &pose.elbow, &pose.d_elbow, &target)?,
+        })
+    }
+
+    /// The modal model's grid step from the current grid point under `command` (`start` its
+    /// stage there) into `self.solved`, unless it holds that step already (solved from the
+    /// same grid point and state with the same targets at the step's start, middle and end).
+    fn solve_grid_step(
+        &mut self,
+        command: &impl JointCommand,
+        start: &Stage,
+    ) -> Result<(), DynamicsError> {
+        let t_k = self.grid_time(self.grid_index);
+        let t_next = self.grid_time(self.grid_index + 1);
+        let key = StepKey {
+            index: self.grid_index,
+            origin: self.grid_origin.to_bits(),
+            targets: [
+                start.target,
+                command.target(0.5 * (t_k + t_next)),
+                command.target(t_next),
+            ],
+        };
+        if self.solved.is_for(&key, &self.grid_state) {
+            return Ok(());
+        }
+        self.solved.key = None;
+        let mid = self.modal_stage(key.targets[1])?;
+        let end = self.modal_stage(key.targets[2])?;
+        modal_step(
+            &self.model,
+            &self.grid_state,
+            t_k,
+            [start, &mid, &end],
+            t_next - t_k,
+            &self.modal_basis,
+            &mut self.solved.solution,
+        )
+        .map_err(|e| self.explain_modal_failure(e, t_k, start))?;
+        self.solved.end = end;
+        self.solved.key = Some(key);
         Ok(())
     }
 
@@ -672,6 +724,39 @@ impl Simulator {
             payload_attached: m.payload,
         }
     }
+}
+
+/// A modal grid step solved ([`Simulator::solve_grid_step`]), with what it was solved from.
+#[derive(Clone, Debug, Default)]
+struct GridStep {
+    /// What it was solved from; `None` if nothing valid is held.
+    key: Option<StepKey>,
+    /// The command's stage at the step's end (the next step's start).
+    end: Stage,
+    solution: ModalSolution,
+}
+
+impl GridStep {
+    /// Whether this is the step `key` from `state`.
+    fn is_for(&self, key: &StepKey, state: &State) -> bool {
+        self.key.as_ref().is_some_and(|k| {
+            k.index == key.index
+                && k.origin == key.origin
+                && k.targets
+                    .iter()
+                    .zip(&key.targets)
+                    .all(|(a, b)| a.same_bits(b))
+        }) && self.solution.starts_at(state)
+    }
+}
+
+/// A modal grid step's identity: its grid point (index and the grid's origin, bits) and the
+/// command's targets at its start, middle and end.
+#[derive(Clone, Copy, Debug)]
+struct StepKey {
+    index: u64,
+    origin: u64,
+    targets: [JointTarget; 3],
 }
 
 /// The last two command evaluations of [`Simulator::advance`] (time, target, elbow joints); a
