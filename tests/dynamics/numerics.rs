@@ -249,6 +249,48 @@ fn a_command_changed_at_the_last_grid_point_is_followed() {
     }
 }
 
+/// `cmd` until `until`, no angles (NaN) after it: a command that cannot be followed there.
+struct BrokenAfter<'a> {
+    cmd: &'a NodeCommand,
+    until: f64,
+}
+
+impl JointCommand for BrokenAfter<'_> {
+    fn target(&self, t: f64) -> JointTarget {
+        let mut target = self.cmd.target(t);
+        if t > self.until {
+            target.q.fill(f64::NAN);
+        }
+        target
+    }
+}
+
+/// A command known ahead that cannot be followed after the time asked for but before the end
+/// of the grid step: the modal model's whole grid step fails, and it takes the step to the
+/// time asked for alone (as for a command not known ahead) instead of failing early.
+#[test]
+fn a_known_command_broken_beyond_the_time_asked_for_is_followed_to_it() {
+    let g = Geometry::default();
+    let cmd = NodeCommand::gate(&g, 0.25);
+    let broken = BrokenAfter {
+        cmd: &cmd,
+        until: 0.307,
+    };
+    let p = Parameters {
+        model: DynamicsModel::Modal,
+        ..Parameters::default()
+    };
+    let mut a = Simulator::new(g, p, cmd.target(0.0).q).unwrap();
+    a.advance(0.3, &cmd).unwrap();
+    let mut b = a.clone();
+    a.advance(0.305, &Known(&broken)).unwrap();
+    b.advance(0.305, &broken).unwrap();
+    assert_eq!(a.outputs(), b.outputs());
+    // The grid step itself then fails, naming the angles.
+    let e = a.advance(0.31, &Known(&broken)).unwrap_err().to_string();
+    assert!(e.contains("theta"), "{e}");
+}
+
 #[test]
 fn rk4_converges_with_fourth_order() {
     let g = Geometry::default();

@@ -569,8 +569,11 @@ impl Simulator {
         } else {
             let here = self.modal_stage(command.target(t_end))?;
             target = here.target;
-            if command.known_until() >= self.grid_time(self.grid_index + 1) - tol {
-                self.solve_grid_step(command, &start)?;
+            // The whole grid step if its command is known; if it cannot be solved (the plan
+            // runs into a pose the modal model cannot linearise after `t_end`), the step to
+            // `t_end` alone, which reports its own failure, if any, when it is the one at fault.
+            let known = command.known_until() >= self.grid_time(self.grid_index + 1) - tol;
+            if known && self.solve_grid_step(command, &start).is_ok() {
                 self.solved.solution.state_at(dt, &here)
             } else {
                 let mid = self.modal_stage(command.target(t_grid + 0.5 * dt))?;
