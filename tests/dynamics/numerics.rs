@@ -246,6 +246,39 @@ fn a_command_changed_at_the_last_grid_point_is_followed() {
                 "{model:?}, known, at {t} s"
             );
         }
+        // The same at the grid point, changed after it (a new ramp from the same setpoint):
+        // the step solved for the first command at 0.345 differs only in its middle and end.
+        a.advance(0.345, &Known(&cmd)).unwrap();
+        let mut restored: Simulator =
+            serde_json::from_str(&serde_json::to_string(&a).unwrap()).unwrap();
+        let later = ChangedAfter {
+            cmd: &cmd,
+            after: 0.341,
+        };
+        a.advance(0.348, &Known(&later)).unwrap();
+        restored.advance(0.348, &Known(&later)).unwrap();
+        assert_eq!(
+            a.outputs(),
+            restored.outputs(),
+            "{model:?}, changed after the grid point"
+        );
+    }
+}
+
+/// `cmd` until `after`, then ramping away from it at 1e-3 rad/s.
+struct ChangedAfter<'a> {
+    cmd: &'a NodeCommand,
+    after: f64,
+}
+
+impl JointCommand for ChangedAfter<'_> {
+    fn target(&self, t: f64) -> JointTarget {
+        let mut target = self.cmd.target(t);
+        if t > self.after {
+            target.q.add_scalar_mut(1e-3 * (t - self.after));
+            target.qd.add_scalar_mut(1e-3);
+        }
+        target
     }
 }
 

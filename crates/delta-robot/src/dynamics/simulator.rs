@@ -564,7 +564,8 @@ impl Simulator {
         let t_grid = self.grid_time(self.grid_index);
         let dt = t_end - t_grid;
         let mut target = start.target;
-        self.state = if dt.abs() <= tol {
+        // (Down to -2 tol when the last advance ended within tol before a grid point.)
+        self.state = if dt <= tol {
             self.grid_state
         } else {
             let here = self.modal_stage(command.target(t_end))?;
