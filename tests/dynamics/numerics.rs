@@ -191,16 +191,35 @@ fn deterministic_and_resumable(g: Geometry, cmd: &NodeCommand, p: Parameters) {
     assert_eq!(a.outputs(), d.outputs());
 }
 
-/// `cmd` with its angles moved by `offset` (rad).
-struct Shifted<'a> {
+/// `cmd` with its angles moved after `after` (s) by `offset` (rad) plus a ramp at `rate`
+/// (rad/s) from `after` on.
+struct Altered<'a> {
     cmd: &'a NodeCommand,
+    after: f64,
     offset: f64,
+    rate: f64,
 }
 
-impl JointCommand for Shifted<'_> {
+impl<'a> Altered<'a> {
+    fn new(cmd: &'a NodeCommand, after: f64, offset: f64, rate: f64) -> Self {
+        Altered {
+            cmd,
+            after,
+            offset,
+            rate,
+        }
+    }
+}
+
+impl JointCommand for Altered<'_> {
     fn target(&self, t: f64) -> JointTarget {
         let mut target = self.cmd.target(t);
-        target.q.add_scalar_mut(self.offset);
+        if t > self.after {
+            target
+                .q
+                .add_scalar_mut(self.offset + self.rate * (t - self.after));
+            target.qd.add_scalar_mut(self.rate);
+        }
         target
     }
 }
@@ -212,10 +231,7 @@ impl JointCommand for Shifted<'_> {
 fn a_command_changed_at_the_last_grid_point_is_followed() {
     let g = Geometry::default();
     let cmd = NodeCommand::gate(&g, 0.25);
-    let changed = Shifted {
-        cmd: &cmd,
-        offset: 1e-6,
-    };
+    let changed = Altered::new(&cmd, 0.0, 1e-6, 0.0);
     for model in [DynamicsModel::Modal, DynamicsModel::Nonlinear] {
         let p = Parameters {
             model,
@@ -251,10 +267,7 @@ fn a_command_changed_at_the_last_grid_point_is_followed() {
         a.advance(0.345, &Known(&cmd)).unwrap();
         let mut restored: Simulator =
             serde_json::from_str(&serde_json::to_string(&a).unwrap()).unwrap();
-        let later = ChangedAfter {
-            cmd: &cmd,
-            after: 0.341,
-        };
+        let later = Altered::new(&cmd, 0.341, 0.0, 1e-3);
         a.advance(0.348, &Known(&later)).unwrap();
         restored.advance(0.348, &Known(&later)).unwrap();
         assert_eq!(
@@ -265,39 +278,6 @@ fn a_command_changed_at_the_last_grid_point_is_followed() {
     }
 }
 
-/// `cmd` until `after`, then ramping away from it at 1e-3 rad/s.
-struct ChangedAfter<'a> {
-    cmd: &'a NodeCommand,
-    after: f64,
-}
-
-impl JointCommand for ChangedAfter<'_> {
-    fn target(&self, t: f64) -> JointTarget {
-        let mut target = self.cmd.target(t);
-        if t > self.after {
-            target.q.add_scalar_mut(1e-3 * (t - self.after));
-            target.qd.add_scalar_mut(1e-3);
-        }
-        target
-    }
-}
-
-/// `cmd` until `until`, no angles (NaN) after it: a command that cannot be followed there.
-struct BrokenAfter<'a> {
-    cmd: &'a NodeCommand,
-    until: f64,
-}
-
-impl JointCommand for BrokenAfter<'_> {
-    fn target(&self, t: f64) -> JointTarget {
-        let mut target = self.cmd.target(t);
-        if t > self.until {
-            target.q.fill(f64::NAN);
-        }
-        target
-    }
-}
-
 /// A command known ahead that cannot be followed after the time asked for but before the end
 /// of the grid step: the modal model's whole grid step fails, and it takes the step to the
 /// time asked for alone (as for a command not known ahead) instead of failing early.
@@ -305,10 +285,8 @@ impl JointCommand for BrokenAfter<'_> {
 fn a_known_command_broken_beyond_the_time_asked_for_is_followed_to_it() {
     let g = Geometry::default();
     let cmd = NodeCommand::gate(&g, 0.25);
-    let broken = BrokenAfter {
-        cmd: &cmd,
-        until: 0.307,
-    };
+    // No angles (NaN) after 0.307 s: a command that cannot be followed there.
+    let broken = Altered::new(&cmd, 0.307, f64::NAN, 0.0);
     let p = Parameters {
         model: DynamicsModel::Modal,
         ..Parameters::default()
