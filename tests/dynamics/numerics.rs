@@ -172,6 +172,12 @@ fn runs_are_deterministic_and_snapshots_resume_identically() {
     }
 }
 
+/// `sim` serialised to JSON and restored (a snapshot keeps the state and the grid, none of
+/// the simulator's caches).
+fn json_round_trip(sim: &Simulator) -> Simulator {
+    serde_json::from_str(&serde_json::to_string(sim).unwrap()).unwrap()
+}
+
 fn deterministic_and_resumable(g: Geometry, cmd: &NodeCommand, p: Parameters) {
     let q0 = cmd.target(0.0).q;
     let mut a = Simulator::new(g, p, q0).unwrap();
@@ -180,8 +186,7 @@ fn deterministic_and_resumable(g: Geometry, cmd: &NodeCommand, p: Parameters) {
     b.advance(0.3, cmd).unwrap();
     assert_eq!(a.outputs(), b.outputs());
     // Serialise, restore, continue: same as continuing the original.
-    let json = serde_json::to_string(&a).unwrap();
-    let mut c: Simulator = serde_json::from_str(&json).unwrap();
+    let mut c = json_round_trip(&a);
     assert_eq!(a.state(), c.state(), "JSON round trip of the state");
     let mut d = a.clone();
     a.advance(0.6, cmd).unwrap();
@@ -239,8 +244,7 @@ fn a_command_changed_at_the_last_grid_point_is_followed() {
         };
         let mut a = Simulator::new(g, p, cmd.target(0.0).q).unwrap();
         a.advance(0.3, &cmd).unwrap();
-        let mut restored: Simulator =
-            serde_json::from_str(&serde_json::to_string(&a).unwrap()).unwrap();
+        let mut restored = json_round_trip(&a);
         a.advance(0.31, &changed).unwrap();
         restored.advance(0.31, &changed).unwrap();
         assert_eq!(a.outputs(), restored.outputs(), "{model:?}");
@@ -251,8 +255,7 @@ fn a_command_changed_at_the_last_grid_point_is_followed() {
         // Commands known ahead: the modal model solved the grid step to 0.34 for the first
         // at 0.335, and must solve it again for the changed one.
         a.advance(0.335, &Known(&cmd)).unwrap();
-        let mut restored: Simulator =
-            serde_json::from_str(&serde_json::to_string(&a).unwrap()).unwrap();
+        let mut restored = json_round_trip(&a);
         for t in [0.338, 0.34] {
             a.advance(t, &Known(&changed)).unwrap();
             restored.advance(t, &Known(&changed)).unwrap();
@@ -265,8 +268,7 @@ fn a_command_changed_at_the_last_grid_point_is_followed() {
         // The same at the grid point, changed after it (a new ramp from the same setpoint):
         // the step solved for the first command at 0.345 differs only in its middle and end.
         a.advance(0.345, &Known(&cmd)).unwrap();
-        let mut restored: Simulator =
-            serde_json::from_str(&serde_json::to_string(&a).unwrap()).unwrap();
+        let mut restored = json_round_trip(&a);
         let later = Altered::new(&cmd, 0.341, 0.0, 1e-3);
         a.advance(0.348, &Known(&later)).unwrap();
         restored.advance(0.348, &Known(&later)).unwrap();

@@ -1,6 +1,7 @@
 //! The joint command that drives the model: commanded angle, rate and
 //! acceleration of each arm as a function of time.
 
+use super::state::same_bits;
 use crate::kinematics::Joints;
 
 /// Commanded joint motion at one instant (rad, rad/s, rad/s^2).
@@ -27,14 +28,9 @@ impl JointTarget {
     /// Whether `other` is this target bit for bit (`==` would take `-0.0` for `0.0`, and
     /// never a NaN for itself): what a result computed from the target may be reused for.
     pub fn same_bits(&self, other: &JointTarget) -> bool {
-        let bits = |t: &JointTarget| {
-            let mut b = [0u64; 9];
-            for (slot, v) in b.iter_mut().zip(t.q.iter().chain(&t.qd).chain(&t.qdd)) {
-                *slot = v.to_bits();
-            }
-            b
-        };
-        bits(self) == bits(other)
+        same_bits(self.q.as_slice(), other.q.as_slice())
+            && same_bits(self.qd.as_slice(), other.qd.as_slice())
+            && same_bits(self.qdd.as_slice(), other.qdd.as_slice())
     }
 }
 

@@ -217,11 +217,7 @@ impl ModalSolution {
 
     /// Whether the step starts from `s` (bit for bit).
     pub fn starts_at(&self, s: &State) -> bool {
-        self.start_state
-            .x
-            .iter()
-            .zip(s.x.iter())
-            .all(|(a, b)| a.to_bits() == b.to_bits())
+        self.start_state.same_bits(s)
     }
 
     /// The step's eigenvectors (the next step's Jacobi start).

@@ -46,7 +46,18 @@ macro_rules! vec3 {
     };
 }
 
+/// Whether `a` and `b` hold the same numbers bit for bit (`==` would take `-0.0` for `0.0`,
+/// and never a NaN for itself): what a result computed from them may be reused for.
+pub(crate) fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 impl State {
+    /// Whether `other` is this state bit for bit ([`same_bits`]).
+    pub fn same_bits(&self, other: &State) -> bool {
+        same_bits(self.x.as_slice(), other.x.as_slice())
+    }
+
     /// All zeros with the identity attitude.
     pub fn new() -> Self {
         let mut x = SVector::zeros();
