@@ -3,8 +3,8 @@
 //! snapshots also for the modal model).
 
 use deltafmu::dynamics::{
-    rigid_inverse_dynamics, DriveMode, DynamicsModel, JointCommand, JointTarget, Parameters,
-    ServoParams, Simulator,
+    rigid_inverse_dynamics, DriveMode, DynamicsModel, JointCommand, JointTarget, OutputParts,
+    Outputs, Parameters, ServoParams, Simulator,
 };
 use deltafmu::follower::magnet_events;
 use deltafmu::geometry::Geometry;
@@ -169,6 +169,76 @@ fn runs_are_deterministic_and_snapshots_resume_identically() {
     };
     for p in [servo, modal] {
         deterministic_and_resumable(g, &cmd, p);
+    }
+}
+
+/// Each part of the outputs alone ([`Simulator::outputs_of`]) is, field for field and bit for
+/// bit, what the whole [`Simulator::outputs`] gives, and leaves every other field NaN; for
+/// the servo drive (arm angles from the state) and the prescribed one, on both models.
+#[test]
+fn each_part_of_the_outputs_is_the_whole_outputs_share() {
+    let g = Geometry::default();
+    let cmd = NodeCommand::gate(&g, 0.25);
+    // Every real field of `Outputs` with the part it belongs to.
+    type Fields = fn(&Outputs) -> Vec<f64>;
+    let fields: [(OutputParts, Fields); 6] = [
+        (OutputParts::BASE, |o| vec![o.time]),
+        (OutputParts::TOOL, |o| {
+            o.tool.iter().chain(&o.tool_velocity).copied().collect()
+        }),
+        (OutputParts::ATTITUDE, |o| {
+            std::iter::once(o.tilt)
+                .chain(o.rotation.iter().copied())
+                .collect()
+        }),
+        (OutputParts::DRIVE, |o| {
+            let mut v: Vec<f64> = o.q.iter().chain(&o.qd).chain(&o.tau).copied().collect();
+            v.extend(o.rod_forces);
+            v.push(o.preload_margin);
+            v
+        }),
+        (OutputParts::IDEAL, |o| {
+            o.tool_ideal.iter().chain(&o.deviation).copied().collect()
+        }),
+        (OutputParts::ENERGY, |o| {
+            vec![o.kinetic_energy, o.potential_energy]
+        }),
+    ];
+    let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
+    for (drive, model) in [
+        (DriveMode::Prescribed, DynamicsModel::Nonlinear),
+        (
+            DriveMode::Servo(ServoParams::default()),
+            DynamicsModel::Nonlinear,
+        ),
+        (DriveMode::Prescribed, DynamicsModel::Modal),
+    ] {
+        let p = Parameters {
+            drive,
+            model,
+            ..Parameters::default()
+        };
+        let mut sim = Simulator::new(g, p, cmd.target(0.0).q).unwrap();
+        sim.advance(0.37, &cmd).unwrap();
+        let whole = sim.outputs();
+        for (part, of) in &fields {
+            assert!(
+                of(&whole).iter().all(|x| x.is_finite()),
+                "{model:?} {part:?}"
+            );
+            let alone = sim.outputs_of(*part);
+            assert_eq!(alone.payload_attached, whole.payload_attached);
+            for (other, of_other) in &fields {
+                if other == part {
+                    assert_eq!(bits(of(&alone)), bits(of(&whole)), "{drive:?} {part:?}");
+                } else if *other != OutputParts::BASE {
+                    assert!(
+                        of_other(&alone).iter().all(|x| x.is_nan()),
+                        "{drive:?} {part:?}: {other:?} computed"
+                    );
+                }
+            }
+        }
     }
 }
 

@@ -52,7 +52,7 @@ pub use integrator::{rk4_step, Vector as StateVector};
 pub use inverse_dynamics::rigid_inverse_dynamics;
 pub use modal::tangent as platform_tangent;
 pub use model::Model;
-pub use outputs::Outputs;
+pub use outputs::{OutputParts, Outputs};
 pub use parameters::{
     ArmParams, AssemblyErrors, DriveMode, DynamicsModel, IntegrationParams, Parameters,
     PlatformParams, RodParams, ServoParams, MAX_LENGTH_ERROR, MAX_PARAMETERS_FILE_BYTES,

@@ -309,7 +309,7 @@ impl Model {
             ny[k] = dy / l[k];
             nz[k] = dz / l[k];
             let l_dot = nx[k] * (fdx - vx[k]) + ny[k] * (fdy - vy[k]) + nz[k] * (fdz - vz[k]);
-            t[k] = self.rod.stiffness * (l[k] - self.rest_lengths[k]) + self.rod.damping * l_dot;
+            t[k] = self.rod.tension_at(self.rest_lengths[k], l[k], l_dot);
         }
         let mut force = Vector3::new(0.0, 0.0, -self.mass.mass * self.params.gravity);
         let mut torque_w = Vector3::zeros();

@@ -7,12 +7,37 @@
 //! - `tilt`: angle between the platform normal `R e_z` and `e_z`
 //!   (`atan2(|R e_z x e_z|, R e_z . e_z)`), `rotation`: the rotation vector;
 //! - energies as in [`super::model::Model::energy`].
+//!
+//! [`OutputParts`] names the groups of them that are computed together, so that a reader of
+//! a few outputs (the tool point, say) pays for those alone ([`super::Simulator::outputs_of`]).
 
 use nalgebra::Vector3;
 
 use crate::kinematics::{Joints, Point};
 
-/// The model's outputs at one instant (SI).
+bitflags::bitflags! {
+    /// Groups of [`Outputs`] computed together ([`super::Simulator::outputs_of`]); each
+    /// names what it costs beyond the state.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+    pub struct OutputParts: u8 {
+        /// `time` and `payload_attached` (copied).
+        const BASE = 1;
+        /// `tool` and `tool_velocity` (the platform's pose).
+        const TOOL = 1 << 1;
+        /// `tilt` and `rotation` (an `atan2` and the rotation vector).
+        const ATTITUDE = 1 << 2;
+        /// `q`, `qd`, `tau`, `rod_forces` and `preload_margin` (the model evaluated under
+        /// the command: one right-hand side and the drive).
+        const DRIVE = 1 << 3;
+        /// `tool_ideal` and `deviation` (forward kinematics of `q`).
+        const IDEAL = 1 << 4;
+        /// `kinetic_energy` and `potential_energy` (the model evaluated, as for `DRIVE`).
+        const ENERGY = 1 << 5;
+    }
+}
+
+/// The model's outputs at one instant (SI). From [`super::Simulator::outputs_of`], the
+/// fields outside the parts asked for are NaN (`payload_attached` is always set).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Outputs {
     /// Time (s).

@@ -48,7 +48,14 @@ impl RodModel {
     /// Tension of rod `k`, `T = k (l - L2 - dl_k) + c dl/dt` (N).
     #[inline]
     pub fn tension(&self, k: usize, length: f64, length_rate: f64) -> f64 {
-        self.stiffness * (length - self.rest_length_of(k)) + self.damping * length_rate
+        self.tension_at(self.rest_length_of(k), length, length_rate)
+    }
+
+    /// Tension of a rod of rest length `rest`, `T = k (l - rest) + c dl/dt` (N): the law
+    /// itself, for callers that hold the rest lengths ([`RodModel::tension`]).
+    #[inline(always)]
+    pub fn tension_at(&self, rest: f64, length: f64, length_rate: f64) -> f64 {
+        self.stiffness * (length - rest) + self.damping * length_rate
     }
 
     /// Elastic energy of rod `k`, `k (l - L2 - dl_k)^2 / 2` (J).

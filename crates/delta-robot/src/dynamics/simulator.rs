@@ -32,7 +32,7 @@ use super::equilibrium::equilibrium;
 use super::integrator::{choose_step, rk4_step, spectral_radius, Vector};
 use super::modal::{damping_coupling, modal_step, ModalSolution, Stage};
 use super::model::{ElbowJoints, Model};
-use super::outputs::Outputs;
+use super::outputs::{OutputParts, Outputs};
 use super::parameters::{Parameters, MODAL_STEP};
 use super::rigid_motion::rigid_motion_at;
 use super::state::{State, PLATFORM_LEN};
@@ -698,35 +698,70 @@ impl Simulator {
 
     /// The outputs at the current time.
     pub fn outputs(&self) -> Outputs {
+        self.outputs_of(OutputParts::all())
+    }
+
+    /// The outputs of `parts` at the current time (the others NaN; see [`OutputParts`] for
+    /// what each costs). Every field computed is the same, to the bit, as in
+    /// [`Simulator::outputs`].
+    pub fn outputs_of(&self, parts: OutputParts) -> Outputs {
         let m = &self.model;
         let s = &self.state;
-        let ev = m.evaluate(s, &self.target);
-        let (tool, tool_velocity) = m.tool(s);
-        let tool_ideal = forward(&m.geometry, &ev.theta).unwrap_or(Vector3::from_element(f64::NAN));
-        let (kinetic_energy, potential_energy) = m.energy(s, &ev.theta, &ev.theta_dot, &ev.lengths);
-        let rot = m.rotation(s);
-        let max_t = ev
-            .tensions
-            .iter()
-            .copied()
-            .fold(f64::NEG_INFINITY, f64::max);
-        Outputs {
+        let nan = Vector3::from_element(f64::NAN);
+        let mut o = Outputs {
             time: self.time,
-            q: ev.theta,
-            qd: ev.theta_dot,
-            tau: ev.tau,
-            tool,
-            tool_velocity,
-            tool_ideal,
-            deviation: tool - tool_ideal,
-            rod_forces: ev.tensions,
-            tilt: tilt_of(&rot),
-            rotation: s.attitude().scaled_axis(),
-            kinetic_energy,
-            potential_energy,
-            preload_margin: m.params.rod.preload - max_t,
+            q: nan,
+            qd: nan,
+            tau: nan,
+            tool: nan,
+            tool_velocity: nan,
+            tool_ideal: nan,
+            deviation: nan,
+            rod_forces: [f64::NAN; 6],
+            tilt: f64::NAN,
+            rotation: nan,
+            kinetic_energy: f64::NAN,
+            potential_energy: f64::NAN,
+            preload_margin: f64::NAN,
             payload_attached: m.payload,
+        };
+        let (tool, tool_velocity) = if parts.intersects(OutputParts::TOOL | OutputParts::IDEAL) {
+            m.tool(s)
+        } else {
+            (nan, nan)
+        };
+        if parts.contains(OutputParts::TOOL) {
+            (o.tool, o.tool_velocity) = (tool, tool_velocity);
         }
+        if parts.contains(OutputParts::ATTITUDE) {
+            o.tilt = tilt_of(&m.rotation(s));
+            o.rotation = s.attitude().scaled_axis();
+        }
+        if parts.contains(OutputParts::IDEAL) {
+            let (theta, _) = m.arm_motion(s, &self.target);
+            o.tool_ideal = forward(&m.geometry, &theta).unwrap_or(nan);
+            o.deviation = tool - o.tool_ideal;
+        }
+        if parts.intersects(OutputParts::DRIVE | OutputParts::ENERGY) {
+            let ev = m.evaluate(s, &self.target);
+            if parts.contains(OutputParts::DRIVE) {
+                o.q = ev.theta;
+                o.qd = ev.theta_dot;
+                o.tau = ev.tau;
+                o.rod_forces = ev.tensions;
+                let max_t = ev
+                    .tensions
+                    .iter()
+                    .copied()
+                    .fold(f64::NEG_INFINITY, f64::max);
+                o.preload_margin = m.params.rod.preload - max_t;
+            }
+            if parts.contains(OutputParts::ENERGY) {
+                (o.kinetic_energy, o.potential_energy) =
+                    m.energy(s, &ev.theta, &ev.theta_dot, &ev.lengths);
+            }
+        }
+        o
     }
 }
 

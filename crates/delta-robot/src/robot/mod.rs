@@ -24,10 +24,15 @@
 //!   per instance. The Boolean input `magnet` switches the payload at the start of a step.
 //!
 //! Outputs are computed when they are read: initialisation and every step only mark them
-//! stale, and the first `fmi2Get*` (or `fmi2GetFMUstate`) after that evaluates them all at the
-//! model's current time, so a master that steps without reading pays nothing for them. The
-//! plan's joint state at the end of a step is looked up once and kept for the outputs and the
-//! next step's segment check.
+//! stale, and an `fmi2Get*` after that evaluates, at the model's current time, the group of
+//! outputs the variables it reads belong to ([`OutputParts`]: the plan's, the tool point, the
+//! attitude, the drive and rod forces, the ideal tool point and deviation, the energies), once
+//! per step. A master that steps without reading pays
+//! nothing for them, one that reads the tool point pays for the tool point.
+//! `fmi2GetFMUstate` evaluates them all. Setting a variable first evaluates the plan's outputs
+//! (the commanded angles are the inputs' in `mode = 2`), so that every output stays the last
+//! step's. The plan's joint state at the end of a step is looked up once and kept for the
+//! outputs and the next step's segment check.
 
 pub mod choices;
 pub mod configuration;
@@ -42,7 +47,7 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::dynamics::{JointTarget, Simulator};
+use crate::dynamics::{JointTarget, OutputParts, Simulator};
 use crate::follower::PlanFollower;
 use crate::kinematics::Joints;
 use crate::planner::{JointState, Plan, Program};
@@ -133,10 +138,11 @@ struct Run {
 #[derive(Clone, Debug)]
 pub struct RobotModel<V: Variant> {
     variant: PhantomData<V>,
-    /// The variable values; the outputs in it are current unless `outputs_stale`.
+    /// The variable values; the outputs in it are current for the parts in `fresh`.
     store: RefCell<VariableStore>,
-    /// Whether the outputs in `store` are older than the simulator ([`RobotModel::refresh`]).
-    outputs_stale: Cell<bool>,
+    /// The parts of the outputs in `store` that are the simulator's now
+    /// ([`RobotModel::refresh`]).
+    fresh: Cell<OutputParts>,
     resource_dir: Option<PathBuf>,
     start_time: f64,
     run: Option<Run>,
@@ -280,19 +286,26 @@ impl<V: Variant> RobotModel<V> {
 
     /// Mark the outputs stale: the next read evaluates them ([`RobotModel::refresh`]).
     fn outputs_changed(&mut self) {
-        self.outputs_stale.set(self.run.is_some());
+        self.fresh.set(if self.run.is_some() {
+            OutputParts::empty()
+        } else {
+            OutputParts::all()
+        });
     }
 
-    /// Write the simulator's outputs into the store if they are stale.
-    fn refresh(&self) {
-        if !self.outputs_stale.get() {
+    /// Write the outputs of the parts `need` into the store where they are stale.
+    fn refresh(&self, need: OutputParts) {
+        let fresh = self.fresh.get();
+        if fresh.contains(need) {
             return;
         }
-        self.outputs_stale.set(false);
         let Some(run) = &self.run else { return };
-        let o = run.sim.outputs();
+        let parts = need - fresh;
+        self.fresh.set(fresh | parts);
+        let o = run.sim.outputs_of(parts);
         let t = run.sim.time();
         let (q_ref, segment, done) = match run.schedule.plan() {
+            _ if !parts.contains(OutputParts::BASE) => (Joints::from_element(f64::NAN), 0, false),
             Some(plan) => {
                 let s = match run.plan_state {
                     Some((at, s)) if at == t => s,
@@ -309,7 +322,7 @@ impl<V: Variant> RobotModel<V> {
             done,
         };
         V::table()
-            .write_outputs(&mut self.store.borrow_mut(), &observed)
+            .write_outputs(&mut self.store.borrow_mut(), &observed, parts)
             .expect("the store holds the table's outputs");
     }
 
@@ -442,7 +455,7 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
         RobotModel {
             variant: PhantomData,
             store: RefCell::new(V::table().start_store()),
-            outputs_stale: Cell::new(false),
+            fresh: Cell::new(OutputParts::all()),
             resource_dir: ctx.resource_dir.clone(),
             start_time: 0.0,
             run: None,
@@ -454,19 +467,19 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
     }
 
     fn get_real(&self, vr: u32) -> Result<f64, ModelError> {
-        self.refresh();
+        self.refresh(V::table().part_of(vr));
         self.store.borrow().real(vr)
     }
     fn get_integer(&self, vr: u32) -> Result<i32, ModelError> {
-        self.refresh();
+        self.refresh(V::table().part_of(vr));
         self.store.borrow().integer(vr)
     }
     fn get_boolean(&self, vr: u32) -> Result<bool, ModelError> {
-        self.refresh();
+        self.refresh(V::table().part_of(vr));
         self.store.borrow().boolean(vr)
     }
     fn get_string(&self, vr: u32) -> Result<String, ModelError> {
-        self.refresh();
+        self.refresh(V::table().part_of(vr));
         self.store.borrow().string(vr).map(str::to_string)
     }
 
@@ -481,25 +494,25 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
             });
         }
         // The outputs of the last step are those of its inputs, not of a newer one.
-        self.refresh();
+        self.refresh(OutputParts::BASE);
         *self.store.get_mut().real_mut(vr)? = value;
         Ok(())
     }
     fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), ModelError> {
         // The outputs of the last step are those of its inputs, not of a newer one.
-        self.refresh();
+        self.refresh(OutputParts::BASE);
         *self.store.get_mut().integer_mut(vr)? = value;
         Ok(())
     }
     fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), ModelError> {
         // The outputs of the last step are those of its inputs, not of a newer one.
-        self.refresh();
+        self.refresh(OutputParts::BASE);
         *self.store.get_mut().boolean_mut(vr)? = value;
         Ok(())
     }
     fn set_string(&mut self, vr: u32, value: &str) -> Result<(), ModelError> {
         // The outputs of the last step are those of its inputs, not of a newer one.
-        self.refresh();
+        self.refresh(OutputParts::BASE);
         *self.store.get_mut().string_mut(vr)? = value.to_string();
         Ok(())
     }
@@ -606,7 +619,7 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
     }
 
     fn serialize(&self) -> Vec<u8> {
-        self.refresh();
+        self.refresh(OutputParts::all());
         let snap = Snapshot {
             format: STATE_FORMAT,
             store: self.store.borrow().clone(),
@@ -632,7 +645,7 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
         let mut model = RobotModel {
             variant: PhantomData,
             store: RefCell::new(snap.store),
-            outputs_stale: Cell::new(false),
+            fresh: Cell::new(OutputParts::all()),
             resource_dir: snap.resource_dir,
             start_time: snap.start_time,
             run: None,

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::configuration::Config;
 use super::variables::{self, ModelKind, PlanObserved};
+use crate::dynamics::OutputParts;
 use crate::kinematics::forward;
 use crate::planner::{Plan, Program};
 use fmu_model::{
@@ -66,7 +67,11 @@ impl DeltaPlanner {
         // The plan's nodes are reachable, so its joint angles always have a pose.
         let tool_ref = forward(plan.geometry(), &state.q).unwrap_or_default();
         variables::planner()
-            .write_outputs(&mut self.store, &PlanObserved { state, tool_ref })
+            .write_outputs(
+                &mut self.store,
+                &PlanObserved { state, tool_ref },
+                OutputParts::all(),
+            )
             .expect("the store holds the table's outputs");
     }
 

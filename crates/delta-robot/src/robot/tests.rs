@@ -243,3 +243,121 @@ fn bad_parameters_are_refused_naming_the_variable() {
         .contains("k_rod"));
     assert!(m.set_input_derivative(vr("theta[1]"), 1, 1.0).is_err());
 }
+
+/// Every output of the model, as bits, in the table's variable order (`order` reversed if
+/// `reversed`), read through `get_*`.
+fn every_output(m: &DeltaRobot, reversed: bool) -> Vec<(&'static str, u64)> {
+    let mut vars: Vec<_> = variables::robot()
+        .variables()
+        .iter()
+        .filter(|v| v.causality == fmu_model::Causality::Output)
+        .collect();
+    if reversed {
+        vars.reverse();
+    }
+    let mut got: Vec<_> = vars
+        .iter()
+        .map(|v| {
+            let bits = match v.ty.base_type() {
+                fmu_model::BaseType::Real => m.get_real(v.vr).unwrap().to_bits(),
+                fmu_model::BaseType::Integer => m.get_integer(v.vr).unwrap() as u64,
+                fmu_model::BaseType::Boolean => u64::from(m.get_boolean(v.vr).unwrap()),
+                fmu_model::BaseType::String => unreachable!("no String output"),
+            };
+            (v.name, bits)
+        })
+        .collect();
+    got.sort_unstable();
+    got
+}
+
+/// `got` and `want` of [`every_output`] equal, naming the outputs that differ if not.
+fn assert_same(got: &[(&str, u64)], want: &[(&str, u64)], at: f64) {
+    let differ: Vec<_> = got
+        .iter()
+        .zip(want)
+        .filter(|(g, w)| g != w)
+        .map(|(g, w)| format!("{} {} vs {}", g.0, f64::from_bits(g.1), f64::from_bits(w.1)))
+        .collect();
+    assert!(
+        differ.is_empty() && got.len() == want.len(),
+        "t = {at}: {differ:?}"
+    );
+}
+
+/// The outputs are evaluated by part when read (the tool point alone, say), and whatever is
+/// read, in whatever order and however late after its step, is what the whole evaluation
+/// gives: every output bit for bit, in program mode and, with inputs set after the step
+/// (which must not change the last step's outputs), in external mode.
+#[test]
+fn outputs_read_by_part_are_the_whole_evaluation() {
+    // The whole evaluation at the model's state: every output written from
+    // `Simulator::outputs` (all parts), as before the outputs were split into parts.
+    let whole = |m: &DeltaRobot, theta_ref: Joints| {
+        let run = m.run.as_ref().unwrap();
+        let t = run.sim.time();
+        let (segment, done) = run.schedule.plan().map_or((0, false), |p| {
+            (p.state_at(t).segment as i32, p.state_at(t).done)
+        });
+        let mut store = m.store.borrow().clone();
+        let observed = Observed {
+            sim: run.sim.outputs(),
+            theta_ref,
+            segment,
+            done,
+        };
+        variables::robot()
+            .write_outputs(&mut store, &observed, OutputParts::all())
+            .unwrap();
+        let copy = DeltaRobot {
+            store: RefCell::new(store),
+            fresh: Cell::new(OutputParts::all()),
+            ..m.clone()
+        };
+        every_output(&copy, false)
+    };
+    let plan = gate_plan();
+    let plan_q = |m: &DeltaRobot| plan.state_at(m.run.as_ref().unwrap().sim.time()).q;
+    let (mut a, mut b) = (robot(), robot());
+    init(&mut a);
+    init(&mut b);
+    let h = 0.01;
+    for k in 0..120 {
+        let t = k as f64 * h;
+        a.do_step(t, h, &mut NullLogger).unwrap();
+        b.do_step(t, h, &mut NullLogger).unwrap();
+        // `a` reads the tool point at every step, everything at every seventh; `b` reads
+        // everything, backwards, at every seventh step only.
+        tool(&a);
+        if k % 7 == 3 {
+            let want = whole(&a, plan_q(&a));
+            assert_same(&every_output(&a, false), &want, t + h);
+            assert_same(&every_output(&b, true), &want, t + h);
+        }
+    }
+
+    // External mode: new inputs set after a step leave that step's outputs as they were.
+    let mut ext = robot();
+    ext.set_integer(vr("mode"), Mode::External.number())
+        .unwrap();
+    let q0 = plan.state_at(0.0).q;
+    let cmd = |i: usize| vr(&format!("theta_cmd[{}]", i + 1));
+    for i in 0..3 {
+        ext.set_real(cmd(i), q0[i]).unwrap();
+    }
+    init(&mut ext);
+    let mut last = q0;
+    for k in 0..40 {
+        let t = k as f64 * h;
+        let q = plan.state_at(t + h).q;
+        ext.do_step(t, h, &mut NullLogger).unwrap();
+        // Read the tool point only, then set the next inputs, then read everything.
+        tool(&ext);
+        let want = whole(&ext, last);
+        for i in 0..3 {
+            ext.set_real(cmd(i), q[i]).unwrap();
+        }
+        assert_same(&every_output(&ext, k % 2 == 1), &want, t + h);
+        last = q;
+    }
+}

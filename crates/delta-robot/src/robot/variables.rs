@@ -19,7 +19,7 @@ use std::sync::OnceLock;
 
 use super::choices::{Choice, Drive, InputInterpolation, Mode, Profile};
 use super::configuration::Config;
-use crate::dynamics::Outputs;
+use crate::dynamics::{OutputParts, Outputs};
 use crate::dynamics::{MAX_LENGTH_ERROR, MAX_ZERO_OFFSET};
 use crate::geometry::Geometry;
 use crate::kinematics::{Joints, Point};
@@ -335,6 +335,8 @@ struct Output<O> {
     at: Option<u32>,
     /// Also an output of `DeltaPlant` (not only of `DeltaRobot`).
     in_plant: bool,
+    /// The group of outputs it is computed with ([`Table::part_of`]).
+    part: OutputParts,
     access: OutputAccess<O>,
 }
 
@@ -590,9 +592,10 @@ fn inputs(kind: ModelKind) -> Vec<Input> {
     ]
 }
 
-/// A Real output `$name` with `$shape` components, the `i`-th of which is `$get`.
+/// A Real output `$name` with `$shape` components, the `i`-th of which is `$get`, computed
+/// with the simulator's outputs of `$part` ([`OutputParts`]).
 macro_rules! real_output {
-    ($name:literal, $shape:expr, $unit:literal, $desc:literal, $(at $vr:literal,)? |$o:ident, $i:ident| $get:expr) => {
+    ($name:literal, $shape:expr, $unit:literal, $desc:literal, $(at $vr:literal,)? part $part:ident, |$o:ident, $i:ident| $get:expr) => {
         Output {
             name: $name,
             shape: $shape,
@@ -600,6 +603,7 @@ macro_rules! real_output {
             description: $desc,
             at: None $(.or(Some($vr)))?,
             in_plant: true,
+            part: OutputParts::$part,
             access: OutputAccess::Real(|$o, $i| $get),
         }
     };
@@ -607,22 +611,22 @@ macro_rules! real_output {
 
 fn outputs() -> Vec<Output<Observed>> {
     use Shape::{Indexed, Scalar, Xyz};
-    let mut theta_ref: Output<Observed> = real_output! {"theta_ref", Indexed(3), "rad", "Commanded (planned) joint angle", |o, i| o.theta_ref[i]};
+    let mut theta_ref: Output<Observed> = real_output! {"theta_ref", Indexed(3), "rad", "Commanded (planned) joint angle", part BASE, |o, i| o.theta_ref[i]};
     theta_ref.in_plant = false;
     vec![
-        real_output! {"theta", Indexed(3), "rad", "Joint angle (positive downward)", |o, i| o.sim.q[i]},
-        real_output! {"omega", Indexed(3), "rad/s", "Joint rate", |o, i| o.sim.qd[i]},
-        real_output! {"tau", Indexed(3), "N.m", "Drive torque on the arm side", |o, i| o.sim.tau[i]},
+        real_output! {"theta", Indexed(3), "rad", "Joint angle (positive downward)", part DRIVE, |o, i| o.sim.q[i]},
+        real_output! {"omega", Indexed(3), "rad/s", "Joint rate", part DRIVE, |o, i| o.sim.qd[i]},
+        real_output! {"tau", Indexed(3), "N.m", "Drive torque on the arm side", part DRIVE, |o, i| o.sim.tau[i]},
         theta_ref,
-        real_output! {"tool", Xyz, "m", "Actual tool point from the platform state", |o, i| o.sim.tool[i]},
-        real_output! {"tool_ideal", Xyz, "m", "Ideal tool point: forward kinematics of the joint angles", |o, i| o.sim.tool_ideal[i]},
-        real_output! {"deviation", Xyz, "m", "Actual minus ideal tool point", |o, i| o.sim.deviation[i]},
-        real_output! {"tool_velocity", Xyz, "m/s", "Actual tool velocity", at 70, |o, i| o.sim.tool_velocity[i]},
-        real_output! {"deviation_norm", Scalar, "m", "Euclidean norm of the deviation", |o, _i| o.sim.deviation.norm()},
-        real_output! {"rod_force", Indexed(6), "N", "Rod tension: arm 1 rod +, arm 1 rod -, arm 2 rod +, ...", |o, i| o.sim.rod_forces[i]},
-        real_output! {"tilt", Scalar, "rad", "Platform tilt from horizontal", |o, _i| o.sim.tilt},
-        real_output! {"energy_kinetic", Scalar, "J", "Kinetic energy of arms and platform", |o, _i| o.sim.kinetic_energy},
-        real_output! {"energy_potential", Scalar, "J", "Gravity plus elastic potential energy", |o, _i| o.sim.potential_energy},
+        real_output! {"tool", Xyz, "m", "Actual tool point from the platform state", part TOOL, |o, i| o.sim.tool[i]},
+        real_output! {"tool_ideal", Xyz, "m", "Ideal tool point: forward kinematics of the joint angles", part IDEAL, |o, i| o.sim.tool_ideal[i]},
+        real_output! {"deviation", Xyz, "m", "Actual minus ideal tool point", part IDEAL, |o, i| o.sim.deviation[i]},
+        real_output! {"tool_velocity", Xyz, "m/s", "Actual tool velocity", at 70, part TOOL, |o, i| o.sim.tool_velocity[i]},
+        real_output! {"deviation_norm", Scalar, "m", "Euclidean norm of the deviation", part IDEAL, |o, _i| o.sim.deviation.norm()},
+        real_output! {"rod_force", Indexed(6), "N", "Rod tension: arm 1 rod +, arm 1 rod -, arm 2 rod +, ...", part DRIVE, |o, i| o.sim.rod_forces[i]},
+        real_output! {"tilt", Scalar, "rad", "Platform tilt from horizontal", part ATTITUDE, |o, _i| o.sim.tilt},
+        real_output! {"energy_kinetic", Scalar, "J", "Kinetic energy of arms and platform", part ENERGY, |o, _i| o.sim.kinetic_energy},
+        real_output! {"energy_potential", Scalar, "J", "Gravity plus elastic potential energy", part ENERGY, |o, _i| o.sim.potential_energy},
         Output {
             name: "segment",
             shape: Scalar,
@@ -630,6 +634,7 @@ fn outputs() -> Vec<Output<Observed>> {
             description: "Current program segment (1-based; 0 before the first move)",
             at: None,
             in_plant: false,
+            part: OutputParts::BASE,
             access: OutputAccess::Integer(|o| o.segment),
         },
         Output {
@@ -639,6 +644,7 @@ fn outputs() -> Vec<Output<Observed>> {
             description: "Payload attached",
             at: None,
             in_plant: true,
+            part: OutputParts::BASE,
             access: OutputAccess::Boolean(|o| o.sim.payload_attached),
         },
         Output {
@@ -648,6 +654,7 @@ fn outputs() -> Vec<Output<Observed>> {
             description: "The internal program has finished",
             at: None,
             in_plant: false,
+            part: OutputParts::BASE,
             access: OutputAccess::Boolean(|o| o.done),
         },
     ]
@@ -663,6 +670,7 @@ fn plan_outputs() -> Vec<Output<PlanObserved>> {
         description,
         at: None,
         in_plant: false,
+        part: OutputParts::BASE,
         access,
     };
     vec![
@@ -713,6 +721,9 @@ pub struct Table<O: 'static> {
     parameters: Vec<(u32, Parameter)>,
     inputs: Vec<(u32, Input)>,
     outputs: Vec<(u32, Output<O>)>,
+    /// By value reference: the part of the outputs the variable is computed with (empty for
+    /// parameters and inputs).
+    parts: Vec<OutputParts>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -821,6 +832,7 @@ fn build<O>(kind: ModelKind, outputs: Vec<Output<O>>) -> Table<O> {
         parameters: Vec::new(),
         inputs: Vec::new(),
         outputs: Vec::new(),
+        parts: Vec::new(),
     };
     let mut params: Vec<_> = declarations(kind)
         .into_iter()
@@ -926,6 +938,12 @@ fn build<O>(kind: ModelKind, outputs: Vec<Output<O>>) -> Table<O> {
         }
         top = top.max(next);
     }
+    t.parts = vec![OutputParts::empty(); top as usize];
+    for (vr, o) in &t.outputs {
+        for i in 0..o.shape.len() {
+            t.parts[*vr as usize + i] = o.part;
+        }
+    }
     t
 }
 
@@ -990,9 +1008,26 @@ impl<O> Table<O> {
         Ok(())
     }
 
-    /// Compute every output into the store.
-    pub fn write_outputs(&self, store: &mut VariableStore, o: &O) -> Result<(), ModelError> {
+    /// The part of the outputs that the variable `vr` (any type) is computed with: empty
+    /// for a parameter, an input or an unknown value reference.
+    pub fn part_of(&self, vr: u32) -> OutputParts {
+        self.parts
+            .get(vr as usize)
+            .copied()
+            .unwrap_or(OutputParts::empty())
+    }
+
+    /// Compute the outputs of `parts` into the store (the others are left as they are).
+    pub fn write_outputs(
+        &self,
+        store: &mut VariableStore,
+        o: &O,
+        parts: OutputParts,
+    ) -> Result<(), ModelError> {
         for (vr, output) in &self.outputs {
+            if !parts.contains(output.part) {
+                continue;
+            }
             match output.access {
                 OutputAccess::Real(get) => {
                     for i in 0..output.shape.len() {
