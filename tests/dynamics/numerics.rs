@@ -92,24 +92,30 @@ fn run_split(
     samples
 }
 
-#[test]
-fn splitting_into_outer_steps_does_not_change_the_trajectory() {
-    let g = Geometry::default();
-    let cmd = NodeCommand::gate(&g, 0.25);
-    let t_end = 0.5;
-    for (drive, model) in [
+/// The default parameters with prescribed drive on both models and with the servo drive on
+/// the nonlinear one (the modal model needs prescribed drive).
+fn drive_and_model_cases() -> [Parameters; 3] {
+    [
         (DriveMode::Prescribed, DynamicsModel::Nonlinear),
         (
             DriveMode::Servo(ServoParams::default()),
             DynamicsModel::Nonlinear,
         ),
         (DriveMode::Prescribed, DynamicsModel::Modal),
-    ] {
-        let p = Parameters {
-            drive,
-            model,
-            ..Parameters::default()
-        };
+    ]
+    .map(|(drive, model)| Parameters {
+        drive,
+        model,
+        ..Parameters::default()
+    })
+}
+
+#[test]
+fn splitting_into_outer_steps_does_not_change_the_trajectory() {
+    let g = Geometry::default();
+    let cmd = NodeCommand::gate(&g, 0.25);
+    let t_end = 0.5;
+    for p in drive_and_model_cases() {
         let a = run_split(p, &cmd, 1e-3, t_end);
         let b = run_split(p, &cmd, 1e-2, t_end);
         let one = run_split(p, &cmd, t_end, t_end);
@@ -205,19 +211,8 @@ fn each_part_of_the_outputs_is_the_whole_outputs_share() {
         }),
     ];
     let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
-    for (drive, model) in [
-        (DriveMode::Prescribed, DynamicsModel::Nonlinear),
-        (
-            DriveMode::Servo(ServoParams::default()),
-            DynamicsModel::Nonlinear,
-        ),
-        (DriveMode::Prescribed, DynamicsModel::Modal),
-    ] {
-        let p = Parameters {
-            drive,
-            model,
-            ..Parameters::default()
-        };
+    for p in drive_and_model_cases() {
+        let (drive, model) = (p.drive, p.model);
         let mut sim = Simulator::new(g, p, cmd.target(0.0).q).unwrap();
         sim.advance(0.37, &cmd).unwrap();
         let whole = sim.outputs();
