@@ -20,6 +20,7 @@ use std::ffi::CString;
 
 use fmi_sys::fmi2::fmi2Status;
 use fmu_model::{Causality, CoSimModel, Initial, InstanceContext, Variability, Variable};
+use rustc_hash::FxHashMap;
 
 use crate::error::Fmi2Error;
 use crate::logging::CallbackLogger;
@@ -178,19 +179,19 @@ pub struct Instance<M: CoSimModel> {
     /// here is refused, never dereferenced. Dropping the instance
     /// (`fmi2FreeInstance`) frees what is left.
     pub fmu_states: FmuStates<M>,
-    /// `(kind, vr)` -> index into `M::variables()`, sorted for lookup.
-    index: Vec<((u8, u32), usize)>,
+    /// `(kind, vr)` -> index into `M::variables()` (a hash map with the compiler's own fast
+    /// hash: every `fmi2Get*` / `fmi2Set*` looks each value reference up).
+    index: FxHashMap<(u8, u32), usize>,
 }
 
 impl<M: CoSimModel> Instance<M> {
     /// A fresh instance in state `Instantiated`.
     pub fn new(logger: CallbackLogger, context: InstanceContext) -> Self {
-        let mut index: Vec<((u8, u32), usize)> = M::variables()
+        let index = M::variables()
             .iter()
             .enumerate()
             .map(|(i, v)| ((v.ty.base_type() as u8, v.vr), i))
             .collect();
-        index.sort_unstable();
         Instance {
             logger,
             state: State::Instantiated,
@@ -209,9 +210,9 @@ impl<M: CoSimModel> Instance<M> {
     /// The table row of `(kind, vr)`.
     pub fn variable(&self, kind: BaseType, vr: u32) -> Result<&'static Variable, Fmi2Error> {
         self.index
-            .binary_search_by_key(&(kind as u8, vr), |e| e.0)
-            .map(|i| &M::variables()[self.index[i].1])
-            .map_err(|_| {
+            .get(&(kind as u8, vr))
+            .map(|&i| &M::variables()[i])
+            .ok_or_else(|| {
                 Fmi2Error::refused(format!(
                     "no {} variable has value reference {vr}",
                     kind.name()
