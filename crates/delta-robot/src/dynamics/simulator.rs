@@ -633,8 +633,17 @@ impl Simulator {
             return Ok(());
         }
         self.solved.key = None;
-        let mid = self.modal_stage(key.targets[1])?;
-        let end = self.modal_stage(key.targets[2])?;
+        // A stage is a function of its target alone: a held command (the same target bits
+        // at the step's start, middle and end: a dwell, or the program done) reuses the start's.
+        let stage_of = |target: &JointTarget| {
+            if target.same_bits(&start.target) {
+                Ok(*start)
+            } else {
+                self.modal_stage(*target)
+            }
+        };
+        let mid = stage_of(&key.targets[1])?;
+        let end = stage_of(&key.targets[2])?;
         modal_step(
             &self.model,
             &self.grid_state,
