@@ -605,13 +605,15 @@ impl<V: Variant> CoSimModel for RobotModel<V> {
             .run
             .as_ref()
             .is_some_and(|r| r.schedule.follower.is_none());
-        if external {
-            self.step_external(t_end, log)?;
+        let stepped = if external {
+            self.step_external(t_end, log)
         } else {
-            self.step_program(t_end, log)?;
-        }
+            self.step_program(t_end, log)
+        };
+        // Also after a failed step: the simulator may have moved (to a magnet event before
+        // the failure), and every output read next is of where it is, none of an older time.
         self.outputs_changed();
-        Ok(StepOutcome::Completed)
+        stepped.map(|()| StepOutcome::Completed)
     }
 
     fn time(&self) -> f64 {
