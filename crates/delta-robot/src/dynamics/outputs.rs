@@ -20,7 +20,9 @@ bitflags::bitflags! {
     /// names what it costs beyond the state.
     #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
     pub struct OutputParts: u8 {
-        /// `time` and `payload_attached` (copied).
+        /// `time` and `payload_attached` (copied; [`super::Simulator::outputs_of`] sets them
+        /// whatever it is asked for). In the co-simulation models' variable tables, the part
+        /// of the plan's outputs (`theta_ref`, `segment`, `done`) and `magnet_on`.
         const BASE = 1;
         /// `tool` and `tool_velocity` (the platform's pose).
         const TOOL = 1 << 1;
@@ -37,7 +39,7 @@ bitflags::bitflags! {
 }
 
 /// The model's outputs at one instant (SI). From [`super::Simulator::outputs_of`], the
-/// fields outside the parts asked for are NaN (`payload_attached` is always set).
+/// fields outside the parts asked for are NaN (`time` and `payload_attached` are always set).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Outputs {
     /// Time (s).

@@ -27,11 +27,13 @@
 //! stale, and an `fmi2Get*` after that evaluates, at the model's current time, the group of
 //! outputs the variables it reads belong to ([`OutputParts`]: the plan's, the tool point, the
 //! attitude, the drive and rod forces, the ideal tool point and deviation, the energies), once
-//! per step. A master that steps without reading pays
-//! nothing for them, one that reads the tool point pays for the tool point.
-//! `fmi2GetFMUstate` evaluates them all. Setting a variable first evaluates the plan's outputs
-//! (the commanded angles are the inputs' in `mode = 2`), so that every output stays the last
-//! step's. The plan's joint state at the end of a step is looked up once and kept for the
+//! per step. A master that steps without reading pays nothing for them, one that reads the
+//! tool point pays for the tool point (and its velocity). `fmi2GetFMUstate` keeps a copy of the
+//! model as it is, evaluated parts and all; serialising a state (`fmi2SerializeFMUstate`)
+//! evaluates them all. Setting a variable first evaluates the plan's outputs (the commanded
+//! angles are the inputs' in `mode = 2`), so that every output stays the last step's. After a
+//! failed step they are stale too: what is read then is of the model's time (a magnet event
+//! the step reached, say). The plan's joint state at the end of a step is looked up once and kept for the
 //! outputs and the next step's segment check.
 
 pub mod choices;

@@ -244,10 +244,10 @@ fn bad_parameters_are_refused_naming_the_variable() {
     assert!(m.set_input_derivative(vr("theta[1]"), 1, 1.0).is_err());
 }
 
-/// Every output of the model, as bits, in the table's variable order (`order` reversed if
-/// `reversed`), read through `get_*`.
-fn every_output(m: &DeltaRobot, reversed: bool) -> Vec<(&'static str, u64)> {
-    let mut vars: Vec<_> = variables::robot()
+/// Every output of the model, as bits, sorted by name, read through `get_*` in the table's
+/// variable order (reversed if `reversed`).
+fn every_output<V: Variant>(m: &RobotModel<V>, reversed: bool) -> Vec<(&'static str, u64)> {
+    let mut vars: Vec<_> = V::table()
         .variables()
         .iter()
         .filter(|v| v.causality == fmu_model::Causality::Output)
@@ -271,6 +271,33 @@ fn every_output(m: &DeltaRobot, reversed: bool) -> Vec<(&'static str, u64)> {
     got
 }
 
+/// The whole evaluation at the model's state, as [`every_output`] gives it: every output
+/// written from `Simulator::outputs` (all parts) as before the outputs were split into parts,
+/// `theta_ref` the commanded angles of the last step.
+fn whole<V: Variant>(m: &RobotModel<V>, theta_ref: Joints) -> Vec<(&'static str, u64)> {
+    let run = m.run.as_ref().unwrap();
+    let t = run.sim.time();
+    let (segment, done) = run.schedule.plan().map_or((0, false), |p| {
+        (p.state_at(t).segment as i32, p.state_at(t).done)
+    });
+    let mut store = m.store.borrow().clone();
+    let observed = Observed {
+        sim: run.sim.outputs(),
+        theta_ref,
+        segment,
+        done,
+    };
+    V::table()
+        .write_outputs(&mut store, &observed, OutputParts::all())
+        .unwrap();
+    let copy = RobotModel {
+        store: RefCell::new(store),
+        fresh: Cell::new(OutputParts::all()),
+        ..m.clone()
+    };
+    every_output(&copy, false)
+}
+
 /// `got` and `want` of [`every_output`] equal, naming the outputs that differ if not.
 fn assert_same(got: &[(&str, u64)], want: &[(&str, u64)], at: f64) {
     let differ: Vec<_> = got
@@ -285,37 +312,45 @@ fn assert_same(got: &[(&str, u64)], want: &[(&str, u64)], at: f64) {
     );
 }
 
+/// `m` (external mode, its inputs at the plan's start, initialised) fed the gate plan's
+/// angles: after each step it reads the tool point only, then the next inputs are set, then
+/// every output is read, which must be that step's whole evaluation (the new inputs change
+/// none of the last step's outputs).
+fn check_external_reads<V: Variant>(mut m: RobotModel<V>, plan: &Plan) {
+    let cmd = |i: usize| {
+        V::table()
+            .value_reference(&format!("theta_cmd[{}]", i + 1))
+            .unwrap()
+    };
+    let h = 0.01;
+    let mut last = plan.state_at(0.0).q;
+    for k in 0..40 {
+        let t = k as f64 * h;
+        let q = plan.state_at(t + h).q;
+        m.do_step(t, h, &mut NullLogger).unwrap();
+        tool_of(&m);
+        let want = whole(&m, last);
+        for i in 0..3 {
+            m.set_real(cmd(i), q[i]).unwrap();
+        }
+        assert_same(&every_output(&m, k % 2 == 1), &want, t + h);
+        last = q;
+    }
+}
+
+/// The tool point of `m` (read through `get_real`).
+fn tool_of<V: Variant>(m: &RobotModel<V>) -> [f64; 3] {
+    let x = V::table().value_reference("tool.x").unwrap();
+    [0, 1, 2].map(|i| m.get_real(x + i).unwrap())
+}
+
 /// The outputs are evaluated by part when read (the tool point alone, say), and whatever is
 /// read, in whatever order and however late after its step, is what the whole evaluation
-/// gives: every output bit for bit, in program mode and, with inputs set after the step
-/// (which must not change the last step's outputs), in external mode.
+/// gives: every output bit for bit, in program mode, after a state saved with nothing read
+/// and restored, and, with inputs set after the step (which must not change the last step's
+/// outputs), in external mode for `DeltaRobot` and `DeltaPlant`.
 #[test]
 fn outputs_read_by_part_are_the_whole_evaluation() {
-    // The whole evaluation at the model's state: every output written from
-    // `Simulator::outputs` (all parts), as before the outputs were split into parts.
-    let whole = |m: &DeltaRobot, theta_ref: Joints| {
-        let run = m.run.as_ref().unwrap();
-        let t = run.sim.time();
-        let (segment, done) = run.schedule.plan().map_or((0, false), |p| {
-            (p.state_at(t).segment as i32, p.state_at(t).done)
-        });
-        let mut store = m.store.borrow().clone();
-        let observed = Observed {
-            sim: run.sim.outputs(),
-            theta_ref,
-            segment,
-            done,
-        };
-        variables::robot()
-            .write_outputs(&mut store, &observed, OutputParts::all())
-            .unwrap();
-        let copy = DeltaRobot {
-            store: RefCell::new(store),
-            fresh: Cell::new(OutputParts::all()),
-            ..m.clone()
-        };
-        every_output(&copy, false)
-    };
     let plan = gate_plan();
     let plan_q = |m: &DeltaRobot| plan.state_at(m.run.as_ref().unwrap().sim.time()).q;
     let (mut a, mut b) = (robot(), robot());
@@ -335,29 +370,36 @@ fn outputs_read_by_part_are_the_whole_evaluation() {
             assert_same(&every_output(&b, true), &want, t + h);
         }
     }
+    // A state saved right after a step, nothing read, restores that step's outputs.
+    b.do_step(1.2, h, &mut NullLogger).unwrap();
+    let restored = DeltaRobot::deserialize(&b.serialize()).unwrap();
+    assert_same(
+        &every_output(&restored, false),
+        &whole(&b, plan_q(&b)),
+        1.2 + h,
+    );
 
-    // External mode: new inputs set after a step leave that step's outputs as they were.
+    // External mode.
+    let q0 = plan.state_at(0.0).q;
     let mut ext = robot();
     ext.set_integer(vr("mode"), Mode::External.number())
         .unwrap();
-    let q0 = plan.state_at(0.0).q;
-    let cmd = |i: usize| vr(&format!("theta_cmd[{}]", i + 1));
     for i in 0..3 {
-        ext.set_real(cmd(i), q0[i]).unwrap();
+        ext.set_real(vr(&format!("theta_cmd[{}]", i + 1)), q0[i])
+            .unwrap();
     }
     init(&mut ext);
-    let mut last = q0;
-    for k in 0..40 {
-        let t = k as f64 * h;
-        let q = plan.state_at(t + h).q;
-        ext.do_step(t, h, &mut NullLogger).unwrap();
-        // Read the tool point only, then set the next inputs, then read everything.
-        tool(&ext);
-        let want = whole(&ext, last);
-        for i in 0..3 {
-            ext.set_real(cmd(i), q[i]).unwrap();
-        }
-        assert_same(&every_output(&ext, k % 2 == 1), &want, t + h);
-        last = q;
+    check_external_reads(ext, &plan);
+    let mut plant = DeltaPlant::new(&InstanceContext::default());
+    for i in 0..3 {
+        let cmd = variables::plant()
+            .value_reference(&format!("theta_cmd[{}]", i + 1))
+            .unwrap();
+        plant.set_real(cmd, q0[i]).unwrap();
     }
+    plant
+        .enter_initialization(0.0, None, &mut NullLogger)
+        .unwrap();
+    plant.exit_initialization(&mut NullLogger).unwrap();
+    check_external_reads(plant, &plan);
 }
