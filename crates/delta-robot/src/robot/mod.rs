@@ -33,8 +33,8 @@
 //! evaluates them all. Setting a variable first evaluates the plan's outputs (the commanded
 //! angles are the inputs' in `mode = 2`), so that every output stays the last step's. After a
 //! failed step they are stale too: what is read then is of the model's time (a magnet event
-//! the step reached, say). The plan's joint state at the end of a step is looked up once and kept for the
-//! outputs and the next step's segment check.
+//! the step reached, say). The plan's joint state at the end of a step is looked up once and
+//! kept for the outputs and the next step's segment check.
 
 pub mod choices;
 pub mod configuration;

@@ -18,13 +18,15 @@ fn robot() -> DeltaRobot {
     DeltaRobot::new(&InstanceContext::default())
 }
 
-fn init(m: &mut DeltaRobot) {
+fn init<V: Variant>(m: &mut RobotModel<V>) {
     m.enter_initialization(0.0, None, &mut NullLogger).unwrap();
     m.exit_initialization(&mut NullLogger).unwrap();
 }
 
-fn tool(m: &DeltaRobot) -> [f64; 3] {
-    [0, 1, 2].map(|i| m.get_real(vr("tool.x") + i).unwrap())
+/// The tool point of `m` (read through `get_real`).
+fn tool<V: Variant>(m: &RobotModel<V>) -> [f64; 3] {
+    let x = V::table().value_reference("tool.x").unwrap();
+    [0, 1, 2].map(|i| m.get_real(x + i).unwrap())
 }
 
 /// Run to `stop` with steps `h`, recording (t, tool) after each step.
@@ -278,7 +280,8 @@ fn whole<V: Variant>(m: &RobotModel<V>, theta_ref: Joints) -> Vec<(&'static str,
     let run = m.run.as_ref().unwrap();
     let t = run.sim.time();
     let (segment, done) = run.schedule.plan().map_or((0, false), |p| {
-        (p.state_at(t).segment as i32, p.state_at(t).done)
+        let s = p.state_at(t);
+        (s.segment as i32, s.done)
     });
     let mut store = m.store.borrow().clone();
     let observed = Observed {
@@ -328,7 +331,7 @@ fn check_external_reads<V: Variant>(mut m: RobotModel<V>, plan: &Plan) {
         let t = k as f64 * h;
         let q = plan.state_at(t + h).q;
         m.do_step(t, h, &mut NullLogger).unwrap();
-        tool_of(&m);
+        tool(&m);
         let want = whole(&m, last);
         for i in 0..3 {
             m.set_real(cmd(i), q[i]).unwrap();
@@ -336,12 +339,6 @@ fn check_external_reads<V: Variant>(mut m: RobotModel<V>, plan: &Plan) {
         assert_same(&every_output(&m, k % 2 == 1), &want, t + h);
         last = q;
     }
-}
-
-/// The tool point of `m` (read through `get_real`).
-fn tool_of<V: Variant>(m: &RobotModel<V>) -> [f64; 3] {
-    let x = V::table().value_reference("tool.x").unwrap();
-    [0, 1, 2].map(|i| m.get_real(x + i).unwrap())
 }
 
 /// The outputs are evaluated by part when read (the tool point alone, say), and whatever is
@@ -397,9 +394,6 @@ fn outputs_read_by_part_are_the_whole_evaluation() {
             .unwrap();
         plant.set_real(cmd, q0[i]).unwrap();
     }
-    plant
-        .enter_initialization(0.0, None, &mut NullLogger)
-        .unwrap();
-    plant.exit_initialization(&mut NullLogger).unwrap();
+    init(&mut plant);
     check_external_reads(plant, &plan);
 }
