@@ -1,14 +1,17 @@
 //! The modal model: the platform's small motion about the rigid motion of the command,
-//! linearised about the current state at the start of every step and propagated exactly in
-//! its modes over the step (prescribed drive).
+//! linearised and propagated exactly in its modes over each step (prescribed drive).
 //!
 //! **Coordinates.** `y = (x_c - c_rigid(t), phi)`: the centre of mass relative to where the
 //! rigid robot would carry it ([`super::rigid_motion`]: O' of the forward kinematics of the
 //! command, the platform not rotated), and a small rotation vector (world frame). The rods'
 //! deflections are tiny (strain ~ 5e-4), the rigid motion is exact, so a linearisation in
-//! `y` is accurate; it is made anew every step about the actual state of the step's start
-//! (the forcing) carried along the rigid motion to the middle of the step (the tangent), so
-//! the model never drifts from the nonlinear one by more than one step's linearisation error.
+//! `y` is accurate. The forcing is the nonlinear acceleration at the actual state of every
+//! step's start; the tangent (stiffness, damping, modes: a [`Linearisation`]) is made about
+//! a step's start carried along the rigid motion to its middle, and later steps reuse it
+//! while the command's joint angles stay within its reach ([`RELINEARISE_ANGLE`],
+//! [`RELINEARISE_PHASE`]: the stiffness changes with the pose, and the defect correction
+//! below measures what the reused one leaves out). So the model never drifts from the
+//! nonlinear one by more than one step's linearisation error.
 //!
 //! **Equations over one step** `t = t_k + s`, `s in [0, h]`, for the increment
 //! `u(s) = y(t_k + s) - y(t_k)` (`u(0) = 0`, `u'(0) = y'(t_k)`):
@@ -184,10 +187,203 @@ pub fn damping_coupling(model: &Model, s: &State, pose: &ArmPose) -> (f64, f64) 
     (off, lambdas.min().max(0.0).sqrt())
 }
 
+/// How far a linearisation reaches (see [`Linearisation::fits`]): the command's joint
+/// angles may move from where it was made by at most this (rad) ...
+pub const RELINEARISE_ANGLE: f64 = 0.02;
+
+/// ... and by at most this over `omega_max h` (rad; `omega_max` the linearisation's highest
+/// modal frequency, `h` the grid's step): a stiffness off by a fraction `e` puts a mode's
+/// phase off by about `e omega h / 2` a step, and the stiffness changes with the pose about
+/// as fast as the rods turn, so stiffer rods (faster modes) are relinearised sooner.
+///
+/// Measured on `tests/dynamics_modes/fast_path.rs` (deviation error, relative to the
+/// reference's largest; in brackets with a linearisation every moving step): gate 0.17 %
+/// (0.081 %), Adams STEP 0.36 % (0.24 %), trapezoid 0.41 % (0.29 %), quintic 0.14 %
+/// (0.15 %), heavy payload 0.33 % (0.13 %), stiff rods 0.56 % (0.57 %); the free
+/// oscillation's energy change at 10 s -0.18 % (a held command reuses its first
+/// linearisation throughout). The gate then makes 126 linearisations in 432 steps instead of
+/// 372. At 0.05 rad the gate's error reaches 0.54 %; without the frequency bound the stiff
+/// rods' reaches 2.6 %.
+pub const RELINEARISE_PHASE: f64 = 0.2;
+
+/// Where a linearisation is made: the state (the step's start carried along the rigid
+/// motion to its middle), the command there and the eigenvectors the Jacobi rotations start
+/// from. A linearisation is a function of these, the model and the grid's step alone, so a
+/// snapshot keeps this and remakes it bit for bit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearisationPoint {
+    /// The state the tangent is taken at.
+    pub state: State,
+    /// The command there.
+    pub target: JointTarget,
+    /// The Jacobi rotations' start (orthonormal).
+    pub start_basis: Matrix6<f64>,
+}
+
+/// Per mode, the 2x2 transition matrix of its free response over some time.
+type Transitions = [[[f64; 2]; 2]; 6];
+
+/// The modal model's linear part, made at one [`LinearisationPoint`]: the modes of the
+/// mass-normalised tangent stiffness, their damping, the maps between the deflection and the
+/// modes, and each mode's free response over the grid's half step and whole step. Later
+/// steps reuse it while the command stays within its reach ([`Linearisation::fits`]).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Linearisation {
+    /// Where it was made (`None` in a default, never-made one).
+    point: Option<LinearisationPoint>,
+    /// The payload state it was made with.
+    payload: bool,
+    /// Per mode: stiffness `omega^2` and damping `2 zeta omega`.
+    lambdas: Vector6<f64>,
+    damp: Vector6<f64>,
+    /// `u = back eta` (the module docs' `N^T V`).
+    back: Matrix6<f64>,
+    /// `V^T N^-T`: an acceleration of the deflection into the modes.
+    to_modes: Matrix6<f64>,
+    /// `V^T N C`: the deflection's velocity into the modes' damping forcing.
+    damping_forcing: Matrix6<f64>,
+    /// The eigenvectors `V` (the next linearisation's Jacobi start).
+    basis: Matrix6<f64>,
+    /// The grid's step its free responses are for, and per mode the free response over the
+    /// half step and over the whole step (the half step's squared).
+    h: f64,
+    half: Transitions,
+    whole: Transitions,
+    /// How far the joint angles may move from its point's ([`RELINEARISE_ANGLE`],
+    /// [`RELINEARISE_PHASE`]; rad).
+    reach: f64,
+}
+
+impl Linearisation {
+    /// The linearisation of `model` at `point` for a grid of step `h` (`t` the time, for
+    /// errors). Errors if the platform's inertia or the stiffness is not positive definite.
+    pub fn new(
+        model: &Model,
+        point: LinearisationPoint,
+        h: f64,
+        t: f64,
+    ) -> Result<Self, DynamicsError> {
+        let mut lin = Linearisation::default();
+        lin.make(model, point, h, t)?;
+        Ok(lin)
+    }
+
+    /// Where it was made.
+    pub fn point(&self) -> Option<&LinearisationPoint> {
+        self.point.as_ref()
+    }
+
+    /// Whether a step of `model` whose command's middle is `mid` may use it: made with the
+    /// same payload, and each joint angle within its reach of its point's: the smaller of
+    /// [`RELINEARISE_ANGLE`] and [`RELINEARISE_PHASE`] over `omega_max h`.
+    pub fn fits(&self, model: &Model, mid: &JointTarget) -> bool {
+        self.point.is_some_and(|p| {
+            self.payload == model.payload
+                && (0..3).all(|i| (mid.q[i] - p.target.q[i]).abs() <= self.reach)
+        })
+    }
+
+    /// Make it anew at `point` in place (see [`Linearisation::new`]).
+    fn make(
+        &mut self,
+        model: &Model,
+        point: LinearisationPoint,
+        h: f64,
+        t: f64,
+    ) -> Result<(), DynamicsError> {
+        let s = &point.state;
+        let pose = model.arm_pose(point.target.q, point.target.qd);
+        let rot = model.rotation(s);
+        let m = model.mass.mass;
+        let (k, c) = tangent(model, s, &pose);
+        let inertia = rot * model.mass.inertia * rot.transpose();
+        let chol = nalgebra::Cholesky::new(inertia).ok_or_else(|| DynamicsError::Diverged {
+            what: "platform inertia (not positive definite)".into(),
+            value: inertia.determinant(),
+            limit: 0.0,
+            time: t,
+        })?;
+        let l = chol.l();
+        let l_inv = l.try_inverse().unwrap_or_else(Matrix3::zeros);
+        let sm = m.sqrt();
+        // N K N^T by blocks (N = diag(I / sqrt(m), L^-1) is block-diagonal).
+        let mut kt = Matrix6::zeros();
+        let (ktt, ktr, krr) = (
+            k.fixed_view::<3, 3>(0, 0),
+            k.fixed_view::<3, 3>(0, 3),
+            k.fixed_view::<3, 3>(3, 3),
+        );
+        let tr = ktr * l_inv.transpose() / sm;
+        kt.fixed_view_mut::<3, 3>(0, 0).copy_from(&(ktt / m));
+        kt.fixed_view_mut::<3, 3>(0, 3).copy_from(&tr);
+        kt.fixed_view_mut::<3, 3>(3, 0).copy_from(&tr.transpose());
+        kt.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(l_inv * krr * l_inv.transpose()));
+        let (lambdas, v) = symmetric_eigen_to(&kt, &point.start_basis, EIGEN_TOLERANCE);
+        for &lambda in lambdas.iter() {
+            if !(lambda > 0.0 && lambda.is_finite()) {
+                return Err(DynamicsError::Diverged {
+                    what: "platform stiffness eigenvalue of the modal model's linearisation (the deflection left its linear range: a command that jumps, or a singular pose; the nonlinear model, dynamics_model = 'nonlinear' in the FMUs, integrates the full motion)".into(),
+                    value: lambda,
+                    limit: 0.0,
+                    time: t,
+                });
+            }
+        }
+        // u = N^T V eta; V^T N^-T (N^-T = diag(sqrt(m) I, L^T)); V^T N C.
+        let mut back = Matrix6::zeros();
+        back.fixed_view_mut::<3, 6>(0, 0)
+            .copy_from(&(v.fixed_view::<3, 6>(0, 0) / sm));
+        back.fixed_view_mut::<3, 6>(3, 0)
+            .copy_from(&(l_inv.transpose() * v.fixed_view::<3, 6>(3, 0)));
+        let mut to_modes = Matrix6::zeros();
+        to_modes
+            .fixed_view_mut::<6, 3>(0, 0)
+            .copy_from(&(v.fixed_view::<3, 6>(0, 0).transpose() * sm));
+        to_modes
+            .fixed_view_mut::<6, 3>(0, 3)
+            .copy_from(&(v.fixed_view::<3, 6>(3, 0).transpose() * l.transpose()));
+        let damping_forcing = back.transpose() * c;
+        let mut damp = Vector6::zeros();
+        for i in 0..6 {
+            damp[i] = back.column(i).dot(&(c * back.column(i)));
+        }
+        *self = Linearisation {
+            point: Some(point),
+            payload: model.payload,
+            lambdas,
+            damp,
+            back,
+            to_modes,
+            damping_forcing,
+            basis: v,
+            h: f64::NAN,
+            half: [[[0.0; 2]; 2]; 6],
+            whole: [[[0.0; 2]; 2]; 6],
+            reach: (RELINEARISE_PHASE / (lambdas.max().sqrt() * h)).min(RELINEARISE_ANGLE),
+        };
+        self.h = h;
+        (self.half, self.whole) = self.free_responses(h);
+        Ok(())
+    }
+
+    /// Per mode, the free response over `h / 2` and over `h` (the former squared).
+    fn free_responses(&self, h: f64) -> (Transitions, Transitions) {
+        let half: Transitions =
+            std::array::from_fn(|i| free_response(self.lambdas[i], self.damp[i], 0.5 * h));
+        (half, half.map(|phi| squared(&phi)))
+    }
+}
+
+/// How close (relative) a step must be to the grid's for the linearisation's free responses
+/// to stand for its own: the grid's points are multiples of its step, whose differences
+/// differ from it by rounding (a time error below 1e-9 s at 10 ms).
+const SAME_STEP: f64 = 1e-7;
+
 /// One step of the modal model solved (defect-corrected, see the module docs): the state at
-/// its end, its modal basis, and what gives the state anywhere inside it
-/// ([`ModalSolution::state_at`]: the same exact modal solution, so a communication point
-/// inside the step costs no step of its own).
+/// its end, and what gives the state anywhere inside it ([`ModalSolution::state_at`]: the
+/// same exact modal solution, so a communication point inside the step costs no step of its
+/// own).
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct ModalSolution {
     /// The state at the step's start.
@@ -204,9 +400,8 @@ pub struct ModalSolution {
     /// The forcing's and the defect's quadratics per mode, `[c0, c1, c2]` (`c0 + c1 s + c2 s^2`).
     forcing: [Vector6<f64>; 3],
     defect: [Vector6<f64>; 3],
-    /// The state at the end and the eigenvectors (the next step's start).
+    /// The state at the end.
     end_state: State,
-    basis: Matrix6<f64>,
 }
 
 impl ModalSolution {
@@ -218,11 +413,6 @@ impl ModalSolution {
     /// Whether the step starts from `s` (bit for bit).
     pub fn starts_at(&self, s: &State) -> bool {
         self.start_state.same_bits(s)
-    }
-
-    /// The step's eigenvectors (the next step's Jacobi start).
-    pub fn basis(&self) -> &Matrix6<f64> {
-        &self.basis
     }
 
     /// The state `ds` into the step (`0 < ds <= h`; `stage` the command's there): the modes'
@@ -249,28 +439,50 @@ impl ModalSolution {
 }
 
 /// One step of the modal model (defect-corrected, see the module docs) from `s` at time `t`
-/// (the time of `start`) to the time of `end`, `h` after it (`mid` at `h / 2`), solved into
-/// `out` (in place: the solution is a kilobyte, and this is the hot path). The
-/// eigenvectors are found by Jacobi rotations from `basis` (the previous step's, which the
-/// slowly changing stiffness leaves nearly diagonalising: one or two sweeps).
+/// (the time of `start`) to the time of `end`, `h` after it (`mid` at `h / 2`), on a grid
+/// of step `grid`, solved into `out` (in place: the solution is a kilobyte, and this is the
+/// hot path). The step uses `kept` if it [fits](Linearisation::fits) the step's middle, else
+/// makes a new linearisation into `fresh` (its Jacobi rotations starting from `kept`'s
+/// eigenvectors, the identity without one) and returns `true`.
+#[allow(clippy::too_many_arguments)]
 pub fn modal_step(
     model: &Model,
     s: &State,
     t: f64,
     [start, mid, end]: [&Stage; 3],
     h: f64,
-    basis: &Matrix6<f64>,
+    grid: f64,
+    kept: Option<&Linearisation>,
+    fresh: &mut Linearisation,
     out: &mut ModalSolution,
-) -> Result<(), DynamicsError> {
-    let rot = model.rotation(s);
-    let m = model.mass.mass;
-    let ww = rot * s.omega_body();
-    // The state carried along the rigid motion to `stage` at fixed (y, y').
-    let carried = |stage: &Stage| {
-        let mut c = *s;
-        c.set_com(&(s.com() + stage.rigid.position - start.rigid.position));
-        c.set_com_velocity(&(s.com_velocity() + stage.rigid.velocity - start.rigid.velocity));
-        c
+) -> Result<bool, DynamicsError> {
+    let ww = model.rotation(s) * s.omega_body();
+    let (lin, made) = match kept {
+        Some(k) if k.fits(model, &mid.target) => (k, false),
+        _ => {
+            // The tangent at the middle of the step (the start carried along the rigid
+            // motion there), so that the stiffness's change over the step enters at second
+            // order only.
+            let mut carried = *s;
+            carried.set_com(&(s.com() + mid.rigid.position - start.rigid.position));
+            carried
+                .set_com_velocity(&(s.com_velocity() + mid.rigid.velocity - start.rigid.velocity));
+            let point = LinearisationPoint {
+                state: carried,
+                target: mid.target,
+                start_basis: kept.map_or_else(Matrix6::identity, |k| k.basis),
+            };
+            fresh.make(model, point, grid, t)?;
+            (&*fresh, true)
+        }
+    };
+    // The free responses over this step (a partial step's own).
+    let own;
+    let (half_phi, whole_phi) = if (h - lin.h).abs() <= SAME_STEP * lin.h {
+        (&lin.half, &lin.whole)
+    } else {
+        own = lin.free_responses(h);
+        (&own.0, &own.1)
     };
     let f0 = deflection_acceleration(model, s, start);
     let y_d = stack(&(s.com_velocity() - start.rigid.velocity), &ww);
@@ -286,80 +498,22 @@ pub fn modal_step(
     let d1 = change(end);
     let f1 = (dm * 4.0 - d1) / h;
     let f2 = (d1 * 2.0 - dm * 4.0) / (h * h);
-
-    // The tangent at the middle of the step (the carried state), so that the stiffness's
-    // change over the step enters at second order only.
-    let (k, c) = tangent(model, &carried(mid), &mid.pose);
-    let inertia = rot * model.mass.inertia * rot.transpose();
-    let chol = nalgebra::Cholesky::new(inertia).ok_or_else(|| DynamicsError::Diverged {
-        what: "platform inertia (not positive definite)".into(),
-        value: inertia.determinant(),
-        limit: 0.0,
-        time: t,
-    })?;
-    let l = chol.l();
-    let l_inv = l.try_inverse().unwrap_or_else(Matrix3::zeros);
-    let sm = m.sqrt();
-    // N = diag(I / sqrt(m), L^-1); N^-T = diag(sqrt(m) I, L^T).
-    let mut n = Matrix6::zeros();
-    n.fixed_view_mut::<3, 3>(0, 0)
-        .copy_from(&(Matrix3::identity() / sm));
-    n.fixed_view_mut::<3, 3>(3, 3).copy_from(&l_inv);
-    let n_inv_t = |v: &Vector6<f64>| {
-        let t = Vector3::new(v[0], v[1], v[2]) * sm;
-        let r = l.transpose() * Vector3::new(v[3], v[4], v[5]);
-        stack(&t, &r)
-    };
-    // N K N^T by blocks (N is block-diagonal).
-    let mut kt = Matrix6::zeros();
-    let (ktt, ktr, krr) = (
-        k.fixed_view::<3, 3>(0, 0),
-        k.fixed_view::<3, 3>(0, 3),
-        k.fixed_view::<3, 3>(3, 3),
-    );
-    let tr = ktr * l_inv.transpose() / sm;
-    kt.fixed_view_mut::<3, 3>(0, 0).copy_from(&(ktt / m));
-    kt.fixed_view_mut::<3, 3>(0, 3).copy_from(&tr);
-    kt.fixed_view_mut::<3, 3>(3, 0).copy_from(&tr.transpose());
-    kt.fixed_view_mut::<3, 3>(3, 3)
-        .copy_from(&(l_inv * krr * l_inv.transpose()));
-    let (lambdas, v) = symmetric_eigen_to(&kt, basis, EIGEN_TOLERANCE);
-    let vt = v.transpose();
-    // u = N^T V eta.
-    let mut back = Matrix6::zeros();
-    back.fixed_view_mut::<3, 6>(0, 0)
-        .copy_from(&(v.fixed_view::<3, 6>(0, 0) / sm));
-    back.fixed_view_mut::<3, 6>(3, 0)
-        .copy_from(&(l_inv.transpose() * v.fixed_view::<3, 6>(3, 0)));
+    let (lambdas, damp, back) = (&lin.lambdas, &lin.damp, &lin.back);
     // The damping's forcing V^T N C y'_k (the modes' own share, diag(D) eta'(0), is the
     // free response's).
-    let cy = vt * (n * (c * y_d));
-    let p0 = vt * n_inv_t(&f0) + cy;
-    let p1 = vt * n_inv_t(&f1);
-    let p2 = vt * n_inv_t(&f2);
-    let eta_d0 = vt * n_inv_t(&y_d);
+    let cy = lin.damping_forcing * y_d;
+    let p0 = lin.to_modes * f0 + cy;
+    let p1 = lin.to_modes * f1;
+    let p2 = lin.to_modes * f2;
+    let eta_d0 = lin.to_modes * y_d;
     let half = 0.5 * h;
-    let mut damp = Vector6::zeros();
-    let mut transition = [[[0.0; 2]; 2]; 6];
     let (mut eta_m, mut eta_dm) = (Vector6::zeros(), Vector6::zeros());
     let (mut eta, mut eta_d) = (Vector6::zeros(), Vector6::zeros());
     for i in 0..6 {
-        let lambda = lambdas[i];
-        if !(lambda > 0.0 && lambda.is_finite()) {
-            return Err(DynamicsError::Diverged {
-                what: "platform stiffness eigenvalue of the modal model's linearisation (the deflection left its linear range: a command that jumps, or a singular pose; the nonlinear model, dynamics_model = 'nonlinear' in the FMUs, integrates the full motion)".into(),
-                value: lambda,
-                limit: 0.0,
-                time: t,
-            });
-        }
-        damp[i] = back.column(i).dot(&(c * back.column(i)));
-        // Over the whole step: the half step's transition squared.
-        let phi_half = free_response(lambda, damp[i], half);
-        transition[i] = squared(&phi_half);
         let p = [p0[i], p1[i], p2[i]];
-        (eta_m[i], eta_dm[i]) = response_with(lambda, damp[i], eta_d0[i], p, half, &phi_half);
-        (eta[i], eta_d[i]) = response_with(lambda, damp[i], eta_d0[i], p, h, &transition[i]);
+        (eta_m[i], eta_dm[i]) =
+            response_with(lambdas[i], damp[i], eta_d0[i], p, half, &half_phi[i]);
+        (eta[i], eta_d[i]) = response_with(lambdas[i], damp[i], eta_d0[i], p, h, &whole_phi[i]);
     }
 
     // Defect correction: the nonlinear acceleration at the predicted state less the modal
@@ -375,7 +529,7 @@ pub fn modal_step(
             &(back * eta_d),
         );
         let frozen = f0 + (f1 + f2 * dt) * dt;
-        vt * n_inv_t(&(deflection_acceleration(model, &predicted, stage) - frozen)) - cy
+        lin.to_modes * (deflection_acceleration(model, &predicted, stage) - frozen) - cy
             + damp.component_mul(eta_d)
             + lambdas.component_mul(eta)
     };
@@ -391,7 +545,7 @@ pub fn modal_step(
             0.0,
             [d0[i], g1[i], g2[i]],
             h,
-            &transition[i],
+            &whole_phi[i],
         );
         eta[i] += dx;
         eta_d[i] += dv;
@@ -399,16 +553,15 @@ pub fn modal_step(
     *out = ModalSolution {
         start_state: *s,
         start_rigid: start.rigid,
-        lambdas,
-        damp,
-        back,
+        lambdas: *lambdas,
+        damp: *damp,
+        back: *back,
         eta_d0,
         forcing: [p0, p1, p2],
         defect: [d0, g1, g2],
         end_state: deflected(s, &start.rigid, &end.rigid, &(back * eta), &(back * eta_d)),
-        basis: v,
     };
-    Ok(())
+    Ok(made)
 }
 
 /// The state where the rigid motion is `rigid` from `s` where it was `start`: the rigid
@@ -518,6 +671,144 @@ pub fn free_response(b: f64, a: f64, h: f64) -> [[f64; 2]; 2] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::{equilibrium, rigid_motion, Parameters};
+    use crate::geometry::Geometry;
+    use crate::kinematics::{inverse, Joints, Point};
+
+    /// The joints swinging away from rest at `q0` (rad, s): `q0 + a (1 - cos(w t))`, per joint
+    /// its own amplitude, with `w = 10 rad/s` (accelerations of 10 to 20 rad/s^2 from the
+    /// start, as the gate's moves).
+    fn swinging(q0: Joints, t: f64) -> JointTarget {
+        let a = Joints::new(0.10, -0.15, 0.20);
+        let w = 10.0;
+        let (sn, cs) = (w * t).sin_cos();
+        JointTarget {
+            q: q0 + a * (1.0 - cs),
+            qd: a * (w * sn),
+            qdd: a * (w * w * cs),
+        }
+    }
+
+    fn stage(model: &Model, g: &Geometry, target: JointTarget) -> Stage {
+        Stage {
+            target,
+            pose: model.arm_pose(target.q, target.qd),
+            rigid: rigid_motion(g, &target).unwrap(),
+        }
+    }
+
+    fn default_robot(stiffness: f64) -> (Geometry, Model, Joints) {
+        let g = Geometry::default();
+        let mut p = Parameters::default();
+        p.rod.stiffness = stiffness;
+        let model = Model::new(&g, &p, true);
+        (
+            g,
+            model,
+            inverse(&g, &Point::new(0.03, 0.05, -0.30)).unwrap(),
+        )
+    }
+
+    /// A linearisation reaches the smaller of `RELINEARISE_ANGLE` and `RELINEARISE_PHASE`
+    /// over its fastest mode's `omega h`: it fits a step whose middle's joint angles are
+    /// within that of its point's, with the payload it was made with, and no other; stiffer
+    /// rods (faster modes) reach less far.
+    #[test]
+    fn a_linearisation_reaches_as_far_as_its_fastest_mode_allows() {
+        let h = 0.01;
+        let mut reaches = Vec::new();
+        for stiffness in [3.0e4, 1.0e6] {
+            let (_, model, q0) = default_robot(stiffness);
+            let point = LinearisationPoint {
+                state: equilibrium(&model, &q0).unwrap(),
+                target: JointTarget::hold(q0),
+                start_basis: Matrix6::identity(),
+            };
+            let lin = Linearisation::new(&model, point, h, 0.0).unwrap();
+            let omega_max = lin.lambdas.max().sqrt();
+            let reach = (RELINEARISE_PHASE / (omega_max * h)).min(RELINEARISE_ANGLE);
+            assert_eq!(lin.reach, reach);
+            for joint in 0..3 {
+                for (by, fits) in [(0.99, true), (-0.99, true), (1.01, false), (-1.01, false)] {
+                    let mut mid = JointTarget::hold(q0);
+                    mid.q[joint] += by * reach;
+                    assert_eq!(
+                        lin.fits(&model, &mid),
+                        fits,
+                        "k {stiffness}, joint {joint}, {by}"
+                    );
+                }
+            }
+            let mut unloaded = model;
+            unloaded.payload = false;
+            assert!(!lin.fits(&unloaded, &JointTarget::hold(q0)));
+            assert!(!Linearisation::default().fits(&model, &JointTarget::hold(q0)));
+            reaches.push(reach);
+        }
+        // The default rods reach the angle bound; the stiff ones (modes 5.8 times faster)
+        // about a third as far.
+        assert_eq!(reaches[0], RELINEARISE_ANGLE);
+        assert!(reaches[1] < 0.5 * reaches[0], "{reaches:?}");
+    }
+
+    /// One 10 ms step of a swinging command from rest at a pose, against the nonlinear
+    /// model integrated by RK4 at 10 us: with its own linearisation and with one made
+    /// 0.95 of its reach away (which it reuses), the deflection's change over the step
+    /// (centre of mass less the rigid motion, and the platform's turn) is the reference's
+    /// to within 0.1 % and 1 % (measured 0.006 % and 0.018 %; 0.08 % and 0.29 % reused).
+    #[test]
+    fn a_step_on_a_nearby_linearisation_follows_the_nonlinear_model() {
+        let (g, model, q0) = default_robot(3.0e4);
+        let h = 0.01;
+        let s = equilibrium(&model, &q0).unwrap();
+        let stages = [0.0, 0.5 * h, h].map(|t| stage(&model, &g, swinging(q0, t)));
+        // The reference.
+        let mut x = s.x;
+        let n = 1000;
+        for k in 0..n {
+            let (t0, t1) = (h * k as f64 / n as f64, h * (k + 1) as f64 / n as f64);
+            let mut f = |t: f64, x: &crate::dynamics::StateVector| {
+                let target = swinging(q0, t);
+                let pose = model.arm_pose(target.q, target.qd);
+                model.derivative_prescribed(&State { x: *x }, &target, &pose)
+            };
+            x = crate::dynamics::rk4_step(&mut f, t0, t1, &x);
+        }
+        let reference = State { x };
+        let shift = stages[2].rigid.position - stages[0].rigid.position;
+        let deflection = |e: &State| {
+            let turn = (e.attitude() * s.attitude().inverse()).scaled_axis();
+            (e.com() - s.com() - shift, turn)
+        };
+        let (want_c, want_r) = deflection(&reference);
+        assert!(
+            want_c.norm() > 1e-6 && want_r.norm() > 1e-6,
+            "{want_c} {want_r}"
+        );
+        let q_away = q0 + Joints::new(0.95 * RELINEARISE_ANGLE, 0.0, 0.0);
+        let near = Linearisation::new(
+            &model,
+            LinearisationPoint {
+                state: equilibrium(&model, &q_away).unwrap(),
+                target: JointTarget::hold(q_away),
+                start_basis: Matrix6::identity(),
+            },
+            h,
+            0.0,
+        )
+        .unwrap();
+        for (name, kept, tol) in [("own", None, 1e-3), ("reused", Some(&near), 1e-2)] {
+            let (mut fresh, mut out) = (Linearisation::default(), ModalSolution::default());
+            let [a, b, c] = &stages;
+            let made =
+                modal_step(&model, &s, 0.0, [a, b, c], h, h, kept, &mut fresh, &mut out).unwrap();
+            assert_eq!(made, kept.is_none(), "{name}");
+            let (got_c, got_r) = deflection(out.end_state());
+            let ec = (got_c - want_c).norm() / want_c.norm();
+            let er = (got_r - want_r).norm() / want_r.norm();
+            assert!(ec < tol && er < tol, "{name}: {ec:e} {er:e}");
+        }
+    }
 
     /// The near-critical branch of `free_response` (`mu h < 1e-4`, its series) against the
     /// closed form of critical damping, `x(h) = e^(-sigma h) ((1 + sigma h) x0 + h v0)`, and

@@ -30,7 +30,9 @@ use serde::{Deserialize, Serialize};
 use super::command::{JointCommand, JointTarget};
 use super::equilibrium::equilibrium;
 use super::integrator::{choose_step, rk4_step, spectral_radius, Vector};
-use super::modal::{damping_coupling, modal_step, ModalSolution, Stage};
+use super::modal::{
+    damping_coupling, modal_step, Linearisation, LinearisationPoint, ModalSolution, Stage,
+};
 use super::model::{ElbowJoints, Model};
 use super::outputs::{OutputParts, Outputs};
 use super::parameters::{Parameters, MODAL_STEP};
@@ -74,9 +76,10 @@ pub struct Simulator {
     grid_origin: f64,
     grid_index: u64,
     grid_state: State,
-    /// The modal model's eigenvectors at the last grid step (the start of the next step's
-    /// Jacobi iteration); the identity before the first step and in the nonlinear model.
-    modal_basis: Matrix6<f64>,
+    /// The modal model's linearisation of the last grid step, which later steps reuse while
+    /// the command stays near where it was made; `None` before the first step and in the
+    /// nonlinear model.
+    linear: Option<Linearisation>,
     /// The modal model's command stage at the last grid point, for the next step's start
     /// when the command gives the same target there (a stage is a function of the target
     /// alone; not part of a snapshot).
@@ -100,8 +103,9 @@ struct Snapshot {
     grid_origin: f64,
     grid_index: u64,
     grid_state: State,
-    #[serde(default = "Matrix6::identity")]
-    modal_basis: Matrix6<f64>,
+    /// Where the modal model's linearisation was made (it is remade from this).
+    #[serde(default)]
+    linearisation: Option<SavedPoint>,
     time: f64,
     state: State,
     target: [[f64; 3]; 3],
@@ -117,7 +121,15 @@ impl From<Simulator> for Snapshot {
             grid_origin: s.grid_origin,
             grid_index: s.grid_index,
             grid_state: s.grid_state,
-            modal_basis: s.modal_basis,
+            linearisation: s
+                .linear
+                .as_ref()
+                .and_then(|l| l.point())
+                .map(|p| SavedPoint {
+                    state: p.state,
+                    target: [p.target.q.into(), p.target.qd.into(), p.target.qdd.into()],
+                    start_basis: p.start_basis,
+                }),
             time: s.time,
             state: s.state,
             target: [s.target.q.into(), s.target.qd.into(), s.target.qdd.into()],
@@ -129,14 +141,23 @@ impl TryFrom<Snapshot> for Simulator {
     type Error = DynamicsError;
     fn try_from(s: Snapshot) -> Result<Self, DynamicsError> {
         let model = Model::new(&s.geometry, &s.params, s.payload);
-        let sim = Simulator {
+        let point = s.linearisation.map(|p| LinearisationPoint {
+            state: p.state,
+            target: JointTarget {
+                q: p.target[0].into(),
+                qd: p.target[1].into(),
+                qdd: p.target[2].into(),
+            },
+            start_basis: p.start_basis,
+        });
+        let mut sim = Simulator {
             model,
             modal: model.modal(),
             step: s.step,
             grid_origin: s.grid_origin,
             grid_index: s.grid_index,
             grid_state: s.grid_state,
-            modal_basis: s.modal_basis,
+            linear: None,
             grid_stage: None,
             solved: GridStep::default(),
             time: s.time,
@@ -147,6 +168,10 @@ impl TryFrom<Snapshot> for Simulator {
                 qdd: s.target[2].into(),
             },
         };
+        if let Some(point) = point {
+            sim.validate_point(&point)?;
+            sim.linear = Some(Linearisation::new(&model, point, sim.step, sim.time)?);
+        }
         sim.validate()?;
         Ok(sim)
     }
@@ -204,7 +229,7 @@ impl Simulator {
             grid_origin: 0.0,
             grid_index: 0,
             grid_state: state,
-            modal_basis: Matrix6::identity(),
+            linear: None,
             grid_stage: None,
             solved: GridStep::default(),
             time: 0.0,
@@ -284,10 +309,6 @@ impl Simulator {
         let finite = |x: &[f64]| x.iter().all(|v| v.is_finite());
         for (what, ok) in [
             ("grid_state", self.grid_state.is_finite()),
-            (
-                "modal_basis",
-                self.modal_basis.iter().all(|v| v.is_finite()),
-            ),
             ("state", self.state.is_finite()),
             (
                 "target",
@@ -303,15 +324,33 @@ impl Simulator {
                 });
             }
         }
-        // The modal step takes the basis's inverse to be its transpose.
+        Ok(())
+    }
+
+    /// Check a restored linearisation point before it is remade: finite, and its Jacobi
+    /// start orthonormal (the rotations keep the basis orthonormal, and the modal step takes
+    /// its inverse to be its transpose).
+    fn validate_point(&self, p: &LinearisationPoint) -> Result<(), DynamicsError> {
+        let finite = |x: &[f64]| x.iter().all(|v| v.is_finite());
+        if !(p.state.is_finite()
+            && finite(p.target.q.as_slice())
+            && finite(p.target.qd.as_slice())
+            && finite(p.target.qdd.as_slice())
+            && finite(p.start_basis.as_slice()))
+        {
+            return Err(DynamicsError::NonFinite {
+                what: "restored simulator linearisation".into(),
+                time: self.time,
+            });
+        }
         let orthonormality =
-            (self.modal_basis.transpose() * self.modal_basis - Matrix6::identity()).amax();
+            (p.start_basis.transpose() * p.start_basis - Matrix6::identity()).amax();
         if orthonormality > 1e-9 {
-            return bad(
-                "modal_basis",
-                orthonormality,
-                "orthonormal: |V^T V - I| <= 1e-9".into(),
-            );
+            return Err(DynamicsError::InvalidParameter {
+                field: "linearisation.start_basis".into(),
+                value: orthonormality,
+                limit: "orthonormal: |V^T V - I| <= 1e-9".into(),
+            });
         }
         Ok(())
     }
@@ -333,7 +372,7 @@ impl Simulator {
             grid_origin: 0.0,
             grid_index: 0,
             grid_state: state,
-            modal_basis: Matrix6::identity(),
+            linear: None,
             grid_stage: None,
             solved: GridStep::default(),
             time: 0.0,
@@ -556,7 +595,12 @@ impl Simulator {
             }
             self.check_at(&next, t_next, &self.solved.end.pose.elbow)?;
             self.grid_state = next;
-            self.modal_basis = *self.solved.solution.basis();
+            if self.solved.made {
+                match &mut self.linear {
+                    Some(kept) => kept.clone_from(&self.solved.fresh),
+                    None => self.linear = Some(self.solved.fresh.clone()),
+                }
+            }
             self.grid_index += 1;
             start = self.solved.end;
         }
@@ -585,7 +629,9 @@ impl Simulator {
                     t_grid,
                     [&start, &mid, &here],
                     dt,
-                    &self.modal_basis,
+                    self.step,
+                    self.linear.as_ref(),
+                    &mut Linearisation::default(),
                     &mut partial,
                 )
                 .map_err(|e| self.explain_modal_failure(e, t_grid, &start))?;
@@ -644,13 +690,15 @@ impl Simulator {
         };
         let mid = stage_of(&key.targets[1])?;
         let end = stage_of(&key.targets[2])?;
-        modal_step(
+        self.solved.made = modal_step(
             &self.model,
             &self.grid_state,
             t_k,
             [start, &mid, &end],
             t_next - t_k,
-            &self.modal_basis,
+            self.step,
+            self.linear.as_ref(),
+            &mut self.solved.fresh,
             &mut self.solved.solution,
         )
         .map_err(|e| self.explain_modal_failure(e, t_k, start))?;
@@ -782,6 +830,18 @@ struct GridStep {
     /// The command's stage at the step's end (the next step's start).
     end: Stage,
     solution: ModalSolution,
+    /// Whether the step made a new linearisation (in `fresh`), which becomes the simulator's
+    /// when the step is taken.
+    made: bool,
+    fresh: Linearisation,
+}
+
+/// A snapshot's [`LinearisationPoint`].
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+struct SavedPoint {
+    state: State,
+    target: [[f64; 3]; 3],
+    start_basis: Matrix6<f64>,
 }
 
 impl GridStep {

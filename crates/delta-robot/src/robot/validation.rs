@@ -273,23 +273,26 @@ mod tests {
         refused(&v, "1e999 step", |v| v["sim"]["step"] = json!("1e999"));
     }
 
-    /// The modal step inverts its basis by transposing it: a basis that is finite but not
-    /// orthonormal is refused, as is one that is not finite.
+    /// A restored modal linearisation is remade from its point; the Jacobi rotations start
+    /// from its basis, whose inverse the modal step takes to be its transpose: a start basis
+    /// that is finite but not orthonormal is refused, as is one that is not finite.
     #[test]
-    fn a_modal_basis_that_is_not_orthonormal_is_refused() {
-        let v = state_of(1, 3, crate::dynamics::DynamicsModel::Modal);
+    fn a_modal_linearisation_that_is_not_orthonormal_is_refused() {
+        // Past the first 10 ms grid step (1 ms steps), which made one.
+        let v = state_of(1, 15, crate::dynamics::DynamicsModel::Modal);
+        assert!(v["sim"]["linearisation"].is_object(), "{}", v["sim"]);
         assert_eq!(restored(&v, |_| {}), None);
         let e = refused(&v, "scaled basis", |v| {
-            let b = &mut v["sim"]["modal_basis"];
+            let b = &mut v["sim"]["linearisation"]["start_basis"];
             let first = b[0].as_f64().unwrap();
             b[0] = json!(first * 1.5 + 0.1);
         });
         assert!(
-            e.contains("modal_basis") && e.contains("orthonormal"),
+            e.contains("linearisation.start_basis") && e.contains("orthonormal"),
             "{e}"
         );
         let e = refused(&v, "NaN basis", |v| {
-            v["sim"]["modal_basis"][3] = json!("NaN")
+            v["sim"]["linearisation"]["start_basis"][3] = json!("NaN")
         });
         assert!(!e.is_empty());
     }
