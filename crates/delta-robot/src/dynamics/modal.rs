@@ -71,7 +71,7 @@ use super::command::JointTarget;
 use super::jacobi::{symmetric_eigen, symmetric_eigen_to};
 use super::model::{ArmPose, Model};
 use super::rigid_motion::RigidMotion;
-use super::state::State;
+use super::state::{State, PLATFORM_LEN};
 use super::DynamicsError;
 
 /// How far from diagonal (relative to its norm) the step's mass-normalised stiffness is left
@@ -602,7 +602,11 @@ fn small_turn(phi: &Vector3<f64>) -> UnitQuaternion<f64> {
 /// The nonlinear acceleration of the deflection at state `s` under `stage`: the centre of
 /// mass's less the rigid motion's, and the angular acceleration (world frame).
 fn deflection_acceleration(model: &Model, s: &State, stage: &Stage) -> Vector6<f64> {
-    let d = model.derivative_prescribed(s, &stage.target, &stage.pose);
+    // The platform's rates alone (the prescribed model's first entries, the same arithmetic).
+    let d = model.platform_derivative(
+        &s.x.fixed_rows::<PLATFORM_LEN>(0).into_owned(),
+        &model.elbow_joints(&stage.pose),
+    );
     let acc = Vector3::new(d[3], d[4], d[5]);
     let w_dot = model.rotation(s) * Vector3::new(d[10], d[11], d[12]);
     stack(&(acc - stage.rigid.acceleration), &w_dot)
