@@ -239,6 +239,38 @@ fn each_part_of_the_outputs_is_the_whole_outputs_share() {
 
 /// `sim` serialised to JSON and restored (a snapshot keeps the state and the grid, none of
 /// the simulator's caches).
+/// The modal model keeps its linearisation across a payload switch (made with the other
+/// payload, which the next step will not reuse) until the next grid step is taken: a
+/// snapshot taken in between, right after the switch or inside the first grid step after it,
+/// resumes bit for bit, attaching and releasing.
+#[test]
+fn modal_snapshots_resume_identically_across_a_payload_switch() {
+    let g = Geometry::default();
+    let cmd = NodeCommand::gate(&g, 0.25);
+    let p = Parameters {
+        model: DynamicsModel::Modal,
+        ..Parameters::default()
+    };
+    for attached in [false, true] {
+        for after in [0.0, 0.002] {
+            let mut p = p;
+            p.platform.payload_attached = attached;
+            let mut a = Simulator::new(g, p, cmd.target(0.0).q).unwrap();
+            a.advance(0.3, &cmd).unwrap();
+            a.set_payload_attached(!attached);
+            a.advance(0.3 + after, &cmd).unwrap();
+            let mut c = json_round_trip(&a);
+            a.advance(0.6, &cmd).unwrap();
+            c.advance(0.6, &cmd).unwrap();
+            assert_eq!(
+                a.outputs(),
+                c.outputs(),
+                "attached {attached}, {after} s after"
+            );
+        }
+    }
+}
+
 fn json_round_trip(sim: &Simulator) -> Simulator {
     serde_json::from_str(&serde_json::to_string(sim).unwrap()).unwrap()
 }

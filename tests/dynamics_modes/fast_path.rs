@@ -179,8 +179,8 @@ fn modal_model_follows_the_nonlinear_reference_with_a_heavy_payload() {
 fn modal_model_follows_the_nonlinear_reference_with_stiff_rods() {
     let mut p = Parameters::default();
     p.rod.stiffness = 1e6;
-    // Deviations of 4 um at most: 1 % of them is 42 nm (measured 0.57 %, torques 0.56 %, rod
-    // forces 0.76 %: the 700 Hz ringing after the payload switches, lightly damped at this
+    // Deviations of 4 um at most: 1 % of them is 42 nm (measured 0.56 %, torques 0.55 %, rod
+    // forces 0.82 %: the 700 Hz ringing after the payload switches, lightly damped at this
     // stiffness, is a larger share of these small deflections).
     check("stiff rods", p, [1e-2, 1e-2, 2e-2]);
 }

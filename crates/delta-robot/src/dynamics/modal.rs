@@ -53,15 +53,16 @@
 //!
 //! (at the start, `delta(0)` is the damping coupling alone), is made quadratic through
 //! `s = 0, h/2, h`, and the modes' exact response to it from rest is added. This takes the
-//! step's error from third to a higher order in `h` (gate: 0.29 % at 10 ms without it,
-//! 0.085 % with it); it costs two more right-hand sides, and the half step's transition
+//! step's error from third to a higher order in `h` (gate, linearised anew every step:
+//! 0.29 % at 10 ms without it, 0.085 % with it); it costs two more right-hand sides, and the half step's transition
 //! matrix squared gives the whole step's (no more sines and cosines).
 //!
 //! The forcing's own change over the step is the rigid acceleration's alone, not the
 //! nonlinear acceleration re-evaluated along the rigid motion (as it was before December
 //! 2026): the forces' change at fixed deflection (rod directions, damping of the
 //! moved elbows) is small and the defect takes it up with the rest, at the same accuracy
-//! (deviation, `tests/dynamics_modes/fast_path.rs`: gate 0.094 % then, 0.085 % now; heavy
+//! (deviation, `tests/dynamics_modes/fast_path.rs`, linearised anew every step: gate 0.094 %
+//! then, 0.085 % after; heavy
 //! payload 0.071 / 0.081 %; stiff rods 0.49 / 0.57 %; no case moved by 0.1 point) with
 //! three right-hand sides a step instead of five.
 
@@ -78,7 +79,7 @@ use super::DynamicsError;
 /// by the Jacobi rotations: the modes then see a stiffness off by this fraction of the
 /// largest eigenvalue (1.3e-3 of the lowest for the default robot, whose modes span a factor
 /// of 12.5), which the defect correction takes up with the rest of the linearisation's error.
-/// Measured against 1e-6: every deviation error of `tests/dynamics_modes/fast_path.rs` the
+/// Measured against 1e-6 (with a linearisation every step): every deviation error of `tests/dynamics_modes/fast_path.rs` the
 /// same to 1e-6 of the reference's largest deviation, the free oscillation's energy change at
 /// 10 s 0.65 % instead of 0.48 % (worst on the way 1.01 % and 0.96 %); one rotation in four
 /// fewer. At 1e-2 the stiff rods' deviation error reaches 2.9 %.
@@ -201,8 +202,8 @@ pub const RELINEARISE_ANGLE: f64 = 0.02;
 /// (0.081 %), Adams STEP 0.36 % (0.24 %), trapezoid 0.41 % (0.29 %), quintic 0.14 %
 /// (0.15 %), heavy payload 0.33 % (0.13 %), stiff rods 0.56 % (0.57 %); the free
 /// oscillation's energy change at 10 s -0.18 % (a held command reuses its first
-/// linearisation throughout). The gate then makes 126 linearisations in 432 steps instead of
-/// 372. At 0.05 rad the gate's error reaches 0.54 %; without the frequency bound the stiff
+/// linearisation throughout). The gate then makes about 127 linearisations in its 431 grid
+/// steps instead of 372. At 0.05 rad the gate's error reaches 0.54 %; without the frequency bound the stiff
 /// rods' reaches 2.6 %.
 pub const RELINEARISE_PHASE: f64 = 0.2;
 
@@ -271,6 +272,11 @@ impl Linearisation {
     /// Where it was made.
     pub fn point(&self) -> Option<&LinearisationPoint> {
         self.point.as_ref()
+    }
+
+    /// The payload state it was made with.
+    pub fn payload(&self) -> bool {
+        self.payload
     }
 
     /// Whether a step of `model` whose command's middle is `mid` may use it: made with the

@@ -188,8 +188,9 @@ pub enum DynamicsModel {
     #[default]
     Nonlinear,
     /// The rigid motion of the command exactly plus the platform's small motion about it,
-    /// linearised anew each step (forcing from the state of the step's start, material,
-    /// geometric and load stiffness and rod damping at its middle), propagated exactly in its
+    /// linearised (forcing from the state of each step's start; material, geometric and load
+    /// stiffness and rod damping at a step's middle, reused by the following steps while the
+    /// command stays within 0.02 rad of it, less for stiff rods), propagated exactly in its
     /// modes over steps of [`MODAL_STEP`] (or `integration.fixed_step`) and corrected once by
     /// the nonlinear right-hand side at the predicted states (the defect). It needs
     /// prescribed drive and no assembly errors; otherwise the nonlinear model runs. The FMUs'

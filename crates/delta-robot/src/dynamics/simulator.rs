@@ -124,11 +124,12 @@ impl From<Simulator> for Snapshot {
             linearisation: s
                 .linear
                 .as_ref()
-                .and_then(|l| l.point())
-                .map(|p| SavedPoint {
+                .and_then(|l| l.point().map(|p| (l.payload(), p)))
+                .map(|(payload, p)| SavedPoint {
                     state: p.state,
                     target: [p.target.q.into(), p.target.qd.into(), p.target.qdd.into()],
                     start_basis: p.start_basis,
+                    payload: Some(payload),
                 }),
             time: s.time,
             state: s.state,
@@ -141,14 +142,18 @@ impl TryFrom<Snapshot> for Simulator {
     type Error = DynamicsError;
     fn try_from(s: Snapshot) -> Result<Self, DynamicsError> {
         let model = Model::new(&s.geometry, &s.params, s.payload);
-        let point = s.linearisation.map(|p| LinearisationPoint {
-            state: p.state,
-            target: JointTarget {
-                q: p.target[0].into(),
-                qd: p.target[1].into(),
-                qdd: p.target[2].into(),
-            },
-            start_basis: p.start_basis,
+        // (With the payload it was made with: the simulator's may have switched since.)
+        let point = s.linearisation.map(|p| {
+            let point = LinearisationPoint {
+                state: p.state,
+                target: JointTarget {
+                    q: p.target[0].into(),
+                    qd: p.target[1].into(),
+                    qdd: p.target[2].into(),
+                },
+                start_basis: p.start_basis,
+            };
+            (p.payload.unwrap_or(s.payload), point)
         });
         let mut sim = Simulator {
             model,
@@ -168,11 +173,13 @@ impl TryFrom<Snapshot> for Simulator {
                 qdd: s.target[2].into(),
             },
         };
-        if let Some(point) = point {
-            sim.validate_point(&point)?;
-            sim.linear = Some(Linearisation::new(&model, point, sim.step, sim.time)?);
-        }
         sim.validate()?;
+        // (The nonlinear model has no use for one.)
+        if let Some((payload, point)) = point.filter(|_| sim.modal) {
+            sim.validate_point(&point)?;
+            let made_with = Model::new(&s.geometry, &s.params, payload);
+            sim.linear = Some(Linearisation::new(&made_with, point, sim.step, sim.time)?);
+        }
         Ok(sim)
     }
 }
@@ -635,6 +642,12 @@ impl Simulator {
                     &mut partial,
                 )
                 .map_err(|e| self.explain_modal_failure(e, t_grid, &start))?;
+                if !partial.end_state().is_finite() {
+                    return Err(DynamicsError::NonFinite {
+                        what: "model state (modal model)".into(),
+                        time: t_end,
+                    });
+                }
                 *partial.end_state()
             }
         };
@@ -836,12 +849,15 @@ struct GridStep {
     fresh: Linearisation,
 }
 
-/// A snapshot's [`LinearisationPoint`].
+/// A snapshot's [`LinearisationPoint`], with the payload state it was made with (`None`:
+/// the snapshot's).
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 struct SavedPoint {
     state: State,
     target: [[f64; 3]; 3],
     start_basis: Matrix6<f64>,
+    #[serde(default)]
+    payload: Option<bool>,
 }
 
 impl GridStep {
