@@ -25,6 +25,25 @@ impl JointTarget {
         }
     }
 
+    /// The target as rows `[q, qd, qdd]` (a snapshot's form).
+    pub fn rows(&self) -> [[f64; 3]; 3] {
+        [self.q.into(), self.qd.into(), self.qdd.into()]
+    }
+
+    /// The target of rows `[q, qd, qdd]` ([`JointTarget::rows`]).
+    pub fn from_rows(rows: &[[f64; 3]; 3]) -> Self {
+        JointTarget {
+            q: rows[0].into(),
+            qd: rows[1].into(),
+            qdd: rows[2].into(),
+        }
+    }
+
+    /// Whether every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.rows().iter().flatten().all(|v| v.is_finite())
+    }
+
     /// Whether `other` is this target bit for bit (`==` would take `-0.0` for `0.0`, and
     /// never a NaN for itself): what a result computed from the target may be reused for.
     pub fn same_bits(&self, other: &JointTarget) -> bool {

@@ -54,17 +54,16 @@
 //! (at the start, `delta(0)` is the damping coupling alone), is made quadratic through
 //! `s = 0, h/2, h`, and the modes' exact response to it from rest is added. This takes the
 //! step's error from third to a higher order in `h` (gate, linearised anew every step:
-//! 0.29 % at 10 ms without it, 0.085 % with it); it costs two more right-hand sides, and the half step's transition
-//! matrix squared gives the whole step's (no more sines and cosines).
+//! 0.29 % at 10 ms without it, 0.085 % with it); it costs two more right-hand sides, and the
+//! half step's transition matrix squared gives the whole step's (no more sines and cosines).
 //!
 //! The forcing's own change over the step is the rigid acceleration's alone, not the
 //! nonlinear acceleration re-evaluated along the rigid motion (as it was before December
 //! 2026): the forces' change at fixed deflection (rod directions, damping of the
 //! moved elbows) is small and the defect takes it up with the rest, at the same accuracy
 //! (deviation, `tests/dynamics_modes/fast_path.rs`, linearised anew every step: gate 0.094 %
-//! then, 0.085 % after; heavy
-//! payload 0.071 / 0.081 %; stiff rods 0.49 / 0.57 %; no case moved by 0.1 point) with
-//! three right-hand sides a step instead of five.
+//! then, 0.085 % after; heavy payload 0.071 / 0.081 %; stiff rods 0.49 / 0.57 %; no case
+//! moved by 0.1 point) with three right-hand sides a step instead of five.
 
 use nalgebra::{Matrix3, Matrix6, Quaternion, UnitQuaternion, Vector3, Vector6};
 
@@ -79,10 +78,10 @@ use super::DynamicsError;
 /// by the Jacobi rotations: the modes then see a stiffness off by this fraction of the
 /// largest eigenvalue (1.3e-3 of the lowest for the default robot, whose modes span a factor
 /// of 12.5), which the defect correction takes up with the rest of the linearisation's error.
-/// Measured against 1e-6 (with a linearisation every step): every deviation error of `tests/dynamics_modes/fast_path.rs` the
-/// same to 1e-6 of the reference's largest deviation, the free oscillation's energy change at
-/// 10 s 0.65 % instead of 0.48 % (worst on the way 1.01 % and 0.96 %); one rotation in four
-/// fewer. At 1e-2 the stiff rods' deviation error reaches 2.9 %.
+/// Measured against 1e-6 (with a linearisation every step): every deviation error of
+/// `tests/dynamics_modes/fast_path.rs` the same to 1e-6 of the reference's largest deviation,
+/// the free oscillation's energy change at 10 s 0.65 % instead of 0.48 % (worst on the way
+/// 1.01 % and 0.96 %); one rotation in four fewer. At 1e-2 the stiff rods' deviation error reaches 2.9 %.
 pub const EIGEN_TOLERANCE: f64 = 1e-4;
 
 /// The command at one instant with what the modal step needs of it.
@@ -203,8 +202,8 @@ pub const RELINEARISE_ANGLE: f64 = 0.02;
 /// (0.15 %), heavy payload 0.33 % (0.13 %), stiff rods 0.56 % (0.57 %); the free
 /// oscillation's energy change at 10 s -0.18 % (a held command reuses its first
 /// linearisation throughout). The gate then makes about 127 linearisations in its 431 grid
-/// steps instead of 372. At 0.05 rad the gate's error reaches 0.54 %; without the frequency bound the stiff
-/// rods' reaches 2.6 %.
+/// steps instead of 372. At 0.05 rad the gate's error reaches 0.54 %; without the frequency
+/// bound the stiff rods' reaches 2.6 %.
 pub const RELINEARISE_PHASE: f64 = 0.2;
 
 /// Where a linearisation is made: the state (the step's start carried along the rigid
@@ -354,6 +353,7 @@ impl Linearisation {
         for i in 0..6 {
             damp[i] = back.column(i).dot(&(c * back.column(i)));
         }
+        let (half, whole) = free_responses(&lambdas, &damp, h);
         *self = Linearisation {
             point: Some(point),
             payload: model.payload,
@@ -363,22 +363,24 @@ impl Linearisation {
             to_modes,
             damping_forcing,
             basis: v,
-            h: f64::NAN,
-            half: [[[0.0; 2]; 2]; 6],
-            whole: [[[0.0; 2]; 2]; 6],
+            h,
+            half,
+            whole,
             reach: (RELINEARISE_PHASE / (lambdas.max().sqrt() * h)).min(RELINEARISE_ANGLE),
         };
-        self.h = h;
-        (self.half, self.whole) = self.free_responses(h);
         Ok(())
     }
+}
 
-    /// Per mode, the free response over `h / 2` and over `h` (the former squared).
-    fn free_responses(&self, h: f64) -> (Transitions, Transitions) {
-        let half: Transitions =
-            std::array::from_fn(|i| free_response(self.lambdas[i], self.damp[i], 0.5 * h));
-        (half, half.map(|phi| squared(&phi)))
-    }
+/// Per mode (stiffness `lambdas`, damping `damp`), the free response over `h / 2` and over
+/// `h` (the former squared).
+fn free_responses(
+    lambdas: &Vector6<f64>,
+    damp: &Vector6<f64>,
+    h: f64,
+) -> (Transitions, Transitions) {
+    let half: Transitions = std::array::from_fn(|i| free_response(lambdas[i], damp[i], 0.5 * h));
+    (half, half.map(|phi| squared(&phi)))
 }
 
 /// How close (relative) a step must be to the grid's for the linearisation's free responses
@@ -445,11 +447,13 @@ impl ModalSolution {
 }
 
 /// One step of the modal model (defect-corrected, see the module docs) from `s` at time `t`
-/// (the time of `start`) to the time of `end`, `h` after it (`mid` at `h / 2`), on a grid
-/// of step `grid`, solved into `out` (in place: the solution is a kilobyte, and this is the
-/// hot path). The step uses `kept` if it [fits](Linearisation::fits) the step's middle, else
-/// makes a new linearisation into `fresh` (its Jacobi rotations starting from `kept`'s
-/// eigenvectors, the identity without one) and returns `true`.
+/// (the time of `start`) to the time of `end`, `h` after it (`mid` at `h / 2`), solved into
+/// `out` (in place: the solution is a kilobyte, and this is the hot path). `grid` is the step
+/// a new linearisation's free responses and reach are made for: the grid's, or `h` for a
+/// partial step whose linearisation is not kept. The step uses `kept` if it
+/// [fits](Linearisation::fits) the step's middle, else makes a new linearisation into `fresh`
+/// (its Jacobi rotations starting from `kept`'s eigenvectors, the identity without one) and
+/// returns `true`.
 #[allow(clippy::too_many_arguments)]
 pub fn modal_step(
     model: &Model,
@@ -487,7 +491,7 @@ pub fn modal_step(
     let (half_phi, whole_phi) = if (h - lin.h).abs() <= SAME_STEP * lin.h {
         (&lin.half, &lin.whole)
     } else {
-        own = lin.free_responses(h);
+        own = free_responses(&lin.lambdas, &lin.damp, h);
         (&own.0, &own.1)
     };
     let f0 = deflection_acceleration(model, s, start);

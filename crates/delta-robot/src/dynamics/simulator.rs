@@ -127,13 +127,13 @@ impl From<Simulator> for Snapshot {
                 .and_then(|l| l.point().map(|p| (l.payload(), p)))
                 .map(|(payload, p)| SavedPoint {
                     state: p.state,
-                    target: [p.target.q.into(), p.target.qd.into(), p.target.qdd.into()],
+                    target: p.target.rows(),
                     start_basis: p.start_basis,
                     payload: Some(payload),
                 }),
             time: s.time,
             state: s.state,
-            target: [s.target.q.into(), s.target.qd.into(), s.target.qdd.into()],
+            target: s.target.rows(),
         }
     }
 }
@@ -146,11 +146,7 @@ impl TryFrom<Snapshot> for Simulator {
         let point = s.linearisation.map(|p| {
             let point = LinearisationPoint {
                 state: p.state,
-                target: JointTarget {
-                    q: p.target[0].into(),
-                    qd: p.target[1].into(),
-                    qdd: p.target[2].into(),
-                },
+                target: JointTarget::from_rows(&p.target),
                 start_basis: p.start_basis,
             };
             (p.payload.unwrap_or(s.payload), point)
@@ -167,11 +163,7 @@ impl TryFrom<Snapshot> for Simulator {
             solved: GridStep::default(),
             time: s.time,
             state: s.state,
-            target: JointTarget {
-                q: s.target[0].into(),
-                qd: s.target[1].into(),
-                qdd: s.target[2].into(),
-            },
+            target: JointTarget::from_rows(&s.target),
         };
         sim.validate()?;
         // (The nonlinear model has no use for one.)
@@ -312,17 +304,10 @@ impl Simulator {
                 ),
             );
         }
-        let target = &self.target;
-        let finite = |x: &[f64]| x.iter().all(|v| v.is_finite());
         for (what, ok) in [
             ("grid_state", self.grid_state.is_finite()),
             ("state", self.state.is_finite()),
-            (
-                "target",
-                finite(target.q.as_slice())
-                    && finite(target.qd.as_slice())
-                    && finite(target.qdd.as_slice()),
-            ),
+            ("target", self.target.is_finite()),
         ] {
             if !ok {
                 return Err(DynamicsError::NonFinite {
@@ -338,12 +323,9 @@ impl Simulator {
     /// start orthonormal (the rotations keep the basis orthonormal, and the modal step takes
     /// its inverse to be its transpose).
     fn validate_point(&self, p: &LinearisationPoint) -> Result<(), DynamicsError> {
-        let finite = |x: &[f64]| x.iter().all(|v| v.is_finite());
         if !(p.state.is_finite()
-            && finite(p.target.q.as_slice())
-            && finite(p.target.qd.as_slice())
-            && finite(p.target.qdd.as_slice())
-            && finite(p.start_basis.as_slice()))
+            && p.target.is_finite()
+            && p.start_basis.iter().all(|v| v.is_finite()))
         {
             return Err(DynamicsError::NonFinite {
                 what: "restored simulator linearisation".into(),
@@ -593,13 +575,7 @@ impl Simulator {
                 break;
             }
             self.solve_grid_step(command, &start)?;
-            let next = *self.solved.solution.end_state();
-            if !next.is_finite() {
-                return Err(DynamicsError::NonFinite {
-                    what: "model state (modal model)".into(),
-                    time: t_next,
-                });
-            }
+            let next = finite_modal_state(*self.solved.solution.end_state(), t_next)?;
             self.check_at(&next, t_next, &self.solved.end.pose.elbow)?;
             self.grid_state = next;
             if self.solved.made {
@@ -636,19 +612,15 @@ impl Simulator {
                     t_grid,
                     [&start, &mid, &here],
                     dt,
-                    self.step,
+                    // (A linearisation made here is not kept: its free responses are for
+                    // this step.)
+                    dt,
                     self.linear.as_ref(),
                     &mut Linearisation::default(),
                     &mut partial,
                 )
                 .map_err(|e| self.explain_modal_failure(e, t_grid, &start))?;
-                if !partial.end_state().is_finite() {
-                    return Err(DynamicsError::NonFinite {
-                        what: "model state (modal model)".into(),
-                        time: t_end,
-                    });
-                }
-                *partial.end_state()
+                finite_modal_state(*partial.end_state(), t_end)?
             }
         };
         self.time = t_end.max(self.time);
@@ -924,6 +896,18 @@ impl StageCache {
         };
         let s = &self.slots[slot];
         (&s.1, &s.2)
+    }
+}
+
+/// `state`, the modal model's at `t`, if it is finite.
+fn finite_modal_state(state: State, t: f64) -> Result<State, DynamicsError> {
+    if state.is_finite() {
+        Ok(state)
+    } else {
+        Err(DynamicsError::NonFinite {
+            what: "model state (modal model)".into(),
+            time: t,
+        })
     }
 }
 
