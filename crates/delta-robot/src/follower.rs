@@ -3,18 +3,24 @@
 //! plan's magnet instants. `deltafmu run` and the DeltaRobot co-simulation model both step
 //! through [`PlanFollower::advance`], so they cannot follow a plan differently.
 
+use std::cell::Cell;
+
 use crate::dynamics::{DynamicsError, JointCommand, JointTarget, Simulator};
-use crate::planner::Plan;
+use crate::planner::{JointState, Plan};
 
 impl JointCommand for Plan {
     /// The plan's exact joint state at `t` (angles, rates, accelerations).
     fn target(&self, t: f64) -> JointTarget {
-        let s = self.state_at(t);
-        JointTarget {
-            q: s.q,
-            qd: s.qd,
-            qdd: s.qdd,
-        }
+        target_of(&self.state_at(t))
+    }
+}
+
+/// The command of a plan's joint state (its angles, rates and accelerations).
+fn target_of(s: &JointState) -> JointTarget {
+    JointTarget {
+        q: s.q,
+        qd: s.qd,
+        qdd: s.qdd,
     }
 }
 
@@ -56,6 +62,8 @@ pub struct PlanFollower {
     events: Vec<(f64, bool)>,
     /// [`acceleration_jumps`] of the plan.
     jumps: Vec<f64>,
+    /// [`PlanFollower::state_at`]'s last two times (their bits) and states, latest first.
+    recent: Cell<[Option<(u64, JointState)>; 2]>,
 }
 
 impl PlanFollower {
@@ -67,7 +75,22 @@ impl PlanFollower {
             plan,
             events,
             jumps,
+            recent: Cell::new([None; 2]),
         }
+    }
+
+    /// The plan's joint state at `t` ([`Plan::state_at`]), the same to the bit, remembered
+    /// for the last two times asked: a grid step's end is asked again as the next step's
+    /// start and as the time the outputs are read at, which then costs no planner call.
+    pub fn state_at(&self, t: f64) -> JointState {
+        let bits = t.to_bits();
+        let recent = self.recent.get();
+        if let Some((_, s)) = recent.iter().flatten().find(|(b, _)| *b == bits) {
+            return *s;
+        }
+        let s = self.plan.state_at(t);
+        self.recent.set([Some((bits, s)), recent[0]]);
+        s
     }
 
     /// The plan followed.
@@ -130,7 +153,7 @@ impl PlanFollower {
     fn piece(&self, t: f64, tol: f64) -> Piece<'_> {
         let next = self.jumps.partition_point(|&j| j <= t + tol);
         Piece {
-            plan: &self.plan,
+            follower: self,
             lo: next
                 .checked_sub(1)
                 .map_or(f64::NEG_INFINITY, |i| self.jumps[i]),
@@ -148,21 +171,21 @@ const JUMP_SIDE: f64 = 1e-9;
 /// acceleration of this side of the jump (from `JUMP_SIDE` inside; the jerk times that,
 /// ~1e-5 rad/s^2 at the STEP profile's, is the error).
 struct Piece<'a> {
-    plan: &'a Plan,
+    follower: &'a PlanFollower,
     lo: f64,
     hi: f64,
 }
 
 impl JointCommand for Piece<'_> {
     fn target(&self, t: f64) -> JointTarget {
-        let mut target = self.plan.target(t);
+        let mut target = target_of(&self.follower.state_at(t));
         if t - self.lo < JUMP_SIDE || self.hi - t < JUMP_SIDE {
             let inner = if self.hi - self.lo > 2.0 * JUMP_SIDE {
                 t.max(self.lo + JUMP_SIDE).min(self.hi - JUMP_SIDE)
             } else {
                 0.5 * (self.lo + self.hi)
             };
-            target.qdd = self.plan.state_at(inner).qdd;
+            target.qdd = self.follower.plan.state_at(inner).qdd;
         }
         target
     }

@@ -306,12 +306,12 @@ impl<V: Variant> RobotModel<V> {
         self.fresh.set(fresh | parts);
         let o = run.sim.outputs_of(parts);
         let t = run.sim.time();
-        let (q_ref, segment, done) = match run.schedule.plan() {
+        let (q_ref, segment, done) = match &run.schedule.follower {
             _ if !parts.contains(OutputParts::BASE) => (Joints::from_element(f64::NAN), 0, false),
-            Some(plan) => {
+            Some(follower) => {
                 let s = match run.plan_state {
                     Some((at, s)) if at == t => s,
-                    _ => plan.state_at(t),
+                    _ => follower.state_at(t),
                 };
                 (s.q, s.segment as i32, s.done)
             }
@@ -339,7 +339,7 @@ impl<V: Variant> RobotModel<V> {
         let t0 = run.sim.time();
         let seg_before = match run.plan_state {
             Some((at, s)) if at == t0 => s.segment,
-            _ => plan.state_at(t0).segment,
+            _ => follower.state_at(t0).segment,
         };
         follower
             .advance(&mut run.sim, t_end, &mut |te, on| {
@@ -358,7 +358,7 @@ impl<V: Variant> RobotModel<V> {
             })
             .map_err(|e| ModelError::Step(e.to_string()))?;
         let t1 = run.sim.time();
-        let after = plan.state_at(t1);
+        let after = follower.state_at(t1);
         let seg_after = after.segment;
         if seg_after != seg_before {
             if let Some(seg) = plan.segments().get(seg_after.wrapping_sub(1)) {
