@@ -271,6 +271,61 @@ fn modal_snapshots_resume_identically_across_a_payload_switch() {
     }
 }
 
+/// Communication steps shorter than the modal grid's with the grid restarted at each, as for
+/// a master's setpoints ([`Simulator::begin_command`]): every advance is a partial step, and
+/// a linearisation one makes is kept when the grid restarts at its end. A snapshot taken
+/// after each step, before that restart, resumes bit for bit, and the run follows the same
+/// command stepped at 10 ms (where every step is a grid step) to within 1 % of its largest
+/// deviation.
+#[test]
+fn modal_short_restarted_steps_keep_their_linearisations_and_resume_identically() {
+    let g = Geometry::default();
+    let cmd = NodeCommand::gate(&g, 0.25);
+    let p = Parameters {
+        model: DynamicsModel::Modal,
+        ..Parameters::default()
+    };
+    let run = |h: f64, n: usize| {
+        let mut sim = Simulator::new(g, p, cmd.target(0.0).q).unwrap();
+        let mut out = Vec::new();
+        let mut snapshots = Vec::new();
+        for k in 1..=n {
+            sim.begin_command();
+            sim.advance(k as f64 * h, &cmd).unwrap();
+            out.push(sim.outputs());
+            snapshots.push(json_round_trip(&sim));
+        }
+        (out, snapshots)
+    };
+    let (fine, snapshots) = run(0.001, 400);
+    for (k, mut c) in snapshots.into_iter().enumerate().take(390) {
+        for j in k + 2..=k + 11 {
+            c.begin_command();
+            c.advance(j as f64 * 0.001, &cmd).unwrap();
+        }
+        assert_eq!(c.outputs(), fine[k + 10], "snapshot after step {}", k + 1);
+    }
+    let (coarse, _) = run(0.01, 40);
+    let scale = coarse
+        .iter()
+        .map(|o| o.deviation.norm())
+        .fold(0.0, f64::max);
+    let worst = coarse
+        .iter()
+        .zip(fine.iter().skip(9).step_by(10))
+        .map(|(c, f)| {
+            assert!((c.time - f.time).abs() < 1e-12);
+            (c.deviation - f.deviation).norm()
+        })
+        .fold(0.0, f64::max);
+    assert!(scale > 1e-5, "the gate deviates {scale:e} m");
+    assert!(
+        worst < 1e-2 * scale,
+        "1 ms against 10 ms: {:e} of {scale:e} m",
+        worst
+    );
+}
+
 fn json_round_trip(sim: &Simulator) -> Simulator {
     serde_json::from_str(&serde_json::to_string(sim).unwrap()).unwrap()
 }

@@ -244,8 +244,9 @@ pub struct Linearisation {
     damping_forcing: Matrix6<f64>,
     /// The eigenvectors `V` (the next linearisation's Jacobi start).
     basis: Matrix6<f64>,
-    /// The grid's step its free responses are for, and per mode the free response over the
-    /// half step and over the whole step (the half step's squared).
+    /// The step its free responses are for (the grid's, or the last partial step's that used
+    /// it, [`free_step`]), and per mode the free response over the half step and over the
+    /// whole step (the half step's squared).
     h: f64,
     half: Transitions,
     whole: Transitions,
@@ -264,7 +265,7 @@ impl Linearisation {
         t: f64,
     ) -> Result<Self, DynamicsError> {
         let mut lin = Linearisation::default();
-        lin.make(model, point, h, t)?;
+        lin.make(model, point, h, h, t)?;
         Ok(lin)
     }
 
@@ -288,12 +289,14 @@ impl Linearisation {
         })
     }
 
-    /// Make it anew at `point` in place (see [`Linearisation::new`]).
+    /// Make it anew at `point` in place for a grid of step `h` (see [`Linearisation::new`]),
+    /// with its free responses over `free`.
     fn make(
         &mut self,
         model: &Model,
         point: LinearisationPoint,
         h: f64,
+        free: f64,
         t: f64,
     ) -> Result<(), DynamicsError> {
         let s = &point.state;
@@ -353,7 +356,7 @@ impl Linearisation {
         for i in 0..6 {
             damp[i] = back.column(i).dot(&(c * back.column(i)));
         }
-        let (half, whole) = free_responses(&lambdas, &damp, h);
+        let (half, whole) = free_responses(&lambdas, &damp, free);
         *self = Linearisation {
             point: Some(point),
             payload: model.payload,
@@ -363,7 +366,7 @@ impl Linearisation {
             to_modes,
             damping_forcing,
             basis: v,
-            h,
+            h: free,
             half,
             whole,
             reach: (RELINEARISE_PHASE / (lambdas.max().sqrt() * h)).min(RELINEARISE_ANGLE),
@@ -383,10 +386,21 @@ fn free_responses(
     (half, half.map(|phi| squared(&phi)))
 }
 
-/// How close (relative) a step must be to the grid's for the linearisation's free responses
-/// to stand for its own: the grid's points are multiples of its step, whose differences
-/// differ from it by rounding (a time error below 1e-9 s at 10 ms).
+/// How close (relative) a step must be to the grid's for the grid's free responses to stand
+/// for its own: the grid's points are multiples of its step, whose differences differ from
+/// it by rounding (a time error below 1e-9 s at 10 ms).
 const SAME_STEP: f64 = 1e-7;
+
+/// The step whose free responses a step of `h` on a grid of step `grid` takes ([`SAME_STEP`]):
+/// the grid's, else `h` to `2^-40` of the grid's step (below 1e-14 s at 10 ms), so that
+/// partial steps equal but for rounding (a master's communication steps) share theirs.
+fn free_step(h: f64, grid: f64) -> f64 {
+    if (h - grid).abs() <= SAME_STEP * grid {
+        return grid;
+    }
+    let quantum = grid * f64::powi(2.0, -40);
+    (h / quantum).round() * quantum
+}
 
 /// One step of the modal model solved (defect-corrected, see the module docs): the state at
 /// its end, and what gives the state anywhere inside it ([`ModalSolution::state_at`]: the
@@ -448,9 +462,9 @@ impl ModalSolution {
 
 /// One step of the modal model (defect-corrected, see the module docs) from `s` at time `t`
 /// (the time of `start`) to the time of `end`, `h` after it (`mid` at `h / 2`), solved into
-/// `out` (in place: the solution is a kilobyte, and this is the hot path). `grid` is the step
-/// a new linearisation's free responses and reach are made for: the grid's, or `h` for a
-/// partial step whose linearisation is not kept. The step uses `kept` if it
+/// `out` (in place: the solution is a kilobyte, and this is the hot path). `grid` is the
+/// grid's step, which a new linearisation's reach is made for; the free responses are for `h`
+/// ([`free_step`]), and `kept` holds them afterwards. The step uses `kept` if it
 /// [fits](Linearisation::fits) the step's middle, else makes a new linearisation into `fresh`
 /// (its Jacobi rotations starting from `kept`'s eigenvectors, the identity without one) and
 /// returns `true`.
@@ -462,14 +476,16 @@ pub fn modal_step(
     [start, mid, end]: [&Stage; 3],
     h: f64,
     grid: f64,
-    kept: Option<&Linearisation>,
+    kept: Option<&mut Linearisation>,
     fresh: &mut Linearisation,
     out: &mut ModalSolution,
 ) -> Result<bool, DynamicsError> {
     let ww = model.rotation(s) * s.omega_body();
+    let free = free_step(h, grid);
+    let fits = kept.as_ref().is_some_and(|k| k.fits(model, &mid.target));
     let (lin, made) = match kept {
-        Some(k) if k.fits(model, &mid.target) => (k, false),
-        _ => {
+        Some(k) if fits => (k, false),
+        kept => {
             // The tangent at the middle of the step (the start carried along the rigid
             // motion there), so that the stiffness's change over the step enters at second
             // order only.
@@ -482,18 +498,19 @@ pub fn modal_step(
                 target: mid.target,
                 start_basis: kept.map_or_else(Matrix6::identity, |k| k.basis),
             };
-            fresh.make(model, point, grid, t)?;
-            (&*fresh, true)
+            fresh.make(model, point, grid, free, t)?;
+            (fresh, true)
         }
     };
-    // The free responses over this step (a partial step's own).
-    let own;
-    let (half_phi, whole_phi) = if (h - lin.h).abs() <= SAME_STEP * lin.h {
-        (&lin.half, &lin.whole)
-    } else {
-        own = free_responses(&lin.lambdas, &lin.damp, h);
-        (&own.0, &own.1)
-    };
+    // The free responses over this step: those it holds if they are for this step's, else
+    // made and held (for the steps that follow: a function of its modes and the step alone,
+    // so what it held before changes no result).
+    if lin.h.to_bits() != free.to_bits() {
+        (lin.half, lin.whole) = free_responses(&lin.lambdas, &lin.damp, free);
+        lin.h = free;
+    }
+    let lin: &Linearisation = lin;
+    let (half_phi, whole_phi) = (&lin.half, &lin.whole);
     let f0 = deflection_acceleration(model, s, start);
     let y_d = stack(&(s.com_velocity() - start.rigid.velocity), &ww);
     // Quadratic over the step: y''(s) - y''_k = f1 s + f2 s^2, the rigid acceleration's
@@ -811,17 +828,67 @@ mod tests {
             0.0,
         )
         .unwrap();
-        for (name, kept, tol) in [("own", None, 1e-3), ("reused", Some(&near), 1e-2)] {
+        for (name, reuse, tol) in [("own", false, 1e-3), ("reused", true, 1e-2)] {
             let (mut fresh, mut out) = (Linearisation::default(), ModalSolution::default());
             let [a, b, c] = &stages;
+            let mut kept = near.clone();
+            let kept = reuse.then_some(&mut kept);
             let made =
                 modal_step(&model, &s, 0.0, [a, b, c], h, h, kept, &mut fresh, &mut out).unwrap();
-            assert_eq!(made, kept.is_none(), "{name}");
+            assert_eq!(made, !reuse, "{name}");
             let (got_c, got_r) = deflection(out.end_state());
             let ec = (got_c - want_c).norm() / want_c.norm();
             let er = (got_r - want_r).norm() / want_r.norm();
             assert!(ec < tol && er < tol, "{name}: {ec:e} {er:e}");
         }
+    }
+
+    /// The free responses a linearisation holds (for the last step that used it) change no
+    /// result: a step with one holding another step's is the same, to the bit, as with one
+    /// holding its own, and it then holds this step's. Steps equal but for rounding (the
+    /// grid's, or a master's partial steps) share theirs.
+    #[test]
+    fn the_free_responses_a_linearisation_holds_change_no_result() {
+        let (g, model, q0) = default_robot(3.0e4);
+        let grid = 0.01;
+        let s = equilibrium(&model, &q0).unwrap();
+        let point = LinearisationPoint {
+            state: s,
+            target: JointTarget::hold(q0),
+            start_basis: Matrix6::identity(),
+        };
+        let lin = Linearisation::new(&model, point, grid, 0.0).unwrap();
+        for h in [grid, 0.003, 0.001] {
+            let stages = [0.0, 0.5 * h, h].map(|t| stage(&model, &g, swinging(q0, t)));
+            let [a, b, c] = &stages;
+            let solve = |other: f64| {
+                let mut kept = lin.clone();
+                (kept.half, kept.whole) = free_responses(&kept.lambdas, &kept.damp, other);
+                kept.h = other;
+                let (mut fresh, mut out) = (Linearisation::default(), ModalSolution::default());
+                let made = modal_step(
+                    &model,
+                    &s,
+                    0.0,
+                    [a, b, c],
+                    h,
+                    grid,
+                    Some(&mut kept),
+                    &mut fresh,
+                    &mut out,
+                )
+                .unwrap();
+                assert!(!made);
+                assert_eq!(kept.h, free_step(h, grid), "h = {h}");
+                out
+            };
+            assert_eq!(solve(free_step(h, grid)), solve(0.007), "h = {h}");
+        }
+        // The grid's step to rounding is the grid's; others to 2^-40 of it.
+        assert_eq!(free_step(0.03 - 0.02, grid), grid);
+        assert_eq!(free_step(0.013 - 0.012, grid), free_step(0.001, grid));
+        assert!((free_step(0.001, grid) - 0.001).abs() < 1e-14);
+        assert_ne!(free_step(0.001, grid), free_step(0.001 + 1e-12, grid));
     }
 
     /// The near-critical branch of `free_response` (`mu h < 1e-4`, its series) against the

@@ -76,10 +76,16 @@ pub struct Simulator {
     grid_origin: f64,
     grid_index: u64,
     grid_state: State,
-    /// The modal model's linearisation of the last grid step, which later steps reuse while
+    /// The modal model's linearisation of the last grid step (or of the partial step the grid
+    /// last restarted after, [`Simulator::pending`]), which later steps reuse while
     /// the command stays near where it was made; `None` before the first step and in the
     /// nonlinear model.
     linear: Option<Linearisation>,
+    /// The linearisation the partial step to the current time made, if it made one: kept
+    /// (it becomes [`Simulator::linear`]) if the grid restarts there
+    /// ([`Simulator::begin_command`]), which makes that step part of the history; `None`
+    /// when the current state is a grid point's or read from a solved grid step.
+    pending: Option<Linearisation>,
     /// The modal model's command stage at the last grid point, for the next step's start
     /// when the command gives the same target there (a stage is a function of the target
     /// alone; not part of a snapshot).
@@ -106,6 +112,9 @@ struct Snapshot {
     /// Where the modal model's linearisation was made (it is remade from this).
     #[serde(default)]
     linearisation: Option<SavedPoint>,
+    /// [`Simulator::pending`]'s point.
+    #[serde(default)]
+    pending: Option<SavedPoint>,
     time: f64,
     state: State,
     target: [[f64; 3]; 3],
@@ -121,16 +130,8 @@ impl From<Simulator> for Snapshot {
             grid_origin: s.grid_origin,
             grid_index: s.grid_index,
             grid_state: s.grid_state,
-            linearisation: s
-                .linear
-                .as_ref()
-                .and_then(|l| l.point().map(|p| (l.payload(), p)))
-                .map(|(payload, p)| SavedPoint {
-                    state: p.state,
-                    target: p.target.rows(),
-                    start_basis: p.start_basis,
-                    payload: Some(payload),
-                }),
+            linearisation: s.linear.as_ref().and_then(SavedPoint::of),
+            pending: s.pending.as_ref().and_then(SavedPoint::of),
             time: s.time,
             state: s.state,
             target: s.target.rows(),
@@ -142,15 +143,6 @@ impl TryFrom<Snapshot> for Simulator {
     type Error = DynamicsError;
     fn try_from(s: Snapshot) -> Result<Self, DynamicsError> {
         let model = Model::new(&s.geometry, &s.params, s.payload);
-        // (With the payload it was made with: the simulator's may have switched since.)
-        let point = s.linearisation.map(|p| {
-            let point = LinearisationPoint {
-                state: p.state,
-                target: JointTarget::from_rows(&p.target),
-                start_basis: p.start_basis,
-            };
-            (p.payload.unwrap_or(s.payload), point)
-        });
         let mut sim = Simulator {
             model,
             modal: model.modal(),
@@ -159,6 +151,7 @@ impl TryFrom<Snapshot> for Simulator {
             grid_index: s.grid_index,
             grid_state: s.grid_state,
             linear: None,
+            pending: None,
             grid_stage: None,
             solved: GridStep::default(),
             time: s.time,
@@ -166,11 +159,10 @@ impl TryFrom<Snapshot> for Simulator {
             target: JointTarget::from_rows(&s.target),
         };
         sim.validate()?;
-        // (The nonlinear model has no use for one.)
-        if let Some((payload, point)) = point.filter(|_| sim.modal) {
-            sim.validate_point(&point)?;
-            let made_with = Model::new(&s.geometry, &s.params, payload);
-            sim.linear = Some(Linearisation::new(&made_with, point, sim.step, sim.time)?);
+        // (The nonlinear model has no use for them.)
+        if sim.modal {
+            sim.linear = s.linearisation.map(|p| sim.remake(&p)).transpose()?;
+            sim.pending = s.pending.map(|p| sim.remake(&p)).transpose()?;
         }
         Ok(sim)
     }
@@ -229,6 +221,7 @@ impl Simulator {
             grid_index: 0,
             grid_state: state,
             linear: None,
+            pending: None,
             grid_stage: None,
             solved: GridStep::default(),
             time: 0.0,
@@ -319,6 +312,22 @@ impl Simulator {
         Ok(())
     }
 
+    /// The linearisation a snapshot saved the point of, remade (checked first,
+    /// [`Simulator::validate_point`]) with the payload it was made with (the simulator's may
+    /// have switched since). (The step its free responses were for is not kept: they are a
+    /// function of the modes and the step alone, made again for the step that needs them.)
+    fn remake(&self, p: &SavedPoint) -> Result<Linearisation, DynamicsError> {
+        let point = LinearisationPoint {
+            state: p.state,
+            target: JointTarget::from_rows(&p.target),
+            start_basis: p.start_basis,
+        };
+        self.validate_point(&point)?;
+        let payload = p.payload.unwrap_or(self.model.payload);
+        let made_with = Model::new(&self.model.geometry, &self.model.params, payload);
+        Linearisation::new(&made_with, point, self.step, self.time)
+    }
+
     /// Check a restored linearisation point before it is remade: finite, and its Jacobi
     /// start orthonormal (the rotations keep the basis orthonormal, and the modal step takes
     /// its inverse to be its transpose).
@@ -362,6 +371,7 @@ impl Simulator {
             grid_index: 0,
             grid_state: state,
             linear: None,
+            pending: None,
             grid_stage: None,
             solved: GridStep::default(),
             time: 0.0,
@@ -434,6 +444,10 @@ impl Simulator {
     }
 
     fn restart_grid(&mut self) {
+        // The partial step to here is now history: its linearisation is kept.
+        if let Some(made) = self.pending.take() {
+            self.linear = Some(made);
+        }
         self.solved.key = None;
         self.grid_origin = self.time;
         self.grid_index = 0;
@@ -592,6 +606,7 @@ impl Simulator {
         let dt = t_end - t_grid;
         let mut target = start.target;
         // (Down to -2 tol when the last advance ended within tol before a grid point.)
+        self.pending = None;
         self.state = if dt <= tol {
             self.grid_state
         } else {
@@ -606,21 +621,22 @@ impl Simulator {
             } else {
                 let mid = self.modal_stage(command.target(t_grid + 0.5 * dt))?;
                 let mut partial = ModalSolution::default();
-                modal_step(
+                let mut fresh = Linearisation::default();
+                let made = modal_step(
                     &self.model,
                     &self.grid_state,
                     t_grid,
                     [&start, &mid, &here],
                     dt,
-                    // (A linearisation made here is not kept: its free responses are for
-                    // this step.)
-                    dt,
-                    self.linear.as_ref(),
-                    &mut Linearisation::default(),
+                    self.step,
+                    self.linear.as_mut(),
+                    &mut fresh,
                     &mut partial,
                 )
                 .map_err(|e| self.explain_modal_failure(e, t_grid, &start))?;
-                finite_modal_state(*partial.end_state(), t_end)?
+                let end = finite_modal_state(*partial.end_state(), t_end)?;
+                self.pending = made.then_some(fresh);
+                end
             }
         };
         self.time = t_end.max(self.time);
@@ -682,7 +698,7 @@ impl Simulator {
             [start, &mid, &end],
             t_next - t_k,
             self.step,
-            self.linear.as_ref(),
+            self.linear.as_mut(),
             &mut self.solved.fresh,
             &mut self.solved.solution,
         )
@@ -830,6 +846,18 @@ struct SavedPoint {
     start_basis: Matrix6<f64>,
     #[serde(default)]
     payload: Option<bool>,
+}
+
+impl SavedPoint {
+    /// The point of a made linearisation (`None` for a never-made one).
+    fn of(l: &Linearisation) -> Option<Self> {
+        l.point().map(|p| SavedPoint {
+            state: p.state,
+            target: p.target.rows(),
+            start_basis: p.start_basis,
+            payload: Some(l.payload()),
+        })
+    }
 }
 
 impl GridStep {
