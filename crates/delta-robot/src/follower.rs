@@ -62,8 +62,11 @@ pub struct PlanFollower {
     events: Vec<(f64, bool)>,
     /// [`acceleration_jumps`] of the plan.
     jumps: Vec<f64>,
-    /// [`PlanFollower::state_at`]'s last two times (their bits) and states, latest first.
-    recent: Cell<[Option<(u64, JointState)>; 2]>,
+    /// [`PlanFollower::state_at`]'s last two times asked (their bits) and the plan's states
+    /// there; `older` is the slot the next new time replaces.
+    recent_times: [Cell<Option<u64>>; 2],
+    recent_states: [Cell<JointState>; 2],
+    older: Cell<usize>,
 }
 
 impl PlanFollower {
@@ -71,25 +74,34 @@ impl PlanFollower {
     pub fn new(plan: Plan) -> Self {
         let events = magnet_events(&plan);
         let jumps = acceleration_jumps(&plan);
+        // (A placeholder: a slot's state is read only once its time is set.)
+        let start = plan.state_at(0.0);
         Self {
             plan,
             events,
             jumps,
-            recent: Cell::new([None; 2]),
+            recent_times: [Cell::new(None), Cell::new(None)],
+            recent_states: [Cell::new(start), Cell::new(start)],
+            older: Cell::new(0),
         }
     }
 
     /// The plan's joint state at `t` ([`Plan::state_at`]), the same to the bit, remembered
     /// for the last two times asked: a grid step's end is asked again as the next step's
     /// start and as the time the outputs are read at, which then costs no planner call.
+    #[inline]
     pub fn state_at(&self, t: f64) -> JointState {
-        let bits = t.to_bits();
-        let recent = self.recent.get();
-        if let Some((_, s)) = recent.iter().flatten().find(|(b, _)| *b == bits) {
-            return *s;
+        let bits = Some(t.to_bits());
+        for (time, state) in self.recent_times.iter().zip(&self.recent_states) {
+            if time.get() == bits {
+                return state.get();
+            }
         }
         let s = self.plan.state_at(t);
-        self.recent.set([Some((bits, s)), recent[0]]);
+        let slot = self.older.get();
+        self.recent_times[slot].set(bits);
+        self.recent_states[slot].set(s);
+        self.older.set(1 - slot);
         s
     }
 
@@ -136,24 +148,27 @@ impl PlanFollower {
                 if jump.is_some_and(|tj| (te - tj).abs() <= tol) {
                     jumps.next();
                 }
-                sim.advance(te.min(t_end), &self.piece(sim.time(), tol))?;
+                sim.advance(te.min(t_end), &self.piece(sim, tol))?;
                 sim.set_payload_attached(on);
                 on_switch(te, on);
             } else {
                 let tj = *jumps.next().expect("peeked");
-                sim.advance(tj.min(t_end), &self.piece(sim.time(), tol))?;
+                sim.advance(tj.min(t_end), &self.piece(sim, tol))?;
                 sim.begin_command();
             }
         }
-        sim.advance(t_end, &self.piece(sim.time(), tol))
+        sim.advance(t_end, &self.piece(sim, tol))
     }
 
-    /// The stretch of the plan between the acceleration jumps around `t` (the last at or
-    /// before `t`, within `tol`, and the next after it).
-    fn piece(&self, t: f64, tol: f64) -> Piece<'_> {
-        let next = self.jumps.partition_point(|&j| j <= t + tol);
+    /// The stretch of the plan between the acceleration jumps around `sim`'s time (the last
+    /// at or before it, within `tol`, and the next after it).
+    fn piece(&self, sim: &Simulator, tol: f64) -> Piece<'_> {
+        let next = self.jumps.partition_point(|&j| j <= sim.time() + tol);
         Piece {
             follower: self,
+            // (The nonlinear model's RK4 stages share their times through its own stage
+            // cache, and its steps' ends are not asked again: it would only miss.)
+            remember: sim.modal(),
             lo: next
                 .checked_sub(1)
                 .map_or(f64::NEG_INFINITY, |i| self.jumps[i]),
@@ -172,13 +187,20 @@ const JUMP_SIDE: f64 = 1e-9;
 /// ~1e-5 rad/s^2 at the STEP profile's, is the error).
 struct Piece<'a> {
     follower: &'a PlanFollower,
+    /// Whether the plan's states are looked up through [`PlanFollower::state_at`].
+    remember: bool,
     lo: f64,
     hi: f64,
 }
 
 impl JointCommand for Piece<'_> {
+    #[inline(always)]
     fn target(&self, t: f64) -> JointTarget {
-        let mut target = target_of(&self.follower.state_at(t));
+        let mut target = target_of(&if self.remember {
+            self.follower.state_at(t)
+        } else {
+            self.follower.plan.state_at(t)
+        });
         if t - self.lo < JUMP_SIDE || self.hi - t < JUMP_SIDE {
             let inner = if self.hi - self.lo > 2.0 * JUMP_SIDE {
                 t.max(self.lo + JUMP_SIDE).min(self.hi - JUMP_SIDE)

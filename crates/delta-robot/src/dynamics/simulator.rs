@@ -406,6 +406,12 @@ impl Simulator {
         &self.state
     }
 
+    /// Whether the modal model runs ([`Model::modal`]: chosen, with prescribed drive and no
+    /// assembly errors).
+    pub fn modal(&self) -> bool {
+        self.modal
+    }
+
     /// Whether the payload is attached.
     pub fn payload_attached(&self) -> bool {
         self.model.payload
