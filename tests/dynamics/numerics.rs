@@ -326,6 +326,55 @@ fn modal_short_restarted_steps_keep_their_linearisations_and_resume_identically(
     );
 }
 
+/// A modal advance that fails (the command turns non-finite before its end) leaves the
+/// simulator as it was: after it, 1 ms restarted steps continue exactly as they do without
+/// the failed attempt, from every point of a run where the last partial step may have made a
+/// linearisation (which the failed attempt must not drop while keeping its state).
+#[test]
+fn a_failed_modal_advance_leaves_the_history_as_it_was() {
+    /// `cmd` until `after`, then non-finite.
+    struct Broken<'a> {
+        cmd: &'a NodeCommand,
+        after: f64,
+    }
+    impl JointCommand for Broken<'_> {
+        fn target(&self, t: f64) -> JointTarget {
+            if t > self.after {
+                JointTarget::hold(Joints::from_element(f64::NAN))
+            } else {
+                self.cmd.target(t)
+            }
+        }
+    }
+    let g = Geometry::default();
+    let cmd = NodeCommand::gate(&g, 0.25);
+    let p = Parameters {
+        model: DynamicsModel::Modal,
+        ..Parameters::default()
+    };
+    let h = 0.001;
+    let mut a = Simulator::new(g, p, cmd.target(0.0).q).unwrap();
+    for k in 1..=80 {
+        a.begin_command();
+        a.advance(k as f64 * h, &cmd).unwrap();
+        let mut b = a.clone();
+        let t_bad = (k as f64 + 0.3) * h;
+        let broken = Broken {
+            cmd: &cmd,
+            after: t_bad - 1e-6,
+        };
+        assert!(b.advance(t_bad, &broken).is_err(), "step {k}");
+        let mut c = a.clone();
+        for j in k + 1..=k + 5 {
+            for sim in [&mut b, &mut c] {
+                sim.begin_command();
+                sim.advance(j as f64 * h, &cmd).unwrap();
+            }
+        }
+        assert_eq!(b.outputs(), c.outputs(), "after the failure at step {k}");
+    }
+}
+
 fn json_round_trip(sim: &Simulator) -> Simulator {
     serde_json::from_str(&serde_json::to_string(sim).unwrap()).unwrap()
 }

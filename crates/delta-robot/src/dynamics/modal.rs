@@ -208,8 +208,10 @@ pub const RELINEARISE_PHASE: f64 = 0.2;
 
 /// Where a linearisation is made: the state (the step's start carried along the rigid
 /// motion to its middle), the command there and the eigenvectors the Jacobi rotations start
-/// from. A linearisation is a function of these, the model and the grid's step alone, so a
-/// snapshot keeps this and remakes it bit for bit.
+/// from. A linearisation is a function of these, the model and the grid's step alone (but
+/// for the free responses it holds, which are those of the last step that used it and change
+/// no result), so a snapshot keeps this and remakes one that gives the same results bit for
+/// bit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LinearisationPoint {
     /// The state the tangent is taken at.
@@ -225,8 +227,9 @@ type Transitions = [[[f64; 2]; 2]; 6];
 
 /// The modal model's linear part, made at one [`LinearisationPoint`]: the modes of the
 /// mass-normalised tangent stiffness, their damping, the maps between the deflection and the
-/// modes, and each mode's free response over the grid's half step and whole step. Later
-/// steps reuse it while the command stays within its reach ([`Linearisation::fits`]).
+/// modes, and each mode's free response over the half and the whole of the last step that
+/// used it ([`free_step`]; the grid's step when made by a grid step). Later steps reuse it
+/// while the command stays within its reach ([`Linearisation::fits`]).
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Linearisation {
     /// Where it was made (`None` in a default, never-made one).

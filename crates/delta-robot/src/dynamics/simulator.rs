@@ -83,8 +83,9 @@ pub struct Simulator {
     linear: Option<Linearisation>,
     /// The linearisation the partial step to the current time made, if it made one: kept
     /// (it becomes [`Simulator::linear`]) if the grid restarts there
-    /// ([`Simulator::begin_command`]), which makes that step part of the history; `None`
-    /// when the current state is a grid point's or read from a solved grid step.
+    /// ([`Simulator::begin_command`], a payload switch, a kick), which makes that step part of
+    /// the history; `None` when the current state is a grid point's or read from a solved
+    /// grid step.
     pending: Option<Linearisation>,
     /// The modal model's command stage at the last grid point, for the next step's start
     /// when the command gives the same target there (a stage is a function of the target
@@ -612,9 +613,10 @@ impl Simulator {
         let dt = t_end - t_grid;
         let mut target = start.target;
         // (Down to -2 tol when the last advance ended within tol before a grid point.)
-        self.pending = None;
-        self.state = if dt <= tol {
-            self.grid_state
+        // (The state and the linearisation that led to it change together, on success only:
+        // after a failed advance the last partial step's stays with its state.)
+        let (state, pending) = if dt <= tol {
+            (self.grid_state, None)
         } else {
             let here = self.modal_stage(command.target(t_end))?;
             target = here.target;
@@ -623,7 +625,7 @@ impl Simulator {
             // `t_end` alone, which reports its own failure, if any, when it is the one at fault.
             let known = command.known_until() >= self.grid_time(self.grid_index + 1) - tol;
             if known && self.solve_grid_step(command, &start).is_ok() {
-                self.solved.solution.state_at(dt, &here)
+                (self.solved.solution.state_at(dt, &here), None)
             } else {
                 let mid = self.modal_stage(command.target(t_grid + 0.5 * dt))?;
                 let mut partial = ModalSolution::default();
@@ -641,10 +643,10 @@ impl Simulator {
                 )
                 .map_err(|e| self.explain_modal_failure(e, t_grid, &start))?;
                 let end = finite_modal_state(*partial.end_state(), t_end)?;
-                self.pending = made.then_some(fresh);
-                end
+                (end, made.then_some(fresh))
             }
         };
+        (self.state, self.pending) = (state, pending);
         self.time = t_end.max(self.time);
         self.target = target;
         self.state.set_theta(&self.target.q);
