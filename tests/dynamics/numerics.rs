@@ -326,26 +326,69 @@ fn modal_short_restarted_steps_keep_their_linearisations_and_resume_identically(
     );
 }
 
+/// `cmd` until `after`, then non-finite.
+struct Broken<'a> {
+    cmd: &'a NodeCommand,
+    after: f64,
+}
+
+impl JointCommand for Broken<'_> {
+    fn target(&self, t: f64) -> JointTarget {
+        if t > self.after {
+            JointTarget::hold(Joints::from_element(f64::NAN))
+        } else {
+            self.cmd.target(t)
+        }
+    }
+}
+
+/// An advance that fails after some grid steps (the command turns non-finite) leaves the
+/// simulator at the last grid point it reached, as an advance to that point would, in both
+/// models: the same outputs, a snapshot that restores, and the same continuation.
+#[test]
+fn a_failed_advance_stops_at_the_last_grid_point_it_reached() {
+    let g = Geometry::default();
+    let cmd = NodeCommand::gate(&g, 0.25);
+    for model in [DynamicsModel::Modal, DynamicsModel::Nonlinear] {
+        let p = Parameters {
+            model,
+            ..Parameters::default()
+        };
+        let mut a = Simulator::new(g, p, cmd.target(0.0).q).unwrap();
+        a.advance(0.3, &cmd).unwrap();
+        let mut b = a.clone();
+        let broken = Broken {
+            cmd: &cmd,
+            after: 0.4537,
+        };
+        assert!(b.advance(0.6, &broken).is_err(), "{model:?}");
+        let stop = b.time();
+        assert!(
+            stop > 0.44 && stop <= 0.4537,
+            "{model:?}: stopped at {stop} s"
+        );
+        let mut c = a.clone();
+        c.advance(stop, &cmd).unwrap();
+        assert_eq!(b.outputs(), c.outputs(), "{model:?}");
+        let mut r = json_round_trip(&b);
+        for sim in [&mut b, &mut c, &mut r] {
+            sim.advance(0.7, &cmd).unwrap();
+        }
+        assert_eq!(b.outputs(), c.outputs(), "{model:?}: continued");
+        assert_eq!(
+            b.outputs(),
+            r.outputs(),
+            "{model:?}: restored and continued"
+        );
+    }
+}
+
 /// A modal advance that fails (the command turns non-finite before its end) leaves the
 /// simulator as it was: after it, 1 ms restarted steps continue exactly as they do without
 /// the failed attempt, from every point of a run where the last partial step may have made a
 /// linearisation (which the failed attempt must not drop while keeping its state).
 #[test]
 fn a_failed_modal_advance_leaves_the_history_as_it_was() {
-    /// `cmd` until `after`, then non-finite.
-    struct Broken<'a> {
-        cmd: &'a NodeCommand,
-        after: f64,
-    }
-    impl JointCommand for Broken<'_> {
-        fn target(&self, t: f64) -> JointTarget {
-            if t > self.after {
-                JointTarget::hold(Joints::from_element(f64::NAN))
-            } else {
-                self.cmd.target(t)
-            }
-        }
-    }
     let g = Geometry::default();
     let cmd = NodeCommand::gate(&g, 0.25);
     let p = Parameters {

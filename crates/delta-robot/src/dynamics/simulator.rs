@@ -473,12 +473,42 @@ impl Simulator {
     }
 
     /// Integrate to `t_end` (s) under `command`. Errors if `t_end` is before
-    /// the current time or not finite, or if the state diverges.
+    /// the current time or not finite, or if the state diverges; the grid steps taken before
+    /// a failure stand: the simulator is then at the last grid point it reached (or where it
+    /// was, if none), consistent and restorable.
     pub fn advance(
         &mut self,
         t_end: f64,
         command: &impl JointCommand,
     ) -> Result<(), DynamicsError> {
+        let result = self.integrate(t_end, command);
+        if result.is_err() {
+            self.settle_on_grid(command);
+        }
+        result
+    }
+
+    /// After a failed [`Simulator::advance`]: if grid steps were taken before the failure,
+    /// the current state becomes the last grid point's (the grid's index would otherwise be
+    /// past the current time).
+    fn settle_on_grid(&mut self, command: &impl JointCommand) {
+        let t_grid = self.grid_time(self.grid_index);
+        if t_grid <= self.time + 1e-9 * self.step {
+            return;
+        }
+        self.state = self.grid_state;
+        self.time = t_grid;
+        self.pending = None;
+        // (Finite: the step to here was taken with it.)
+        self.target = command.target(t_grid);
+        if self.model.prescribed() {
+            self.state.set_theta(&self.target.q);
+            self.state.set_theta_dot(&self.target.qd);
+        }
+    }
+
+    /// [`Simulator::advance`] but for what a failure leaves.
+    fn integrate(&mut self, t_end: f64, command: &impl JointCommand) -> Result<(), DynamicsError> {
         if !t_end.is_finite() {
             return Err(DynamicsError::NonFinite {
                 what: "advance target time".into(),
