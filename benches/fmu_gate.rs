@@ -17,7 +17,12 @@
 //!   outputs, planner look-ups, logging).
 //!
 //! Also printed: simulated seconds per wall second of the whole run (median
-//! of a few untimed-by-criterion runs), and of a whole run at 1 ms communication steps.
+//! of a few untimed-by-criterion runs), and of a whole run at 1 ms communication steps; and
+//! `DeltaPlant.fmu` driven as a master with setpoints drives it, at 10 ms and 1 ms steps: the
+//! gate plan's joint angles set as `theta_cmd` at every communication point, their rates as
+//! the inputs' derivatives (`fmi2SetRealInputDerivatives`), the magnet as `magnet`, the tool
+//! point read after each step (every step restarts the modal model's grid there, so at 1 ms
+//! each is a partial step of its own).
 //!
 //! `DELTAFMU_BENCH_MODEL=modal` (or `nonlinear`) sets the FMU's `dynamics_model` (and the
 //! in-process simulator's model) for every run; unset, the FMU's default (the modal model).
@@ -47,18 +52,26 @@ fn target_dir() -> PathBuf {
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target"))
 }
 
-/// Package `DeltaRobot.fmu` into `dir`.
-fn build_fmu(dir: &Path) -> PathBuf {
-    let fmu = dir.join("DeltaRobot.fmu");
+/// Package the FMU of `model` (`DeltaRobot`, `DeltaPlant`) into `dir`.
+fn build_fmu(dir: &Path, model: &str) -> PathBuf {
+    let fmu = dir.join(format!("{model}.fmu"));
     let release_cli = target_dir().join("release").join("deltafmu");
     let status = if release_cli.is_file() {
         Command::new(&release_cli)
-            .args(["build-fmu", "--no-build", "-o"])
+            .args(["build-fmu", "--no-build", "--model", model, "-o"])
             .arg(&fmu)
             .status()
     } else {
         Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
-            .args(["run", "--release", "--", "build-fmu", "-o"])
+            .args([
+                "run",
+                "--release",
+                "--",
+                "build-fmu",
+                "--model",
+                model,
+                "-o",
+            ])
             .arg(&fmu)
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .status()
@@ -157,6 +170,46 @@ fn whole_run(fmu: &Fmu, vrs: &[u32]) -> f64 {
     acc
 }
 
+/// A whole run of DeltaPlant from `start` to `stop` at steps of `h`, the setpoints `plan`'s
+/// joint state at each communication point (angles, rates as their derivatives, magnet),
+/// reading the tool point after each step; returns the sum of the tool coordinates.
+fn external_run(fmu: &Fmu, plan: &deltafmu::planner::Plan, start: f64, stop: f64, h: f64) -> f64 {
+    let vr = |n: &str| {
+        fmu.description()
+            .variable(n)
+            .unwrap_or_else(|| panic!("DeltaPlant has no {n}"))
+            .value_reference
+    };
+    let theta = [vr("theta_cmd[1]"), vr("theta_cmd[2]"), vr("theta_cmd[3]")];
+    let magnet = [vr("magnet")];
+    let tool = [vr("tool.x"), vr("tool.y"), vr("tool.z")];
+    let set = |inst: &mut Instance<'_>, t: f64| {
+        let s = plan.state_at(t);
+        inst.set_real(&theta, s.q.as_slice()).unwrap();
+        inst.set_boolean(&magnet, &[s.magnet]).unwrap();
+        s
+    };
+    let mut inst = fmu.instantiate("bench", false, false).unwrap();
+    set(&mut inst, start);
+    inst.setup_experiment(None, start, Some(stop)).unwrap();
+    inst.enter_initialization().unwrap();
+    inst.exit_initialization().unwrap();
+    let n = ((stop - start) / h).round() as u32;
+    let mut acc = 0.0;
+    for k in 0..n {
+        let t = start + f64::from(k) * h;
+        let next = start + f64::from(k + 1) * h;
+        let s = set(&mut inst, t);
+        inst.set_real_input_derivatives(&theta, &[1; 3], s.qd.as_slice())
+            .unwrap();
+        let status = inst.do_step(t, next - t, true).unwrap();
+        assert_eq!(status, StepStatus::Ok, "DeltaPlant fmi2DoStep at t = {t}");
+        acc += inst.get_real(&tool).unwrap().iter().sum::<f64>();
+    }
+    inst.terminate().unwrap();
+    acc
+}
+
 /// The shortest of `n` timings.
 fn minimum(n: usize, mut once: impl FnMut() -> Duration) -> Duration {
     (0..n).map(|_| once()).min().expect("n > 0")
@@ -164,7 +217,7 @@ fn minimum(n: usize, mut once: impl FnMut() -> Duration) -> Duration {
 
 fn bench(c: &mut Criterion) {
     let dir = tempfile::tempdir().unwrap();
-    let fmu = Fmu::open(build_fmu(dir.path())).unwrap();
+    let fmu = Fmu::open(build_fmu(dir.path(), "DeltaRobot")).unwrap();
     let vrs = tool_vrs(&fmu);
     let (start, stop, _) = experiment(&fmu);
     let n = steps(&fmu);
@@ -209,6 +262,27 @@ fn bench(c: &mut Criterion) {
         (stop - start) / fine.as_secs_f64()
     );
 
+    // DeltaPlant driven as a master with setpoints drives it: at every communication point
+    // the gate plan's angles as `theta_cmd`, their rates as its derivatives, and the magnet.
+    let plan = DeltaRobot::new(&InstanceContext::default())
+        .planned()
+        .expect("the default program plans");
+    let plant = Fmu::open(build_fmu(dir.path(), "DeltaPlant")).unwrap();
+    for h in [STEP, STEP / 10.0] {
+        let wall = minimum(7, || {
+            let t0 = Instant::now();
+            std::hint::black_box(external_run(&plant, &plan, start, stop, h));
+            t0.elapsed()
+        });
+        println!(
+            "fmu_gate: DeltaPlant, the gate plan as setpoints with their rates, {:.0} ms steps, \
+             minimum of 7: {:.3} ms wall, {:.1} simulated s per wall s",
+            h * 1e3,
+            wall.as_secs_f64() * 1e3,
+            (stop - start) / wall.as_secs_f64()
+        );
+    }
+
     let mut group = c.benchmark_group("fmu_gate");
 
     // (a) One 10 ms step from the middle of the gate program.
@@ -243,9 +317,6 @@ fn bench(c: &mut Criterion) {
     drop(inst);
 
     // (a') The same 10 ms of physics in process.
-    let plan = DeltaRobot::new(&InstanceContext::default())
-        .planned()
-        .expect("the default program plans");
     let q0 = plan.state_at(0.0);
     let params = Parameters {
         model: dynamics_model()
