@@ -237,20 +237,13 @@ fn each_part_of_the_outputs_is_the_whole_outputs_share() {
     }
 }
 
-/// `sim` serialised to JSON and restored (a snapshot keeps the state and the grid, none of
-/// the simulator's caches).
 /// The modal model keeps its linearisation across a payload switch (made with the other
 /// payload, which the next step will not reuse) until the next grid step is taken: a
 /// snapshot taken in between, right after the switch or inside the first grid step after it,
 /// resumes bit for bit, attaching and releasing.
 #[test]
 fn modal_snapshots_resume_identically_across_a_payload_switch() {
-    let g = Geometry::default();
-    let cmd = NodeCommand::gate(&g, 0.25);
-    let p = Parameters {
-        model: DynamicsModel::Modal,
-        ..Parameters::default()
-    };
+    let (g, cmd, p) = modal_gate();
     for attached in [false, true] {
         for after in [0.0, 0.002] {
             let mut p = p;
@@ -279,12 +272,7 @@ fn modal_snapshots_resume_identically_across_a_payload_switch() {
 /// deviation.
 #[test]
 fn modal_short_restarted_steps_keep_their_linearisations_and_resume_identically() {
-    let g = Geometry::default();
-    let cmd = NodeCommand::gate(&g, 0.25);
-    let p = Parameters {
-        model: DynamicsModel::Modal,
-        ..Parameters::default()
-    };
+    let (g, cmd, p) = modal_gate();
     let run = |h: f64, n: usize| {
         let mut sim = Simulator::new(g, p, cmd.target(0.0).q).unwrap();
         let mut out = Vec::new();
@@ -347,13 +335,9 @@ impl JointCommand for Broken<'_> {
 /// models: the same outputs, a snapshot that restores, and the same continuation.
 #[test]
 fn a_failed_advance_stops_at_the_last_grid_point_it_reached() {
-    let g = Geometry::default();
-    let cmd = NodeCommand::gate(&g, 0.25);
+    let (g, cmd, modal) = modal_gate();
     for model in [DynamicsModel::Modal, DynamicsModel::Nonlinear] {
-        let p = Parameters {
-            model,
-            ..Parameters::default()
-        };
+        let p = Parameters { model, ..modal };
         let mut a = Simulator::new(g, p, cmd.target(0.0).q).unwrap();
         a.advance(0.3, &cmd).unwrap();
         let mut b = a.clone();
@@ -389,12 +373,7 @@ fn a_failed_advance_stops_at_the_last_grid_point_it_reached() {
 /// linearisation (which the failed attempt must not drop while keeping its state).
 #[test]
 fn a_failed_modal_advance_leaves_the_history_as_it_was() {
-    let g = Geometry::default();
-    let cmd = NodeCommand::gate(&g, 0.25);
-    let p = Parameters {
-        model: DynamicsModel::Modal,
-        ..Parameters::default()
-    };
+    let (g, cmd, p) = modal_gate();
     let h = 0.001;
     let mut a = Simulator::new(g, p, cmd.target(0.0).q).unwrap();
     for k in 1..=80 {
@@ -418,6 +397,19 @@ fn a_failed_modal_advance_leaves_the_history_as_it_was() {
     }
 }
 
+/// The default robot, the gate command of 0.25 s moves and the modal model's parameters.
+fn modal_gate() -> (Geometry, NodeCommand, Parameters) {
+    let g = Geometry::default();
+    let cmd = NodeCommand::gate(&g, 0.25);
+    let p = Parameters {
+        model: DynamicsModel::Modal,
+        ..Parameters::default()
+    };
+    (g, cmd, p)
+}
+
+/// `sim` serialised to JSON and restored (a snapshot keeps the state and the grid, none of
+/// the simulator's caches).
 fn json_round_trip(sim: &Simulator) -> Simulator {
     serde_json::from_str(&serde_json::to_string(sim).unwrap()).unwrap()
 }
