@@ -28,19 +28,34 @@ import hashlib
 import json
 import os
 import pathlib
+import shutil
 import stat
 import subprocess
 import sys
 import tempfile
 import time
 
-_MATERIALISED = {}
+def _materialised(worker=None):
+    """The worker's folders of shipped files by payload key, kept on the worker object: each
+    task gets its own copy of this module's globals (its function is unpickled anew), so a
+    module-level dict would be empty in every task."""
+    if worker is None:
+        try:
+            from distributed import get_worker
+
+            worker = get_worker()
+        except (ImportError, ValueError):  # not on a Dask worker (called directly)
+            worker = sys.modules[__name__]
+    if not hasattr(worker, "deltafmu_materialised"):
+        worker.deltafmu_materialised = {}
+    return worker.deltafmu_materialised
 
 
 def materialise(payload):
     """Write the shipped files into a per-worker folder once; return their paths."""
     key = payload["key"]
-    if key not in _MATERIALISED:
+    store = _materialised()
+    if key not in store:
         folder = pathlib.Path(tempfile.mkdtemp(prefix="deltafmu-study-"))
         paths = {}
         for name, data in payload["files"].items():
@@ -48,8 +63,19 @@ def materialise(payload):
             path.write_bytes(data)
             paths[name] = path
         paths["deltafmu"].chmod(paths["deltafmu"].stat().st_mode | stat.S_IXUSR)
-        _MATERIALISED[key] = paths
-    return _MATERIALISED[key]
+        store[key] = paths
+    return store[key]
+
+
+def forget_materialised(dask_worker=None):
+    """Remove this worker's folders of shipped files (run on every worker when a study ends);
+    returns how many."""
+    store = _materialised(dask_worker)
+    for paths in store.values():
+        shutil.rmtree(paths["deltafmu"].parent, ignore_errors=True)
+    count = len(store)
+    store.clear()
+    return count
 
 
 def run_batch(payload, start, end):
@@ -176,6 +202,12 @@ def main(argv=None):
             print(file=sys.stderr)
         elapsed = time.perf_counter() - t0
     finally:
+        try:
+            copies = client.run(forget_materialised)
+            print(f"study: removed the workers' {sum(copies.values())} copies of the shipped files",
+                  file=sys.stderr)
+        except Exception as e:  # a lost worker must not hide the study's own outcome
+            print(f"warning: could not remove the workers' copies of the shipped files: {e}", file=sys.stderr)
         client.close()
         if cluster is not None:
             cluster.close()

@@ -3,8 +3,10 @@ the same table, byte for byte, as the local threaded run of the same 50-case stu
 
 import os
 import pathlib
+import re
 import subprocess
 import sys
+import tempfile
 
 import pytest
 
@@ -51,12 +53,19 @@ def test_study_local_and_dask_tables_are_identical(built):
         capture_output=True, text=True,
     )
     assert local.returncode == 0, local.stderr
+    before = set(pathlib.Path(tempfile.gettempdir()).glob("deltafmu-study-*"))
     dask = subprocess.run(
         [str(binary), "study", str(study), "--fmu", str(fmu), "--out", str(out / "dask"),
          "--dask", "local", "--dask-workers", "2", "--python", sys.executable],
         capture_output=True, text=True,
     )
     assert dask.returncode == 0, dask.stderr
+    # The workers removed their copies of the shipped files (the binary and the FMU, 11 MB).
+    left = set(pathlib.Path(tempfile.gettempdir()).glob("deltafmu-study-*")) - before
+    assert not left, f"left behind: {sorted(map(str, left))}"
+    # Once per worker, not once per task (5 batches of 10 cases on 2 workers).
+    removed = re.search(r"removed the workers' (\d+) copies", dask.stderr)
+    assert removed and 1 <= int(removed.group(1)) <= 2, dask.stderr
     a = (out / "local" / "dask50" / "cases.csv").read_bytes()
     b = (out / "dask" / "dask50" / "cases.csv").read_bytes()
     lines = a.decode().splitlines()
