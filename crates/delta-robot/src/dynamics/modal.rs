@@ -292,6 +292,14 @@ impl Linearisation {
         })
     }
 
+    /// Hold the free responses over `free` (made unless it holds them already).
+    fn hold_free_responses(&mut self, free: f64) {
+        if self.h.to_bits() != free.to_bits() {
+            (self.half, self.whole) = free_responses(&self.lambdas, &self.damp, free);
+            self.h = free;
+        }
+    }
+
     /// Make it anew at `point` in place for a grid of step `h` (see [`Linearisation::new`]),
     /// with its free responses over `free`.
     fn make(
@@ -508,10 +516,7 @@ pub fn modal_step(
     // The free responses over this step: those it holds if they are for this step's, else
     // made and held (for the steps that follow: a function of its modes and the step alone,
     // so what it held before changes no result).
-    if lin.h.to_bits() != free.to_bits() {
-        (lin.half, lin.whole) = free_responses(&lin.lambdas, &lin.damp, free);
-        lin.h = free;
-    }
+    lin.hold_free_responses(free);
     let lin: &Linearisation = lin;
     let (half_phi, whole_phi) = (&lin.half, &lin.whole);
     let f0 = deflection_acceleration(model, s, start);
@@ -866,8 +871,7 @@ mod tests {
             let [a, b, c] = &stages;
             let solve = |other: f64| {
                 let mut kept = lin.clone();
-                (kept.half, kept.whole) = free_responses(&kept.lambdas, &kept.damp, other);
-                kept.h = other;
+                kept.hold_free_responses(other);
                 let (mut fresh, mut out) = (Linearisation::default(), ModalSolution::default());
                 let made = modal_step(
                     &model,

@@ -497,10 +497,16 @@ impl Simulator {
             return;
         }
         self.state = self.grid_state;
-        self.time = t_grid;
         self.pending = None;
         // (Finite: the step to here was taken with it.)
-        self.target = command.target(t_grid);
+        self.arrive(t_grid, command.target(t_grid));
+    }
+
+    /// The current state has reached `time` under the command `target` there: in prescribed
+    /// mode the arms are where the command puts them.
+    fn arrive(&mut self, time: f64, target: JointTarget) {
+        self.time = time;
+        self.target = target;
         if self.model.prescribed() {
             self.state.set_theta(&self.target.q);
             self.state.set_theta_dot(&self.target.qd);
@@ -591,16 +597,13 @@ impl Simulator {
         } else {
             step(&mut cache, t_grid, t_end, &self.grid_state)
         };
-        self.time = t_end.max(self.time);
+        let time = t_end.max(self.time);
         // The last stage was at the end time (a grid point or the partial step's end).
-        self.target = match cache.find(self.time) {
+        let target = match cache.find(time) {
             Some(target) => *target,
-            None => command.target(self.time),
+            None => command.target(time),
         };
-        if self.model.prescribed() {
-            self.state.set_theta(&self.target.q);
-            self.state.set_theta_dot(&self.target.qd);
-        }
+        self.arrive(time, target);
         Ok(())
     }
 
@@ -677,10 +680,7 @@ impl Simulator {
             }
         };
         (self.state, self.pending) = (state, pending);
-        self.time = t_end.max(self.time);
-        self.target = target;
-        self.state.set_theta(&self.target.q);
-        self.state.set_theta_dot(&self.target.qd);
+        self.arrive(t_end.max(self.time), target);
         Ok(())
     }
 
