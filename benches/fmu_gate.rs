@@ -109,18 +109,23 @@ fn dynamics_model() -> Option<String> {
     std::env::var("DELTAFMU_BENCH_MODEL").ok()
 }
 
-/// Instantiate and initialise an instance at the default experiment's start.
-fn initialised(fmu: &Fmu) -> Instance<'_> {
-    let (start, stop, tolerance) = experiment(fmu);
-    let mut inst = fmu.instantiate("bench", false, false).unwrap();
+/// Set the instance's `dynamics_model` to [`dynamics_model`]'s, if one is asked for.
+fn set_dynamics_model(fmu: &Fmu, inst: &mut Instance<'_>) {
     if let Some(model) = dynamics_model() {
         let vr = fmu
             .description()
             .variable("dynamics_model")
-            .expect("DeltaRobot.fmu has dynamics_model")
+            .expect("DeltaRobot.fmu and DeltaPlant.fmu have dynamics_model")
             .value_reference;
         inst.set_string(&[vr], &[model.as_str()]).unwrap();
     }
+}
+
+/// Instantiate and initialise an instance at the default experiment's start.
+fn initialised(fmu: &Fmu) -> Instance<'_> {
+    let (start, stop, tolerance) = experiment(fmu);
+    let mut inst = fmu.instantiate("bench", false, false).unwrap();
+    set_dynamics_model(fmu, &mut inst);
     inst.setup_experiment(tolerance, start, Some(stop)).unwrap();
     inst.enter_initialization().unwrap();
     inst.exit_initialization().unwrap();
@@ -151,12 +156,14 @@ fn run_steps_of(
     vrs: &[u32],
 ) -> f64 {
     let mut acc = 0.0;
+    let mut tool = vec![0.0; vrs.len()];
     for k in steps {
         let t = start + f64::from(k) * step;
         let next = start + f64::from(k + 1) * step;
         let s = inst.do_step(t, next - t, true).unwrap();
         assert_eq!(s, StepStatus::Ok, "fmi2DoStep at t = {t}");
-        acc += inst.get_real(vrs).unwrap().iter().sum::<f64>();
+        inst.get_real_into(vrs, &mut tool).unwrap();
+        acc += tool.iter().sum::<f64>();
     }
     acc
 }
@@ -190,12 +197,14 @@ fn external_run(fmu: &Fmu, plan: &deltafmu::planner::Plan, start: f64, stop: f64
         s
     };
     let mut inst = fmu.instantiate("bench", false, false).unwrap();
+    set_dynamics_model(fmu, &mut inst);
     set(&mut inst, start);
     inst.setup_experiment(None, start, Some(stop)).unwrap();
     inst.enter_initialization().unwrap();
     inst.exit_initialization().unwrap();
     let n = ((stop - start) / h).round() as u32;
     let mut acc = 0.0;
+    let mut point = [0.0; 3];
     for k in 0..n {
         let t = start + f64::from(k) * h;
         let next = start + f64::from(k + 1) * h;
@@ -204,7 +213,8 @@ fn external_run(fmu: &Fmu, plan: &deltafmu::planner::Plan, start: f64, stop: f64
             .unwrap();
         let status = inst.do_step(t, next - t, true).unwrap();
         assert_eq!(status, StepStatus::Ok, "DeltaPlant fmi2DoStep at t = {t}");
-        acc += inst.get_real(&tool).unwrap().iter().sum::<f64>();
+        inst.get_real_into(&tool, &mut point).unwrap();
+        acc += point.iter().sum::<f64>();
     }
     inst.terminate().unwrap();
     acc

@@ -286,3 +286,37 @@ fn errors_are_explained_with_logging_off() {
     b.write_csv(&mut tb).unwrap();
     assert_eq!(ta, tb);
 }
+
+/// `Instance::get_real_into` reads what `get_real` reads (the tool point after each of 20
+/// steps of the gate, in any order of references), and refuses a buffer of another length,
+/// naming both lengths.
+#[test]
+fn get_real_into_reads_what_get_real_reads() {
+    let work = tempfile::tempdir().unwrap();
+    let Some(fmu) = build_fmu(work.path()) else {
+        return;
+    };
+    let fmu = Fmu::open(&fmu).unwrap();
+    let vr = |n: &str| fmu.description().variable(n).unwrap().value_reference;
+    let vrs = [vr("tool.z"), vr("tool.x"), vr("tool.y"), vr("tool.x")];
+    let mut inst = fmu.instantiate("into", false, false).unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.enter_initialization().unwrap();
+    inst.exit_initialization().unwrap();
+    let mut out = [f64::NAN; 4];
+    for k in 0..20 {
+        inst.do_step(f64::from(k) * 0.01, 0.01, true).unwrap();
+        inst.get_real_into(&vrs, &mut out).unwrap();
+        let want = inst.get_real(&vrs).unwrap();
+        assert_eq!(
+            out.map(f64::to_bits).to_vec(),
+            want.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        );
+        assert_eq!(out[1].to_bits(), out[3].to_bits());
+    }
+    let e = inst
+        .get_real_into(&vrs, &mut [0.0; 3])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("4 references, 3 values"), "{e}");
+}

@@ -532,11 +532,22 @@ impl<'a> Instance<'a> {
         vrs: &[u32],
     ) -> Result<Vec<T>, MasterError> {
         let mut out = vec![T::default(); vrs.len()];
-        let f = f.expect("required");
-        // SAFETY: out holds vrs.len() elements.
-        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
-        self.check(name, s)?;
+        self.get2_into(name, f, vrs, &mut out)?;
         Ok(out)
+    }
+
+    /// [`Instance::get2`] into `out` (as long as `vrs`, checked by the caller).
+    fn get2_into<T>(
+        &mut self,
+        name: &'static str,
+        f: Get2<T>,
+        vrs: &[u32],
+        out: &mut [T],
+    ) -> Result<(), MasterError> {
+        let f = f.expect("required");
+        // SAFETY: out holds vrs.len() elements (the callers check).
+        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        self.check(name, s)
     }
 
     /// An FMI 2.0 `fmi2Set<Type>` of `vrs` (`values` as long as `vrs`, checked by the caller).
@@ -679,6 +690,17 @@ impl<'a> Instance<'a> {
             });
         }
         self.get2("fmi2GetReal", self.functions().get_real, vrs)
+    }
+
+    /// [`Instance::get_real`] into `out`, which must be as long as `vrs`: no allocation for
+    /// an FMI 2.0 FMU (a master's read at every communication point).
+    pub fn get_real_into(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), MasterError> {
+        same_len(vrs.len(), out.len())?;
+        if self.v3() {
+            out.copy_from_slice(&self.get_real(vrs)?);
+            return Ok(());
+        }
+        self.get2_into("fmi2GetReal", self.functions().get_real, vrs, out)
     }
 
     /// `fmi2SetInteger`.

@@ -236,8 +236,9 @@ pub struct Linearisation {
     point: Option<LinearisationPoint>,
     /// The payload state it was made with.
     payload: bool,
-    /// Per mode: stiffness `omega^2` and damping `2 zeta omega`.
+    /// Per mode: stiffness `omega^2`, its inverse and damping `2 zeta omega`.
     lambdas: Vector6<f64>,
+    inv_lambdas: Vector6<f64>,
     damp: Vector6<f64>,
     /// `u = back eta` (the module docs' `N^T V`).
     back: Matrix6<f64>,
@@ -268,7 +269,8 @@ impl Linearisation {
         t: f64,
     ) -> Result<Self, DynamicsError> {
         let mut lin = Linearisation::default();
-        lin.make(model, point, h, h, t)?;
+        let pose = model.arm_pose(point.target.q, point.target.qd);
+        lin.make(model, point, &pose, h, h, t)?;
         Ok(lin)
     }
 
@@ -301,20 +303,21 @@ impl Linearisation {
     }
 
     /// Make it anew at `point` in place for a grid of step `h` (see [`Linearisation::new`]),
-    /// with its free responses over `free`.
+    /// with its free responses over `free`; `pose` is the arms' at the point's command
+    /// ([`Model::arm_pose`] of its angles and rates).
     fn make(
         &mut self,
         model: &Model,
         point: LinearisationPoint,
+        pose: &ArmPose,
         h: f64,
         free: f64,
         t: f64,
     ) -> Result<(), DynamicsError> {
         let s = &point.state;
-        let pose = model.arm_pose(point.target.q, point.target.qd);
         let rot = model.rotation(s);
         let m = model.mass.mass;
-        let (k, c) = tangent(model, s, &pose);
+        let (k, c) = tangent(model, s, pose);
         let inertia = rot * model.mass.inertia * rot.transpose();
         let chol = nalgebra::Cholesky::new(inertia).ok_or_else(|| DynamicsError::Diverged {
             what: "platform inertia (not positive definite)".into(),
@@ -372,6 +375,7 @@ impl Linearisation {
             point: Some(point),
             payload: model.payload,
             lambdas,
+            inv_lambdas: lambdas.map(|b| 1.0 / b),
             damp,
             back,
             to_modes,
@@ -423,8 +427,9 @@ pub struct ModalSolution {
     start_state: State,
     /// The command's rigid motion at the start.
     start_rigid: RigidMotion,
-    /// Per mode: stiffness `omega^2` and damping `2 zeta omega`.
+    /// Per mode: stiffness `omega^2`, its inverse and damping `2 zeta omega`.
     lambdas: Vector6<f64>,
+    inv_lambdas: Vector6<f64>,
     damp: Vector6<f64>,
     /// `u = back eta` (the module docs' `N^T V`).
     back: Matrix6<f64>,
@@ -453,16 +458,17 @@ impl ModalSolution {
     pub fn state_at(&self, ds: f64, stage: &Stage) -> State {
         let (mut eta, mut eta_d) = (Vector6::zeros(), Vector6::zeros());
         for i in 0..6 {
-            let (b, a) = (self.lambdas[i], self.damp[i]);
+            let (b, ib, a) = (self.lambdas[i], self.inv_lambdas[i], self.damp[i]);
             let phi = free_response(b, a, ds);
             let forcing = self.forcing.map(|c| c[i]);
             let defect = self.defect.map(|c| c[i]);
-            let (x, v) = response_with(b, a, self.eta_d0[i], forcing, ds, &phi);
-            let (dx, dv) = response_with(b, a, 0.0, defect, ds, &phi);
+            let (x, v) = response_with(ib, a, self.eta_d0[i], forcing, ds, &phi);
+            let (dx, dv) = response_with(ib, a, 0.0, defect, ds, &phi);
             (eta[i], eta_d[i]) = (x + dx, v + dv);
         }
         deflected(
             &self.start_state,
+            &self.start_state.attitude(),
             &self.start_rigid,
             &stage.rigid,
             &(self.back * eta),
@@ -509,7 +515,8 @@ pub fn modal_step(
                 target: mid.target,
                 start_basis: kept.map_or_else(Matrix6::identity, |k| k.basis),
             };
-            fresh.make(model, point, grid, free, t)?;
+            // (The middle's stage holds the arms' pose at its command.)
+            fresh.make(model, point, &mid.pose, grid, free, t)?;
             (fresh, true)
         }
     };
@@ -519,6 +526,7 @@ pub fn modal_step(
     lin.hold_free_responses(free);
     let lin: &Linearisation = lin;
     let (half_phi, whole_phi) = (&lin.half, &lin.whole);
+    let attitude = s.attitude();
     let f0 = deflection_acceleration(model, s, start);
     let y_d = stack(&(s.com_velocity() - start.rigid.velocity), &ww);
     // Quadratic over the step: y''(s) - y''_k = f1 s + f2 s^2, the rigid acceleration's
@@ -533,7 +541,7 @@ pub fn modal_step(
     let d1 = change(end);
     let f1 = (dm * 4.0 - d1) / h;
     let f2 = (d1 * 2.0 - dm * 4.0) / (h * h);
-    let (lambdas, damp, back) = (&lin.lambdas, &lin.damp, &lin.back);
+    let (lambdas, inv_lambdas, damp, back) = (&lin.lambdas, &lin.inv_lambdas, &lin.damp, &lin.back);
     // The damping's forcing V^T N C y'_k (the modes' own share, diag(D) eta'(0), is the
     // free response's).
     let cy = lin.damping_forcing * y_d;
@@ -545,10 +553,9 @@ pub fn modal_step(
     let (mut eta_m, mut eta_dm) = (Vector6::zeros(), Vector6::zeros());
     let (mut eta, mut eta_d) = (Vector6::zeros(), Vector6::zeros());
     for i in 0..6 {
-        let p = [p0[i], p1[i], p2[i]];
-        (eta_m[i], eta_dm[i]) =
-            response_with(lambdas[i], damp[i], eta_d0[i], p, half, &half_phi[i]);
-        (eta[i], eta_d[i]) = response_with(lambdas[i], damp[i], eta_d0[i], p, h, &whole_phi[i]);
+        let c = particular(inv_lambdas[i], damp[i], [p0[i], p1[i], p2[i]]);
+        (eta_m[i], eta_dm[i]) = response_of(c, eta_d0[i], half, &half_phi[i]);
+        (eta[i], eta_d[i]) = response_of(c, eta_d0[i], h, &whole_phi[i]);
     }
 
     // Defect correction: the nonlinear acceleration at the predicted state less the modal
@@ -558,6 +565,7 @@ pub fn modal_step(
     let defect = |stage: &Stage, dt: f64, eta: &Vector6<f64>, eta_d: &Vector6<f64>| {
         let predicted = deflected(
             s,
+            &attitude,
             &start.rigid,
             &stage.rigid,
             &(back * eta),
@@ -575,7 +583,7 @@ pub fn modal_step(
     let g2 = (de * 2.0 - dm * 4.0 + d0 * 2.0) / (h * h);
     for i in 0..6 {
         let (dx, dv) = response_with(
-            lambdas[i],
+            inv_lambdas[i],
             damp[i],
             0.0,
             [d0[i], g1[i], g2[i]],
@@ -589,21 +597,30 @@ pub fn modal_step(
         start_state: *s,
         start_rigid: start.rigid,
         lambdas: *lambdas,
+        inv_lambdas: *inv_lambdas,
         damp: *damp,
         back: *back,
         eta_d0,
         forcing: [p0, p1, p2],
         defect: [d0, g1, g2],
-        end_state: deflected(s, &start.rigid, &end.rigid, &(back * eta), &(back * eta_d)),
+        end_state: deflected(
+            s,
+            &attitude,
+            &start.rigid,
+            &end.rigid,
+            &(back * eta),
+            &(back * eta_d),
+        ),
     };
     Ok(made)
 }
 
-/// The state where the rigid motion is `rigid` from `s` where it was `start`: the rigid
-/// motion between them plus the deflection's increment `u` and velocity `u_d` (coordinates
-/// of the module docs).
+/// The state where the rigid motion is `rigid` from `s` (`attitude` its attitude) where it
+/// was `start`: the rigid motion between them plus the deflection's increment `u` and
+/// velocity `u_d` (coordinates of the module docs).
 fn deflected(
     s: &State,
+    attitude: &UnitQuaternion<f64>,
     start: &RigidMotion,
     rigid: &RigidMotion,
     u: &Vector6<f64>,
@@ -613,7 +630,7 @@ fn deflected(
     let shift = rigid.position - start.position;
     next.set_com(&(s.com() + shift + Vector3::new(u[0], u[1], u[2])));
     next.set_com_velocity(&(rigid.velocity + Vector3::new(u_d[0], u_d[1], u_d[2])));
-    let q = small_turn(&Vector3::new(u[3], u[4], u[5])) * s.attitude();
+    let q = small_turn(&Vector3::new(u[3], u[4], u[5])) * attitude;
     next.set_quaternion(q.quaternion());
     let w_world = Vector3::new(u_d[3], u_d[4], u_d[5]);
     next.set_omega_body(&(q.inverse() * w_world));
@@ -665,15 +682,35 @@ fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
 /// response. Returns `(eta(h), eta'(h))`.
 #[cfg(test)]
 fn mode_response(b: f64, a: f64, v0: f64, p: [f64; 3], h: f64) -> (f64, f64) {
-    response_with(b, a, v0, p, h, &free_response(b, a, h))
+    response_with(1.0 / b, a, v0, p, h, &free_response(b, a, h))
+}
+
+/// The quadratic particular solution `c0 + c1 s + c2 s^2` of
+/// `eta'' + a eta' + b eta = p0 + p1 s + p2 s^2` (`inv_b = 1 / b`, `b > 0`).
+#[inline(always)]
+fn particular(inv_b: f64, a: f64, p: [f64; 3]) -> [f64; 3] {
+    let c2 = p[2] * inv_b;
+    let c1 = (p[1] - 2.0 * a * c2) * inv_b;
+    let c0 = (p[0] - a * c1 - 2.0 * c2) * inv_b;
+    [c0, c1, c2]
 }
 
 /// The exact solution of `mode_response` with the free response's transition matrix over
-/// `h`, `phi`, given.
-fn response_with(b: f64, a: f64, v0: f64, p: [f64; 3], h: f64, phi: &[[f64; 2]; 2]) -> (f64, f64) {
-    let c2 = p[2] / b;
-    let c1 = (p[1] - 2.0 * a * c2) / b;
-    let c0 = (p[0] - a * c1 - 2.0 * c2) / b;
+/// `h`, `phi`, given (`inv_b = 1 / b`).
+fn response_with(
+    inv_b: f64,
+    a: f64,
+    v0: f64,
+    p: [f64; 3],
+    h: f64,
+    phi: &[[f64; 2]; 2],
+) -> (f64, f64) {
+    response_of(particular(inv_b, a, p), v0, h, phi)
+}
+
+/// [`response_with`] from the particular solution `c` ([`particular`]).
+#[inline(always)]
+fn response_of([c0, c1, c2]: [f64; 3], v0: f64, h: f64, phi: &[[f64; 2]; 2]) -> (f64, f64) {
     // Free response of e = eta - particular: e(0) = -c0, e'(0) = v0 - c1.
     let (e0, ed0) = (-c0, v0 - c1);
     let [[f00, f01], [f10, f11]] = *phi;

@@ -60,6 +60,9 @@ pub const MIN_INTERNAL_STEP: f64 = 1e-7;
 pub const MAX_SIMULATED_TIME: f64 = 1e8;
 /// Largest platform tilt (rad) before the run is declared diverged.
 pub const MAX_TILT: f64 = 0.35;
+
+/// `cos(MAX_TILT)` (checked by a test).
+const COS_MAX_TILT: f64 = 0.9393727128473789;
 /// Rod strain and tilt are checked every this many grid steps (finiteness
 /// every step).
 const CHECK_EVERY: u64 = 8;
@@ -619,37 +622,54 @@ impl Simulator {
         let tol = 1e-9 * self.step;
         // The last grid point's stage again if the command is the same there.
         let target = command.target(self.grid_time(self.grid_index));
-        let mut start = match self.grid_stage {
-            Some(kept) if kept.target.same_bits(&target) => kept,
-            _ => self.modal_stage(target)?,
-        };
+        if !self
+            .grid_stage
+            .as_ref()
+            .is_some_and(|kept| kept.target.same_bits(&target))
+        {
+            self.grid_stage = Some(self.modal_stage(target)?);
+        }
         loop {
             let t_next = self.grid_time(self.grid_index + 1);
             if t_next > t_end + tol {
                 break;
             }
-            self.solve_grid_step(command, &start)?;
-            let next = finite_modal_state(*self.solved.solution.end_state(), t_next)?;
-            self.check_at(&next, t_next, &self.solved.end.pose.elbow)?;
-            self.grid_state = next;
+            self.solve_grid_step(command)?;
+            let next = self.solved.solution.end_state();
+            if !next.is_finite() {
+                return Err(non_finite_modal_state(t_next));
+            }
+            self.check_at(next, t_next, &self.solved.end.pose.elbow)?;
+            self.grid_state = *next;
             if self.solved.made {
+                // (Swapped, not copied: the step is taken, what `fresh` holds next is never
+                // read until a step makes a new one into it.)
+                self.solved.made = false;
                 match &mut self.linear {
-                    Some(kept) => kept.clone_from(&self.solved.fresh),
-                    None => self.linear = Some(self.solved.fresh.clone()),
+                    Some(kept) => std::mem::swap(kept, &mut self.solved.fresh),
+                    None => self.linear = Some(std::mem::take(&mut self.solved.fresh)),
                 }
             }
             self.grid_index += 1;
-            start = self.solved.end;
+            // The step is taken: its end stage is the new grid point's (swapped, not copied;
+            // the solved step is not looked up again).
+            if let Some(stage) = self.grid_stage.as_mut() {
+                std::mem::swap(stage, &mut self.solved.end);
+            }
+            self.solved.key = None;
         }
-        self.grid_stage = Some(start);
+        let Some(start) = self.grid_stage else {
+            return Err(no_grid_stage(self.time));
+        };
         let t_grid = self.grid_time(self.grid_index);
         let dt = t_end - t_grid;
         let mut target = start.target;
         // (Down to -2 tol when the last advance ended within tol before a grid point.)
         // (The state and the linearisation that led to it change together, on success only:
         // after a failed advance the last partial step's stays with its state.)
-        let (state, pending) = if dt <= tol {
-            (self.grid_state, None)
+        if dt <= tol {
+            self.state = self.grid_state;
+            self.pending = None;
         } else {
             let here = self.modal_stage(command.target(t_end))?;
             target = here.target;
@@ -657,8 +677,9 @@ impl Simulator {
             // runs into a pose the modal model cannot linearise after `t_end`), the step to
             // `t_end` alone, which reports its own failure, if any, when it is the one at fault.
             let known = command.known_until() >= self.grid_time(self.grid_index + 1) - tol;
-            if known && self.solve_grid_step(command, &start).is_ok() {
-                (self.solved.solution.state_at(dt, &here), None)
+            if known && self.solve_grid_step(command).is_ok() {
+                self.state = self.solved.solution.state_at(dt, &here);
+                self.pending = None;
             } else {
                 let mid = self.modal_stage(command.target(t_grid + 0.5 * dt))?;
                 let mut partial = ModalSolution::default();
@@ -675,11 +696,10 @@ impl Simulator {
                     &mut partial,
                 )
                 .map_err(|e| self.explain_modal_failure(e, t_grid, &start))?;
-                let end = finite_modal_state(*partial.end_state(), t_end)?;
-                (end, made.then_some(fresh))
+                self.state = finite_modal_state(*partial.end_state(), t_end)?;
+                self.pending = made.then_some(fresh);
             }
-        };
-        (self.state, self.pending) = (state, pending);
+        }
         self.arrive(t_end.max(self.time), target);
         Ok(())
     }
@@ -695,14 +715,14 @@ impl Simulator {
         })
     }
 
-    /// The modal model's grid step from the current grid point under `command` (`start` its
-    /// stage there) into `self.solved`, unless it holds that step already (solved from the
-    /// same grid point and state with the same targets at the step's start, middle and end).
-    fn solve_grid_step(
-        &mut self,
-        command: &impl JointCommand,
-        start: &Stage,
-    ) -> Result<(), DynamicsError> {
+    /// The modal model's grid step from the current grid point under `command` (its stage
+    /// there [`Simulator::grid_stage`]) into `self.solved`, unless it holds that step already
+    /// (solved from the same grid point and state with the same targets at the step's start,
+    /// middle and end).
+    fn solve_grid_step(&mut self, command: &impl JointCommand) -> Result<(), DynamicsError> {
+        let Some(start) = self.grid_stage.as_ref() else {
+            return Err(no_grid_stage(self.time));
+        };
         let t_k = self.grid_time(self.grid_index);
         let t_next = self.grid_time(self.grid_index + 1);
         let key = StepKey {
@@ -728,12 +748,12 @@ impl Simulator {
             }
         };
         let mid = stage_of(&key.targets[1])?;
-        let end = stage_of(&key.targets[2])?;
+        self.solved.end = stage_of(&key.targets[2])?;
         self.solved.made = modal_step(
             &self.model,
             &self.grid_state,
             t_k,
-            [start, &mid, &end],
+            [start, &mid, &self.solved.end],
             t_next - t_k,
             self.step,
             self.linear.as_mut(),
@@ -741,7 +761,6 @@ impl Simulator {
             &mut self.solved.solution,
         )
         .map_err(|e| self.explain_modal_failure(e, t_k, start))?;
-        self.solved.end = end;
         self.solved.key = Some(key);
         Ok(())
     }
@@ -761,15 +780,26 @@ impl Simulator {
         self.check_at(s, t, &elbows)
     }
 
-    /// [`Simulator::check`] with the elbows `B_i` given.
+    /// [`Simulator::check`] with the elbows `B_i` given. Every rod's squared length and the
+    /// platform axis's tilt are first compared with bounds a little inside the limits (no
+    /// square root, no arc tangent: this runs every grid step); only a value outside them is
+    /// computed exactly, so the verdict and the error are those of the exact values.
     fn check_at(&self, s: &State, t: f64, elbows: &[Vector3<f64>; 3]) -> Result<(), DynamicsError> {
+        /// The bounds' margin, relative: far above the rounding of the squares, far below
+        /// anything the limits mean.
+        const MARGIN: f64 = 1e-9;
         let rot = self.model.rotation(s);
         for (i, b) in elbows.iter().enumerate() {
             for j in 0..2 {
                 let f = s.com() + rot * self.model.levers[i][j];
-                let l = (f - b - self.model.elbow_offsets[i][j]).norm();
-                let l2 = self.model.rod.rest_length_of(2 * i + j);
-                let strain = (l - l2) / l2;
+                let d = f - b - self.model.elbow_offsets[i][j];
+                let l2 = self.model.rest_lengths[2 * i + j];
+                let (lo, hi) = (l2 * (1.0 - MAX_ROD_STRAIN), l2 * (1.0 + MAX_ROD_STRAIN));
+                let squared = d.norm_squared();
+                if squared > lo * lo * (1.0 + MARGIN) && squared < hi * hi * (1.0 - MARGIN) {
+                    continue;
+                }
+                let strain = (d.norm() - l2) / l2;
                 if strain.abs() > MAX_ROD_STRAIN {
                     return Err(DynamicsError::Diverged {
                         what: format!("strain of rod {} of arm {}", j + 1, i + 1),
@@ -779,6 +809,11 @@ impl Simulator {
                     });
                 }
             }
+        }
+        // The platform axis (a unit column of the rotation) is within MAX_TILT of the
+        // vertical where its z is above cos(MAX_TILT).
+        if rot[(2, 2)] > COS_MAX_TILT * (1.0 + MARGIN) {
+            return Ok(());
         }
         let tilt = tilt_of(&rot);
         if tilt > MAX_TILT {
@@ -970,10 +1005,24 @@ fn finite_modal_state(state: State, t: f64) -> Result<State, DynamicsError> {
     if state.is_finite() {
         Ok(state)
     } else {
-        Err(DynamicsError::NonFinite {
-            what: "model state (modal model)".into(),
-            time: t,
-        })
+        Err(non_finite_modal_state(t))
+    }
+}
+
+/// The error of a modal model's state at `t` that is not finite.
+fn non_finite_modal_state(t: f64) -> DynamicsError {
+    DynamicsError::NonFinite {
+        what: "model state (modal model)".into(),
+        time: t,
+    }
+}
+
+/// The error of a modal grid step without its start's stage (never: every modal advance
+/// makes it first), at time `t`.
+fn no_grid_stage(t: f64) -> DynamicsError {
+    DynamicsError::NonFinite {
+        what: "modal model's command stage at the grid point (internal: not made)".into(),
+        time: t,
     }
 }
 
@@ -1046,4 +1095,20 @@ fn tilt_of(rot: &nalgebra::Matrix3<f64>) -> f64 {
     let n = rot.column(2);
     let s = (n.x * n.x + n.y * n.y).sqrt();
     s.atan2(n.z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The tilt check's cosine is `MAX_TILT`'s, and the margin keeps its quick accept strictly
+    /// inside the limit (a unit axis at exactly the accepted bound is tilted less than
+    /// `MAX_TILT`).
+    #[test]
+    fn the_tilt_checks_cosine_is_the_limits() {
+        assert!((MAX_TILT.cos() - COS_MAX_TILT).abs() <= f64::EPSILON);
+        let z = COS_MAX_TILT * (1.0 + 1e-9);
+        let rot = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), z.acos());
+        assert!(tilt_of(rot.matrix()) < MAX_TILT);
+    }
 }
