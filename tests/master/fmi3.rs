@@ -246,6 +246,9 @@ fn the_library_api_on_an_fmi3_fmu() {
     // Elements in any order, of two arrays and a scalar in one call.
     let mixed = refs(&fmu, &["x0[3]", "gain", "x0[1]"]);
     assert_eq!(inst.get_real(&mixed).unwrap(), [3.0, 2.0, 1.0]);
+    let mut into = [0.0; 3];
+    inst.get_real_into(&mixed, &mut into).unwrap();
+    assert_eq!(into, [3.0, 2.0, 1.0]);
     assert_eq!(inst.get("label").unwrap(), Value::String("set".into()));
     // In initialisation mode a partial set reads the array from the FMU.
     inst.set("x0[3]", Value::Real(3.5)).unwrap();

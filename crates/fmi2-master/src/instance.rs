@@ -693,7 +693,8 @@ impl<'a> Instance<'a> {
     }
 
     /// [`Instance::get_real`] into `out`, which must be as long as `vrs`: no allocation for
-    /// an FMI 2.0 FMU (a master's read at every communication point).
+    /// an FMI 2.0 FMU (a master's read at every communication point; an FMI 3.0 one reads
+    /// through [`Instance::get_real`]). After an error `out`'s contents are unspecified.
     pub fn get_real_into(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), MasterError> {
         same_len(vrs.len(), out.len())?;
         if self.v3() {

@@ -236,9 +236,11 @@ pub struct Linearisation {
     point: Option<LinearisationPoint>,
     /// The payload state it was made with.
     payload: bool,
-    /// Per mode: stiffness `omega^2`, its inverse and damping `2 zeta omega`.
+    /// Per mode: stiffness `omega^2`,
     lambdas: Vector6<f64>,
+    /// its inverse,
     inv_lambdas: Vector6<f64>,
+    /// and damping `2 zeta omega`.
     damp: Vector6<f64>,
     /// `u = back eta` (the module docs' `N^T V`).
     back: Matrix6<f64>,
@@ -343,7 +345,8 @@ impl Linearisation {
             .copy_from(&(l_inv * krr * l_inv.transpose()));
         let (lambdas, v) = symmetric_eigen_to(&kt, &point.start_basis, EIGEN_TOLERANCE);
         for &lambda in lambdas.iter() {
-            if !(lambda > 0.0 && lambda.is_finite()) {
+            // (Normal, not merely positive: the steps multiply by its inverse.)
+            if !(lambda > 0.0 && lambda.is_normal()) {
                 return Err(DynamicsError::Diverged {
                     what: "platform stiffness eigenvalue of the modal model's linearisation (the deflection left its linear range: a command that jumps, or a singular pose; the nonlinear model, dynamics_model = 'nonlinear' in the FMUs, integrates the full motion)".into(),
                     value: lambda,
@@ -366,10 +369,8 @@ impl Linearisation {
             .fixed_view_mut::<6, 3>(0, 3)
             .copy_from(&(v.fixed_view::<3, 6>(3, 0).transpose() * l.transpose()));
         let damping_forcing = back.transpose() * c;
-        let mut damp = Vector6::zeros();
-        for i in 0..6 {
-            damp[i] = back.column(i).dot(&(c * back.column(i)));
-        }
+        // 2 zeta omega: the diagonal of V^T N C N^T V = damping_forcing back.
+        let damp = Vector6::from_fn(|i, _| damping_forcing.row(i).transpose().dot(&back.column(i)));
         let (half, whole) = free_responses(&lambdas, &damp, free);
         *self = Linearisation {
             point: Some(point),
@@ -427,9 +428,11 @@ pub struct ModalSolution {
     start_state: State,
     /// The command's rigid motion at the start.
     start_rigid: RigidMotion,
-    /// Per mode: stiffness `omega^2`, its inverse and damping `2 zeta omega`.
+    /// Per mode: stiffness `omega^2`,
     lambdas: Vector6<f64>,
+    /// its inverse,
     inv_lambdas: Vector6<f64>,
+    /// and damping `2 zeta omega`.
     damp: Vector6<f64>,
     /// `u = back eta` (the module docs' `N^T V`).
     back: Matrix6<f64>,
@@ -481,7 +484,10 @@ impl ModalSolution {
 /// (the time of `start`) to the time of `end`, `h` after it (`mid` at `h / 2`), solved into
 /// `out` (in place: the solution is a kilobyte, and this is the hot path). `grid` is the
 /// grid's step, which a new linearisation's reach is made for; the free responses are for `h`
-/// ([`free_step`]), and `kept` holds them afterwards. The step uses `kept` if it
+/// ([`free_step`]), and the linearisation the step uses (`kept` or `fresh`) holds them
+/// afterwards. `mid.pose` must be the arms' pose at `mid.target` ([`Model::arm_pose`] of its
+/// angles and rates, as every [`Stage`] holds): a linearisation made here is made with it, and
+/// one remade from its point must match it bit for bit. The step uses `kept` if it
 /// [fits](Linearisation::fits) the step's middle, else makes a new linearisation into `fresh`
 /// (its Jacobi rotations starting from `kept`'s eigenvectors, the identity without one) and
 /// returns `true`.

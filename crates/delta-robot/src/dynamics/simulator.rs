@@ -901,7 +901,9 @@ impl Simulator {
 struct GridStep {
     /// What it was solved from; `None` if nothing valid is held.
     key: Option<StepKey>,
-    /// The command's stage at the step's end (the next step's start).
+    /// The command's stage at the step's end (the next step's start) while `key` is `Some`;
+    /// once the step is taken it holds the previous grid point's (swapped out with
+    /// [`Simulator::grid_stage`]) and `key` is `None`.
     end: Stage,
     solution: ModalSolution,
     /// Whether the step made a new linearisation (in `fresh`), which becomes the simulator's
@@ -1017,11 +1019,19 @@ fn non_finite_modal_state(t: f64) -> DynamicsError {
     }
 }
 
-/// The error of a modal grid step without its start's stage (never: every modal advance
-/// makes it first), at time `t`.
+/// The error of a modal grid step without its start's stage, at time `t`: unreachable (every
+/// modal advance makes it before its first step), an internal error if it ever were not, so
+/// a `debug_assert` in the callers and an error that says so (no panic across the FMI
+/// boundary).
 fn no_grid_stage(t: f64) -> DynamicsError {
+    debug_assert!(
+        false,
+        "modal grid step without its start's stage at t = {t}"
+    );
     DynamicsError::NonFinite {
-        what: "modal model's command stage at the grid point (internal: not made)".into(),
+        what: "internal error: the modal model's command stage at the grid point was not made \
+               (please report)"
+            .into(),
         time: t,
     }
 }
