@@ -166,7 +166,9 @@ fn a_killed_study_resumes_with_only_the_missing_cases() {
         c
     };
     let path = out.join("mc/cases.csv");
+    // (Its temporary directory in the test's: SIGKILL leaves its FMU extraction behind.)
     let mut child = cmd(&["--no-report"])
+        .env("TMPDIR", dir.path())
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
