@@ -100,14 +100,35 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .tempdir()
         .context("cannot create a temporary directory")?;
     remove_on_signal(scratch.path().to_path_buf());
-    if args
+    // Standard output closed by its reader (`deltafmu simulate X.fmu | head`): while the run
+    // lasts a write then fails instead of SIGPIPE killing the process, so that the run ends
+    // and its extraction is removed as after any other failure; the process then ends by
+    // SIGPIPE, quietly, as a Unix filter does (status 141 in a shell).
+    let to_stdout = args.out.is_none();
+    if to_stdout {
+        super::broken_pipe::fail_writes_on_broken_pipe();
+    }
+    let result = if args
         .fmu
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("ssp"))
     {
-        return run_system(&args, scratch.path());
+        run_system(&args, scratch.path())
+    } else {
+        run_fmu(&args, scratch.path())
+    };
+    let _ = scratch.close();
+    match result {
+        Err(e) if to_stdout && super::broken_pipe::is_broken_pipe(&e) => {
+            super::broken_pipe::end_by_broken_pipe()
+        }
+        result => result,
     }
-    let fmu = Fmu::open_in(&args.fmu, &ExtractLimits::default(), scratch.path())
+}
+
+/// `deltafmu simulate X.fmu` with the archive extracted in `scratch`.
+fn run_fmu(args: &Args, scratch: &std::path::Path) -> anyhow::Result<()> {
+    let fmu = Fmu::open_in(&args.fmu, &ExtractLimits::default(), scratch)
         .with_context(|| format!("cannot open {}", args.fmu.display()))?;
     let md = fmu.description();
     let params = args
@@ -139,7 +160,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     // Rows are written as they are produced (nothing per row is kept), to the
     // file or to standard output; a failed run removes its partial file.
-    let summary = stream(&args, |sink, progress| {
+    let summary = stream(args, |sink, progress| {
         simulate_to(&fmu, &options, sink, progress)
     });
     // `stream` has removed a failed run's partial file.

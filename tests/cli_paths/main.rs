@@ -566,16 +566,20 @@ fn gate_runs_the_servo_drive_through_the_whole_job() {
 /// A reader that stops early (`deltafmu simulate X.fmu | head`) ends the program quietly, as
 /// it ends any Unix filter: killed by `SIGPIPE` (status 141 in a shell), nothing on standard
 /// error, no panic and no "Broken pipe" error report. The CSV of a whole gate run (~300 kB)
-/// overflows the pipe's buffer, so the program is still writing when the reader leaves.
+/// overflows the pipe's buffer, so the program is still writing when the reader leaves. It
+/// removes its extraction of the FMU first (2.2 MB, once left in the temporary directory by
+/// every such run).
 #[cfg(unix)]
 #[test]
 fn a_reader_that_leaves_early_ends_the_program_quietly() {
     use std::io::Read;
     use std::os::unix::process::ExitStatusExt;
     use std::process::{Command, Stdio};
+    let tmp = tempfile::tempdir().unwrap();
     let mut child = Command::new(env!("CARGO_BIN_EXE_deltafmu"))
         .arg("simulate")
         .arg(fmu())
+        .env("TMPDIR", tmp.path())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -602,4 +606,9 @@ fn a_reader_that_leaves_early_ends_the_program_quietly() {
         out.status
     );
     assert!(stderr.is_empty(), "stderr: {stderr}");
+    let left: Vec<_> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(left.is_empty(), "left in the temporary directory: {left:?}");
 }
