@@ -42,6 +42,26 @@ def pytest_runtest_makereport(item, call):
         report.longrepr = f"skipped under DELTAFMU_REQUIRE_ALL=1, which makes a skip a failure: {reason}"
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _temporary_directory_of_the_session(tmp_path_factory):
+    """Python's and the subprocesses' temporary directory is one of pytest's for the whole
+    session: fmpy extracts FMUs and SSPs there (`extract` without a directory,
+    `fmpy.ssp.simulation.simulate_ssp`) and never removes them, which left about 9 MB in /tmp
+    on every run; pytest keeps only its last few sessions' directories."""
+    import tempfile
+
+    d = str(tmp_path_factory.mktemp("tmp"))
+    saved = (tempfile.tempdir, os.environ.get("TMPDIR"))
+    tempfile.tempdir = d
+    os.environ["TMPDIR"] = d
+    yield d
+    tempfile.tempdir = saved[0]
+    if saved[1] is None:
+        os.environ.pop("TMPDIR", None)
+    else:
+        os.environ["TMPDIR"] = saved[1]
+
+
 # Every FMU of the workspace runs the model-agnostic tests; the DeltaRobot-specific modules run
 # against DeltaRobot only. With $DELTAFMU_FMU set, that one FMU is tested instead.
 MODELS = ["DeltaRobot", "DeltaPlant", "DeltaPlanner", "DevModel"]
