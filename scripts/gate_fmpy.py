@@ -24,7 +24,9 @@ import argparse
 import bisect
 import csv
 import math
+import shutil
 import sys
+import tempfile
 
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
@@ -159,7 +161,18 @@ def main():
     a = p.parse_args()
 
     md = read_model_description(a.fmu)
-    unzipdir = extract(a.fmu)
+    # Extracted into a directory of our own and removed at the end (fmpy's `extract` alone
+    # leaves its temporary directory behind).
+    scratch = tempfile.mkdtemp(prefix="gate-fmpy-")
+    try:
+        return compare_runs(a, md, extract(a.fmu, unzipdir=scratch))
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def compare_runs(a, md, unzipdir):
+    """Both runs through fmpy from `unzipdir`, compared with the Rust master's CSVs; 1 if
+    either is beyond the tolerance."""
     table = read_table(f"{a.out}/gate_input.csv")
     failed = False
     for label, mode, rust_csv, ours, tab in [
