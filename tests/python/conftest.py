@@ -51,15 +51,10 @@ def _temporary_directory_of_the_session(tmp_path_factory):
     import tempfile
 
     d = str(tmp_path_factory.mktemp("tmp"))
-    saved = (tempfile.tempdir, os.environ.get("TMPDIR"))
-    tempfile.tempdir = d
-    os.environ["TMPDIR"] = d
-    yield d
-    tempfile.tempdir = saved[0]
-    if saved[1] is None:
-        os.environ.pop("TMPDIR", None)
-    else:
-        os.environ["TMPDIR"] = saved[1]
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(tempfile, "tempdir", d)
+        patch.setenv("TMPDIR", d)
+        yield d
 
 
 # Every FMU of the workspace runs the model-agnostic tests; the DeltaRobot-specific modules run

@@ -635,10 +635,7 @@ impl Simulator {
                 break;
             }
             self.solve_grid_step(command)?;
-            let next = self.solved.solution.end_state();
-            if !next.is_finite() {
-                return Err(non_finite_modal_state(t_next));
-            }
+            let next = finite_modal_state(self.solved.solution.end_state(), t_next)?;
             self.check_at(next, t_next, &self.solved.end.pose.elbow)?;
             self.grid_state = *next;
             if self.solved.made {
@@ -696,7 +693,7 @@ impl Simulator {
                     &mut partial,
                 )
                 .map_err(|e| self.explain_modal_failure(e, t_grid, &start))?;
-                self.state = finite_modal_state(*partial.end_state(), t_end)?;
+                self.state = *finite_modal_state(partial.end_state(), t_end)?;
                 self.pending = made.then_some(fresh);
             }
         }
@@ -1003,19 +1000,14 @@ impl StageCache {
 }
 
 /// `state`, the modal model's at `t`, if it is finite.
-fn finite_modal_state(state: State, t: f64) -> Result<State, DynamicsError> {
+fn finite_modal_state(state: &State, t: f64) -> Result<&State, DynamicsError> {
     if state.is_finite() {
         Ok(state)
     } else {
-        Err(non_finite_modal_state(t))
-    }
-}
-
-/// The error of a modal model's state at `t` that is not finite.
-fn non_finite_modal_state(t: f64) -> DynamicsError {
-    DynamicsError::NonFinite {
-        what: "model state (modal model)".into(),
-        time: t,
+        Err(DynamicsError::NonFinite {
+            what: "model state (modal model)".into(),
+            time: t,
+        })
     }
 }
 
